@@ -1,0 +1,142 @@
+//! Derives every walker spec in `specs/` into `OUT_DIR/models/` (feature `derive`, default), or
+//! compiles the committed copies in `models/` (without it: no symbolica is built or run).
+//!
+//! Symbolica is used here, in this one thread, and nowhere else in a build. A spec whose text,
+//! and whose generator, have not changed since the last derivation is not derived again.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+fn main() {
+    let root = PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").unwrap());
+    let out = PathBuf::from(std::env::var("OUT_DIR").unwrap()).join("models");
+    std::fs::create_dir_all(&out).unwrap();
+    println!("cargo:rerun-if-changed=specs");
+    println!("cargo:rerun-if-changed=models");
+    println!("cargo:rerun-if-env-changed=GAITLAB_TIMINGS");
+
+    let specs = list(&root.join("specs"), "toml");
+    for s in &specs {
+        println!("cargo:rerun-if-changed={}", s.display());
+    }
+    let names: Vec<String> = specs.iter().map(|p| p.file_stem().unwrap().to_string_lossy().into_owned()).collect();
+
+    #[cfg(feature = "derive")]
+    let dir = derive_all(&specs, &names, &out);
+    #[cfg(not(feature = "derive"))]
+    let dir = committed(&root, &specs, &names);
+
+    write_registry(&names, &dir, &out.join("registry.rs"));
+}
+
+fn list(dir: &Path, ext: &str) -> Vec<PathBuf> {
+    let mut v: Vec<PathBuf> = match std::fs::read_dir(dir) {
+        Ok(rd) => rd.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| p.extension().is_some_and(|e| e == ext)).collect(),
+        Err(_) => vec![],
+    };
+    v.sort();
+    v
+}
+
+/// Writes `path` only if its content differs (so that unchanged outputs keep their mtime).
+#[allow(dead_code)]
+fn write_if_changed(path: &Path, content: &str) {
+    if std::fs::read_to_string(path).ok().as_deref() != Some(content) {
+        std::fs::write(path, content).unwrap_or_else(|e| panic!("cannot write {}: {e}", path.display()));
+    }
+}
+
+#[cfg(feature = "derive")]
+fn derive_all(specs: &[PathBuf], names: &[String], out: &Path) -> PathBuf {
+    // A stamp of this build script binary: it changes whenever gaitlab-codegen changes.
+    let exe = std::fs::read(std::env::current_exe().unwrap()).unwrap_or_default();
+    let stamp = format!("{:016x}", fnv1a(&exe));
+    let mut timings = String::new();
+    let mut failed = Vec::new();
+    for (spec, name) in specs.iter().zip(names) {
+        let text = std::fs::read_to_string(spec).unwrap_or_default();
+        let key = format!("{stamp} {:016x}\n", fnv1a(text.as_bytes()));
+        let key_path = out.join(format!("{name}.key"));
+        let (rs, md) = (out.join(format!("{name}.rs")), out.join(format!("{name}.md")));
+        if std::fs::read_to_string(&key_path).ok().as_deref() == Some(key.as_str()) && rs.exists() && md.exists() {
+            let _ = writeln!(timings, "{name}: cached");
+            continue;
+        }
+        let source = format!("specs/{name}.toml");
+        match gaitlab_codegen::generate(spec, &source) {
+            Ok(g) => {
+                write_if_changed(&rs, &g.rust);
+                write_if_changed(&md, &g.doc);
+                std::fs::write(&key_path, &key).unwrap();
+                let _ = writeln!(timings, "{name}: derived in {:.2} s", g.seconds);
+            }
+            Err(e) => failed.push(e.to_string()),
+        }
+    }
+    std::fs::write(out.join("timings.txt"), &timings).unwrap();
+    if std::env::var_os("GAITLAB_TIMINGS").is_some() {
+        for l in timings.lines() {
+            println!("cargo:warning=gaitlab derivation: {l}");
+        }
+    }
+    if !failed.is_empty() {
+        for f in &failed {
+            eprintln!("error: {f}");
+        }
+        eprintln!("gaitlab: {} spec(s) in specs/ failed to derive", failed.len());
+        std::process::exit(1);
+    }
+    out.to_path_buf()
+}
+
+#[cfg(feature = "derive")]
+fn fnv1a(bytes: &[u8]) -> u64 {
+    let mut h: u64 = 0xcbf29ce484222325;
+    for b in bytes {
+        h ^= *b as u64;
+        h = h.wrapping_mul(0x100000001b3);
+    }
+    h
+}
+
+#[cfg(not(feature = "derive"))]
+fn committed(root: &Path, specs: &[PathBuf], names: &[String]) -> PathBuf {
+    let dir = root.join("models");
+    for (spec, name) in specs.iter().zip(names) {
+        let rs = dir.join(format!("{name}.rs"));
+        if !rs.exists() {
+            panic!(
+                "gaitlab: {} has no committed model models/{name}.rs; build with the default `derive` feature to derive it",
+                spec.display()
+            );
+        }
+    }
+    dir
+}
+
+fn write_registry(names: &[String], dir: &Path, path: &Path) {
+    let mut s = String::from("// Registry of the bundled walker models (written by build.rs).\n\n");
+    for n in names {
+        let _ = writeln!(s, "include!({:?});", dir.join(format!("{n}.rs")).display().to_string());
+    }
+    s.push_str("\n/// Every bundled model: (name, generated Rust, equations document).\n");
+    s.push_str("pub const SOURCES: &[(&str, &str, &str)] = &[\n");
+    for n in names {
+        let _ = writeln!(
+            s,
+            "    ({n:?}, include_str!({:?}), include_str!({:?})),",
+            dir.join(format!("{n}.rs")).display().to_string(),
+            dir.join(format!("{n}.md")).display().to_string()
+        );
+    }
+    s.push_str("];\n\n/// Calls `v` with the model named `name`.\npub fn visit<V: ModelVisitor>(name: &str, v: V) -> Option<V::Output> {\n    match name {\n");
+    for n in names {
+        let ty: String = n.split('_').filter(|p| !p.is_empty()).map(|p| {
+            let mut c = p.chars();
+            c.next().map(|f| f.to_ascii_uppercase().to_string() + c.as_str()).unwrap_or_default()
+        }).collect();
+        let _ = writeln!(s, "        {n:?} => Some(v.visit({n}::{ty})),");
+    }
+    s.push_str("        _ => None,\n    }\n}\n");
+    write_if_changed(path, &s);
+}

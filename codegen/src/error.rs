@@ -1,0 +1,76 @@
+//! Spec errors: every error names the spec file, the line and column, and the key.
+
+use std::fmt;
+use std::path::PathBuf;
+
+/// A position in a spec file (1-based line and column).
+#[derive(Clone, Debug, PartialEq, Eq, Default)]
+pub struct Location {
+    pub line: usize,
+    pub column: usize,
+}
+
+/// An error in a walker spec, pointing at the offending key.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct SpecError {
+    pub file: PathBuf,
+    pub location: Location,
+    /// Dotted key path, e.g. `bodies.hip.mass`.
+    pub key: String,
+    pub message: String,
+}
+
+impl fmt::Display for SpecError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "{}:{}:{}: {}{}",
+            self.file.display(),
+            self.location.line,
+            self.location.column,
+            if self.key.is_empty() { String::new() } else { format!("key `{}`: ", self.key) },
+            self.message
+        )
+    }
+}
+
+impl std::error::Error for SpecError {}
+
+/// Errors of the code generator as a whole.
+#[derive(Debug, thiserror::Error)]
+pub enum CodegenError {
+    #[error("{0}")]
+    Spec(#[from] SpecError),
+    #[error("cannot read spec {path}: {source}")]
+    Io { path: PathBuf, source: std::io::Error },
+    #[error("{spec}: symbolic derivation failed for {what}: {message}")]
+    Derivation { spec: String, what: String, message: String },
+    #[error("{spec}: generated Rust does not parse ({message}); this is a bug in gaitlab-codegen")]
+    Emit { spec: String, message: String },
+}
+
+/// Maps byte offsets of a source text to line/column.
+#[derive(Clone, Debug)]
+pub struct LineIndex {
+    starts: Vec<usize>,
+}
+
+impl LineIndex {
+    pub fn new(text: &str) -> Self {
+        let mut starts = vec![0];
+        for (i, b) in text.bytes().enumerate() {
+            if b == b'\n' {
+                starts.push(i + 1);
+            }
+        }
+        LineIndex { starts }
+    }
+
+    pub fn locate(&self, offset: usize) -> Location {
+        let line = match self.starts.binary_search(&offset) {
+            Ok(i) => i,
+            Err(i) => i - 1,
+        };
+        Location { line: line + 1, column: offset - self.starts[line] + 1 }
+    }
+}

@@ -1,0 +1,600 @@
+//! The expression language of specs: a small, exact, parsed representation.
+//!
+//! Spec strings such as `"m_H/mu_1 + L*cos(theta1)^2"` are parsed here into [`Expr`] trees with
+//! exact rational literals. Every identifier and call carries its byte span inside the string so
+//! that validation errors point at the exact symbol. Expressions are never pasted into Rust as
+//! text: they are resolved, converted into symbolica atoms, derived, and emitted from the
+//! derived result.
+
+use std::fmt;
+
+/// An exact rational number `num/den` with `den > 0` and `gcd(num, den) = 1`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Rational {
+    pub num: i128,
+    pub den: i128,
+}
+
+fn gcd(mut a: i128, mut b: i128) -> i128 {
+    a = a.abs();
+    b = b.abs();
+    while b != 0 {
+        let t = a % b;
+        a = b;
+        b = t;
+    }
+    a
+}
+
+impl Rational {
+    pub fn new(num: i128, den: i128) -> Rational {
+        assert!(den != 0, "zero denominator");
+        let g = gcd(num, den).max(1);
+        let s = if den < 0 { -1 } else { 1 };
+        Rational { num: s * num / g, den: s * den / g }
+    }
+    pub fn int(n: i128) -> Rational {
+        Rational { num: n, den: 1 }
+    }
+    pub fn to_f64(self) -> f64 {
+        self.num as f64 / self.den as f64
+    }
+    pub fn is_int(self) -> bool {
+        self.den == 1
+    }
+
+    /// Parses a decimal literal such as `0.6`, `9.81`, `1e-10`, `2.5E3` exactly.
+    pub fn parse_decimal(s: &str) -> Option<Rational> {
+        let (mantissa, exp) = match s.find(['e', 'E']) {
+            Some(i) => (&s[..i], s[i + 1..].parse::<i32>().ok()?),
+            None => (s, 0),
+        };
+        let (int_part, frac_part) = match mantissa.find('.') {
+            Some(i) => (&mantissa[..i], &mantissa[i + 1..]),
+            None => (mantissa, ""),
+        };
+        if int_part.is_empty() && frac_part.is_empty() {
+            return None;
+        }
+        let digits = format!("{int_part}{frac_part}");
+        if !digits.bytes().all(|b| b.is_ascii_digit()) {
+            return None;
+        }
+        let mut num: i128 = digits.parse().ok()?;
+        let mut den: i128 = 1;
+        let scale = exp - frac_part.len() as i32;
+        if scale >= 0 {
+            for _ in 0..scale {
+                num = num.checked_mul(10)?;
+            }
+        } else {
+            for _ in 0..(-scale) {
+                den = den.checked_mul(10)?;
+            }
+        }
+        Some(Rational::new(num, den))
+    }
+}
+
+impl fmt::Display for Rational {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.den == 1 { write!(f, "{}", self.num) } else { write!(f, "{}/{}", self.num, self.den) }
+    }
+}
+
+/// Byte span `[start, end)` inside the expression string.
+pub type Span = (usize, usize);
+
+/// Comparison operators of side conditions and checks.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Cmp {
+    Lt,
+    Le,
+    Gt,
+    Ge,
+}
+
+impl Cmp {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Cmp::Lt => "<",
+            Cmp::Le => "<=",
+            Cmp::Gt => ">",
+            Cmp::Ge => ">=",
+        }
+    }
+}
+
+/// A parsed expression.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Expr {
+    Num(Rational),
+    Sym { name: String, span: Span },
+    Neg(Box<Expr>),
+    Add(Box<Expr>, Box<Expr>),
+    Sub(Box<Expr>, Box<Expr>),
+    Mul(Box<Expr>, Box<Expr>),
+    Div(Box<Expr>, Box<Expr>),
+    Pow(Box<Expr>, Box<Expr>),
+    Call { name: String, args: Vec<Expr>, span: Span },
+}
+
+/// A parse error with its byte offset in the expression string.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ParseError {
+    pub offset: usize,
+    pub message: String,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+enum Tok {
+    Num(Rational),
+    Ident(String),
+    Op(&'static str),
+    LParen,
+    RParen,
+    Comma,
+    End,
+}
+
+struct Lexer<'a> {
+    src: &'a str,
+    pos: usize,
+}
+
+impl<'a> Lexer<'a> {
+    fn next(&mut self) -> Result<(Tok, Span), ParseError> {
+        let bytes = self.src.as_bytes();
+        while self.pos < bytes.len() && bytes[self.pos].is_ascii_whitespace() {
+            self.pos += 1;
+        }
+        let start = self.pos;
+        if self.pos >= bytes.len() {
+            return Ok((Tok::End, (start, start)));
+        }
+        let c = bytes[self.pos];
+        let tok = if c.is_ascii_digit() || (c == b'.' && bytes.get(self.pos + 1).is_some_and(|d| d.is_ascii_digit())) {
+            let mut end = self.pos;
+            while end < bytes.len() && (bytes[end].is_ascii_digit() || bytes[end] == b'.') {
+                end += 1;
+            }
+            if end < bytes.len() && (bytes[end] == b'e' || bytes[end] == b'E') {
+                let mut e = end + 1;
+                if e < bytes.len() && (bytes[e] == b'+' || bytes[e] == b'-') {
+                    e += 1;
+                }
+                if e < bytes.len() && bytes[e].is_ascii_digit() {
+                    while e < bytes.len() && bytes[e].is_ascii_digit() {
+                        e += 1;
+                    }
+                    end = e;
+                }
+            }
+            let text = &self.src[self.pos..end];
+            let r = Rational::parse_decimal(text.trim_start_matches('+')).ok_or_else(|| ParseError {
+                offset: start,
+                message: format!("malformed or out-of-range number `{text}`"),
+            })?;
+            self.pos = end;
+            Tok::Num(r)
+        } else if c.is_ascii_alphabetic() || c == b'_' {
+            let mut end = self.pos;
+            while end < bytes.len() && (bytes[end].is_ascii_alphanumeric() || bytes[end] == b'_') {
+                end += 1;
+            }
+            let t = Tok::Ident(self.src[self.pos..end].to_string());
+            self.pos = end;
+            t
+        } else {
+            let two = self.src.get(self.pos..self.pos + 2);
+            let (op, len): (&'static str, usize) = match (c, two) {
+                (_, Some("**")) => ("^", 2),
+                (_, Some("<=")) => ("<=", 2),
+                (_, Some(">=")) => (">=", 2),
+                (b'+', _) => ("+", 1),
+                (b'-', _) => ("-", 1),
+                (b'*', _) => ("*", 1),
+                (b'/', _) => ("/", 1),
+                (b'^', _) => ("^", 1),
+                (b'<', _) => ("<", 1),
+                (b'>', _) => (">", 1),
+                (b'(', _) => {
+                    self.pos += 1;
+                    return Ok((Tok::LParen, (start, start + 1)));
+                }
+                (b')', _) => {
+                    self.pos += 1;
+                    return Ok((Tok::RParen, (start, start + 1)));
+                }
+                (b',', _) => {
+                    self.pos += 1;
+                    return Ok((Tok::Comma, (start, start + 1)));
+                }
+                _ => {
+                    let ch = self.src[self.pos..].chars().next().unwrap();
+                    return Err(ParseError { offset: start, message: format!("unexpected character `{ch}`") });
+                }
+            };
+            self.pos += len;
+            Tok::Op(op)
+        };
+        Ok((tok, (start, self.pos)))
+    }
+}
+
+struct Parser<'a> {
+    lex: Lexer<'a>,
+    tok: Tok,
+    span: Span,
+}
+
+impl<'a> Parser<'a> {
+    fn new(src: &'a str) -> Result<Self, ParseError> {
+        let mut lex = Lexer { src, pos: 0 };
+        let (tok, span) = lex.next()?;
+        Ok(Parser { lex, tok, span })
+    }
+    fn bump(&mut self) -> Result<(), ParseError> {
+        let (t, s) = self.lex.next()?;
+        self.tok = t;
+        self.span = s;
+        Ok(())
+    }
+    fn err<T>(&self, message: impl Into<String>) -> Result<T, ParseError> {
+        Err(ParseError { offset: self.span.0, message: message.into() })
+    }
+    fn describe(&self) -> String {
+        match &self.tok {
+            Tok::Num(r) => format!("number `{r}`"),
+            Tok::Ident(s) => format!("`{s}`"),
+            Tok::Op(o) => format!("`{o}`"),
+            Tok::LParen => "`(`".into(),
+            Tok::RParen => "`)`".into(),
+            Tok::Comma => "`,`".into(),
+            Tok::End => "end of expression".into(),
+        }
+    }
+
+    fn sum(&mut self) -> Result<Expr, ParseError> {
+        let mut lhs = self.product()?;
+        loop {
+            match self.tok {
+                Tok::Op("+") => {
+                    self.bump()?;
+                    lhs = Expr::Add(Box::new(lhs), Box::new(self.product()?));
+                }
+                Tok::Op("-") => {
+                    self.bump()?;
+                    lhs = Expr::Sub(Box::new(lhs), Box::new(self.product()?));
+                }
+                _ => return Ok(lhs),
+            }
+        }
+    }
+
+    fn product(&mut self) -> Result<Expr, ParseError> {
+        let mut lhs = self.unary()?;
+        loop {
+            match self.tok {
+                Tok::Op("*") => {
+                    self.bump()?;
+                    lhs = Expr::Mul(Box::new(lhs), Box::new(self.unary()?));
+                }
+                Tok::Op("/") => {
+                    self.bump()?;
+                    lhs = Expr::Div(Box::new(lhs), Box::new(self.unary()?));
+                }
+                _ => return Ok(lhs),
+            }
+        }
+    }
+
+    fn unary(&mut self) -> Result<Expr, ParseError> {
+        match self.tok {
+            Tok::Op("-") => {
+                self.bump()?;
+                Ok(Expr::Neg(Box::new(self.unary()?)))
+            }
+            Tok::Op("+") => {
+                self.bump()?;
+                self.unary()
+            }
+            _ => self.power(),
+        }
+    }
+
+    fn power(&mut self) -> Result<Expr, ParseError> {
+        let base = self.atom()?;
+        if self.tok == Tok::Op("^") {
+            self.bump()?;
+            let exp = self.unary()?;
+            return Ok(Expr::Pow(Box::new(base), Box::new(exp)));
+        }
+        Ok(base)
+    }
+
+    fn atom(&mut self) -> Result<Expr, ParseError> {
+        match self.tok.clone() {
+            Tok::Num(r) => {
+                self.bump()?;
+                Ok(Expr::Num(r))
+            }
+            Tok::Ident(name) => {
+                let span = self.span;
+                self.bump()?;
+                if self.tok == Tok::LParen {
+                    self.bump()?;
+                    let mut args = Vec::new();
+                    if self.tok != Tok::RParen {
+                        loop {
+                            args.push(self.sum()?);
+                            match self.tok {
+                                Tok::Comma => self.bump()?,
+                                Tok::RParen => break,
+                                _ => return self.err(format!("expected `,` or `)` in the arguments of `{name}`, found {}", self.describe())),
+                            }
+                        }
+                    }
+                    self.bump()?;
+                    Ok(Expr::Call { name, args, span })
+                } else {
+                    Ok(Expr::Sym { name, span })
+                }
+            }
+            Tok::LParen => {
+                self.bump()?;
+                let e = self.sum()?;
+                if self.tok != Tok::RParen {
+                    return self.err(format!("expected `)`, found {}", self.describe()));
+                }
+                self.bump()?;
+                Ok(e)
+            }
+            _ => self.err(format!("expected a number, a name or `(`, found {}", self.describe())),
+        }
+    }
+}
+
+/// Parses an expression.
+pub fn parse(src: &str) -> Result<Expr, ParseError> {
+    let mut p = Parser::new(src)?;
+    let e = p.sum()?;
+    if p.tok != Tok::End {
+        return p.err(format!("unexpected {} after the expression", p.describe()));
+    }
+    Ok(e)
+}
+
+/// Parses a comparison `lhs < rhs` (also `<=`, `>`, `>=`).
+pub fn parse_comparison(src: &str) -> Result<(Expr, Cmp, Expr), ParseError> {
+    let mut p = Parser::new(src)?;
+    let lhs = p.sum()?;
+    let cmp = match p.tok {
+        Tok::Op("<") => Cmp::Lt,
+        Tok::Op("<=") => Cmp::Le,
+        Tok::Op(">") => Cmp::Gt,
+        Tok::Op(">=") => Cmp::Ge,
+        _ => return p.err(format!("expected a comparison `<`, `<=`, `>` or `>=`, found {}", p.describe())),
+    };
+    p.bump()?;
+    let rhs = p.sum()?;
+    if p.tok != Tok::End {
+        return p.err(format!("unexpected {} after the comparison", p.describe()));
+    }
+    Ok((lhs, cmp, rhs))
+}
+
+impl Expr {
+    pub fn num(n: i128) -> Expr {
+        Expr::Num(Rational::int(n))
+    }
+    pub fn sym(name: &str) -> Expr {
+        Expr::Sym { name: name.to_string(), span: (0, 0) }
+    }
+    pub fn call(name: &str, args: Vec<Expr>) -> Expr {
+        Expr::Call { name: name.to_string(), args, span: (0, 0) }
+    }
+    #[allow(clippy::should_implement_trait)]
+    pub fn add(a: Expr, b: Expr) -> Expr {
+        Expr::Add(Box::new(a), Box::new(b))
+    }
+    #[allow(clippy::should_implement_trait)]
+    pub fn sub(a: Expr, b: Expr) -> Expr {
+        Expr::Sub(Box::new(a), Box::new(b))
+    }
+    #[allow(clippy::should_implement_trait)]
+    pub fn mul(a: Expr, b: Expr) -> Expr {
+        Expr::Mul(Box::new(a), Box::new(b))
+    }
+    #[allow(clippy::should_implement_trait)]
+    pub fn div(a: Expr, b: Expr) -> Expr {
+        Expr::Div(Box::new(a), Box::new(b))
+    }
+    #[allow(clippy::should_implement_trait)]
+    pub fn neg(a: Expr) -> Expr {
+        Expr::Neg(Box::new(a))
+    }
+    pub fn pow(a: Expr, b: Expr) -> Expr {
+        Expr::Pow(Box::new(a), Box::new(b))
+    }
+
+    /// Visits every symbol (name, span) in the expression.
+    pub fn visit_symbols(&self, f: &mut dyn FnMut(&str, Span)) {
+        match self {
+            Expr::Num(_) => {}
+            Expr::Sym { name, span } => f(name, *span),
+            Expr::Neg(a) => a.visit_symbols(f),
+            Expr::Add(a, b) | Expr::Sub(a, b) | Expr::Mul(a, b) | Expr::Div(a, b) | Expr::Pow(a, b) => {
+                a.visit_symbols(f);
+                b.visit_symbols(f);
+            }
+            Expr::Call { args, .. } => args.iter().for_each(|a| a.visit_symbols(f)),
+        }
+    }
+
+    /// Replaces symbols by expressions (`map` returns `None` to keep a symbol).
+    pub fn substitute(&self, map: &dyn Fn(&str) -> Option<Expr>) -> Expr {
+        let s = |e: &Expr| Box::new(e.substitute(map));
+        match self {
+            Expr::Num(_) => self.clone(),
+            Expr::Sym { name, .. } => map(name).unwrap_or_else(|| self.clone()),
+            Expr::Neg(a) => Expr::Neg(s(a)),
+            Expr::Add(a, b) => Expr::Add(s(a), s(b)),
+            Expr::Sub(a, b) => Expr::Sub(s(a), s(b)),
+            Expr::Mul(a, b) => Expr::Mul(s(a), s(b)),
+            Expr::Div(a, b) => Expr::Div(s(a), s(b)),
+            Expr::Pow(a, b) => Expr::Pow(s(a), s(b)),
+            Expr::Call { name, args, span } => {
+                Expr::Call { name: name.clone(), args: args.iter().map(|a| a.substitute(map)).collect(), span: *span }
+            }
+        }
+    }
+
+    /// Evaluates numerically with the given symbol values.
+    pub fn eval(&self, value: &dyn Fn(&str) -> Option<f64>) -> Result<f64, String> {
+        Ok(match self {
+            Expr::Num(r) => r.to_f64(),
+            Expr::Sym { name, .. } => value(name).ok_or_else(|| format!("no value for `{name}`"))?,
+            Expr::Neg(a) => -a.eval(value)?,
+            Expr::Add(a, b) => a.eval(value)? + b.eval(value)?,
+            Expr::Sub(a, b) => a.eval(value)? - b.eval(value)?,
+            Expr::Mul(a, b) => a.eval(value)? * b.eval(value)?,
+            Expr::Div(a, b) => a.eval(value)? / b.eval(value)?,
+            Expr::Pow(a, b) => {
+                let (x, e) = (a.eval(value)?, b.eval(value)?);
+                if e.fract() == 0.0 && e.abs() < 1e9 { x.powi(e as i32) } else { x.powf(e) }
+            }
+            Expr::Call { name, args, .. } => {
+                let v: Vec<f64> = args.iter().map(|a| a.eval(value)).collect::<Result<_, _>>()?;
+                match (name.as_str(), v.as_slice()) {
+                    ("sin", [x]) => x.sin(),
+                    ("cos", [x]) => x.cos(),
+                    ("tan", [x]) => x.tan(),
+                    ("exp", [x]) => x.exp(),
+                    ("log", [x]) => x.ln(),
+                    ("sqrt", [x]) => x.sqrt(),
+                    _ => return Err(format!("cannot evaluate `{name}` numerically")),
+                }
+            }
+        })
+    }
+}
+
+/// Precedence levels for printing.
+fn prec(e: &Expr) -> u8 {
+    match e {
+        Expr::Add(..) | Expr::Sub(..) => 1,
+        Expr::Mul(..) | Expr::Div(..) => 2,
+        Expr::Neg(..) => 3,
+        Expr::Pow(..) => 4,
+        Expr::Num(r) if r.num < 0 || !r.is_int() => 2,
+        _ => 5,
+    }
+}
+
+impl fmt::Display for Expr {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        fn wrap(f: &mut fmt::Formatter<'_>, e: &Expr, min: u8) -> fmt::Result {
+            if prec(e) < min { write!(f, "({e})") } else { write!(f, "{e}") }
+        }
+        match self {
+            Expr::Num(r) => write!(f, "{r}"),
+            Expr::Sym { name, .. } => write!(f, "{name}"),
+            Expr::Neg(a) => {
+                write!(f, "-")?;
+                wrap(f, a, 3)
+            }
+            Expr::Add(a, b) => {
+                wrap(f, a, 1)?;
+                write!(f, " + ")?;
+                wrap(f, b, 2)
+            }
+            Expr::Sub(a, b) => {
+                wrap(f, a, 1)?;
+                write!(f, " - ")?;
+                wrap(f, b, 2)
+            }
+            Expr::Mul(a, b) => {
+                wrap(f, a, 2)?;
+                write!(f, "*")?;
+                wrap(f, b, 3)
+            }
+            Expr::Div(a, b) => {
+                wrap(f, a, 2)?;
+                write!(f, "/")?;
+                wrap(f, b, 3)
+            }
+            Expr::Pow(a, b) => {
+                wrap(f, a, 5)?;
+                write!(f, "^")?;
+                wrap(f, b, 4)
+            }
+            Expr::Call { name, args, .. } => {
+                write!(f, "{name}(")?;
+                for (i, a) in args.iter().enumerate() {
+                    if i > 0 {
+                        write!(f, ", ")?;
+                    }
+                    write!(f, "{a}")?;
+                }
+                write!(f, ")")
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn precedence_and_associativity() {
+        assert_eq!(parse("1 - 2 - 3").unwrap().to_string(), "1 - 2 - 3");
+        assert_eq!(parse("1 - (2 - 3)").unwrap().to_string(), "1 - (2 - 3)");
+        assert_eq!(parse("-x^2").unwrap(), Expr::neg(Expr::pow(Expr::sym("x"), Expr::num(2))));
+        assert_eq!(parse("x^-1").unwrap(), Expr::pow(Expr::sym("x"), Expr::neg(Expr::num(1))));
+        assert_eq!(parse("2^3^2").unwrap().eval(&|_| None).unwrap(), 512.0);
+        assert_eq!(parse("a/b*c").unwrap().to_string(), "a/b*c");
+        assert_eq!(parse("a/(b*c)").unwrap().to_string(), "a/(b*c)");
+        assert_eq!(parse("x**2").unwrap(), parse("x^2").unwrap());
+    }
+
+    #[test]
+    fn decimals_are_exact() {
+        assert_eq!(Rational::parse_decimal("0.6").unwrap(), Rational::new(3, 5));
+        assert_eq!(Rational::parse_decimal("9.81").unwrap(), Rational::new(981, 100));
+        assert_eq!(Rational::parse_decimal("1e-10").unwrap(), Rational::new(1, 10_000_000_000));
+        assert_eq!(Rational::parse_decimal("2.5E3").unwrap(), Rational::int(2500));
+        assert!(Rational::parse_decimal("1e60").is_none());
+    }
+
+    #[test]
+    fn spans_point_at_symbols() {
+        let e = parse("m_H*cos(thta1)").unwrap();
+        let mut seen = vec![];
+        e.visit_symbols(&mut |n, s| seen.push((n.to_string(), s)));
+        assert_eq!(seen, vec![("m_H".to_string(), (0, 3)), ("thta1".to_string(), (8, 13))]);
+    }
+
+    #[test]
+    fn errors_have_offsets() {
+        assert_eq!(parse("a + * b").unwrap_err().offset, 4);
+        assert_eq!(parse("sin(a").unwrap_err().offset, 5);
+        assert_eq!(parse("a $ b").unwrap_err().offset, 2);
+        assert!(parse_comparison("a + b").is_err());
+        let (l, c, r) = parse_comparison("theta2 < -0.1").unwrap();
+        assert_eq!((l.to_string(), c, r.to_string()), ("theta2".into(), Cmp::Lt, "-1/10".into()));
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn print_parse_roundtrip(a in -50i64..50, b in 1i64..50, c in -5i64..5) {
+            let src = format!("({a}/{b} - x*y^{c})/(z + {b}) - -w");
+            let e = parse(&src).unwrap();
+            let again = parse(&e.to_string()).unwrap();
+            let val = |n: &str| Some(match n { "x" => 1.3, "y" => 0.7, "z" => 2.1, _ => -0.4 });
+            let (v1, v2) = (e.eval(&val).unwrap(), again.eval(&val).unwrap());
+            proptest::prop_assert!((v1 - v2).abs() <= 1e-12 * v1.abs().max(1.0));
+        }
+    }
+}

@@ -1,0 +1,55 @@
+//! gaitlab-codegen: from a walker spec (TOML) to derived, compiled equations of motion.
+//!
+//! [`resolve`] parses and validates a spec without any symbolic algebra; with the default
+//! `symbolic` feature, [`generate`] derives the Lagrangian equations with symbolica and emits
+//! a Rust module and a Markdown equations document.
+//!
+//! Symbolica runs restricted without a licence key: one thread of one process at a time. Call
+//! [`generate`] from a single thread (the build script does).
+
+pub mod error;
+pub mod expr;
+pub mod latex;
+pub mod resolve;
+pub mod spec;
+
+#[cfg(feature = "symbolic")]
+pub mod derive;
+#[cfg(feature = "symbolic")]
+pub mod doc;
+#[cfg(feature = "symbolic")]
+pub mod emit;
+#[cfg(feature = "symbolic")]
+pub mod symbolic;
+
+pub use error::{CodegenError, Location, SpecError};
+pub use resolve::{load, resolve_text, Model};
+
+/// Version of the generator, written into every generated file.
+pub const GENERATOR_VERSION: &str = env!("CARGO_PKG_VERSION");
+
+/// The outputs generated for one spec.
+#[derive(Clone, Debug)]
+pub struct Generated {
+    /// Model (and Rust module) name.
+    pub name: String,
+    /// The Rust module.
+    pub rust: String,
+    /// The Markdown equations document.
+    pub doc: String,
+    /// Seconds spent in the symbolic derivation and emission.
+    pub seconds: f64,
+}
+
+/// Loads, validates and derives a spec. `source_name` is how generated files refer to the spec
+/// (e.g. `specs/pw.toml`).
+#[cfg(feature = "symbolic")]
+pub fn generate(path: &std::path::Path, source_name: &str) -> Result<Generated, CodegenError> {
+    let start = std::time::Instant::now();
+    let model = load(path)?;
+    let br = symbolic::Bridge::new(&model);
+    let eq = derive::derive(&model, &br);
+    let rust = emit::emit(&model, &eq, &br, source_name)?.rust;
+    let doc = doc::document(&model, &eq, &br, source_name);
+    Ok(Generated { name: model.name.clone(), rust, doc, seconds: start.elapsed().as_secs_f64() })
+}

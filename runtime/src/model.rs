@@ -1,0 +1,327 @@
+//! The contract between generated walker code and the runtime.
+//!
+//! `gaitlab-codegen` turns a spec into a module with a unit struct implementing [`Model`]:
+//! static metadata ([`ModelInfo`]) plus the derived equations, each generic over [`Scalar`] so
+//! the runtime can evaluate them in `f64` or in dual numbers. Coordinates are always the full
+//! set declared in the spec; a mode *locks* some of them (holds them fixed with zero velocity)
+//! and activates holonomic constraints. The dynamics of a mode are
+//!
+//! ```text
+//! M_ff(q) q̈_f + N_ff(q, q̇) q̇_f + V′_f(q) = G_fᵀ λ,      G_f q̈_f = −Ġ q̇      (thesis 3.18, 5.23–5.24)
+//! ```
+//!
+//! where `f` are the mode's free coordinates and `G` the Jacobian of its active constraints.
+
+use crate::scalar::Scalar;
+
+/// Crossing direction of a guard.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Crossing {
+    Rising,
+    Falling,
+    Either,
+}
+
+/// Documentation of one parameter of a spec.
+#[derive(Clone, Copy, Debug)]
+pub struct ParamInfo {
+    pub name: &'static str,
+    pub default: f64,
+    pub unit: &'static str,
+    pub doc: &'static str,
+    /// For per-leg parameters (`mu_A`): the base name (`mu`) and the leg index (0 = A).
+    pub leg: Option<(&'static str, usize)>,
+    /// Line of the spec where the parameter is declared (for error messages).
+    pub line: u32,
+}
+
+/// A derived parameter (an expression of parameters), documented for users.
+#[derive(Clone, Copy, Debug)]
+pub struct DerivedInfo {
+    pub name: &'static str,
+    pub unit: &'static str,
+    pub doc: &'static str,
+    pub expr: &'static str,
+}
+
+#[derive(Clone, Copy, Debug)]
+pub struct CoordInfo {
+    pub name: &'static str,
+    pub unit: &'static str,
+    pub doc: &'static str,
+}
+
+/// Which physical leg plays which role. `roles[r]` is the leg (0 = A, 1 = B) in role `r`;
+/// role 0 is the stance leg at the start of a step.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct LegAssignment(pub u8);
+
+impl LegAssignment {
+    /// Leg A in role 1 (stance), leg B in role 2.
+    pub const A_STANCE: LegAssignment = LegAssignment(0);
+    pub const B_STANCE: LegAssignment = LegAssignment(1);
+    pub fn swapped(self) -> Self {
+        LegAssignment(1 - self.0)
+    }
+    /// The physical leg (0 = A, 1 = B) in role `role` (0 = stance/role 1, 1 = swing/role 2).
+    pub fn leg_in_role(self, role: usize) -> usize {
+        (self.0 as usize + role) % 2
+    }
+    pub fn stance_leg(self) -> usize {
+        self.leg_in_role(0)
+    }
+}
+
+#[derive(Clone, Copy, Debug)]
+pub struct LegsInfo {
+    /// Physical legs, e.g. `["A", "B"]`.
+    pub names: [&'static str; 2],
+    /// Role suffixes used in expressions, e.g. `["1", "2"]`.
+    pub roles: [&'static str; 2],
+    /// Base names of per-leg parameters, e.g. `["mu", "beta", "R"]`.
+    pub per_leg: &'static [&'static str],
+}
+
+/// What happens when a guard fires.
+#[derive(Clone, Copy, Debug)]
+pub enum GuardAction {
+    /// Apply `reset` (index into [`ModelInfo::resets`], if any) and continue in mode `next`.
+    Transition { next: usize, reset: Option<usize> },
+    /// Stop: the walker failed (fell, took off, ...). `message` explains why.
+    Fail { message: &'static str },
+}
+
+#[derive(Clone, Copy, Debug)]
+pub struct GuardInfo {
+    pub name: &'static str,
+    /// Index of the guard function ([`Model::guard`]).
+    pub function: usize,
+    pub direction: Crossing,
+    /// Indices of side conditions ([`Model::condition`]) that must all be positive.
+    pub conditions: &'static [usize],
+    pub action: GuardAction,
+    /// Human-readable guard and conditions, as written in the spec.
+    pub text: &'static str,
+}
+
+#[derive(Clone, Copy, Debug)]
+pub struct ModeInfo {
+    pub name: &'static str,
+    /// Coordinates held fixed (with zero velocity) in this mode.
+    pub locked: &'static [usize],
+    /// Free coordinates (complement of `locked`, in declaration order).
+    pub free: &'static [usize],
+    /// Active holonomic constraints (indices into [`ModelInfo::constraints`]).
+    pub constraints: &'static [usize],
+    pub guards: &'static [GuardInfo],
+}
+
+/// The velocity jump at a reset.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ImpactLaw {
+    /// Velocities are carried over unchanged (only projected onto the new mode).
+    None,
+    /// Perfectly plastic impact: `M (q̇⁺ − q̇⁻) = Gᵀ Λ`, `G q̇⁺ = 0` (no slip, no bounce).
+    Plastic,
+    /// Kinetic energy is kept: the plastic impulses plus a push-off impulse along the
+    /// generalized coordinate `push_off`, sized so that `K⁺ = K⁻` (thesis 5.1.3, as read in
+    /// docs/models.md).
+    EnergyConserving { push_off: usize },
+}
+
+#[derive(Clone, Copy, Debug)]
+pub struct ResetInfo {
+    pub name: &'static str,
+    /// Coordinates whose positions are assigned before the impact ([`Model::reset_set`]).
+    pub set: &'static [usize],
+    pub law: ImpactLaw,
+    /// Constraints that become active at the impact and carry its impulse.
+    pub contact: &'static [usize],
+    /// Coordinates free during the impact in addition to the next mode's free coordinates
+    /// (e.g. the stance foot's position when the trailing foot leaves the ground).
+    pub release: &'static [usize],
+    /// Legs exchange roles after the impact (the swing leg becomes the stance leg).
+    pub swap_legs: bool,
+    /// Whether a relabelling map is applied after the impact ([`Model::reset_map`]).
+    pub has_map: bool,
+}
+
+#[derive(Clone, Copy, Debug)]
+pub struct ConstraintInfo {
+    pub name: &'static str,
+    pub rows: usize,
+    /// Offset of the first row in the stacked constraint vector.
+    pub offset: usize,
+}
+
+#[derive(Clone, Copy, Debug)]
+pub struct PointInfo {
+    pub name: &'static str,
+    pub doc: &'static str,
+}
+
+#[derive(Clone, Copy, Debug)]
+pub struct ScalarInfo {
+    pub name: &'static str,
+    pub unit: &'static str,
+    pub doc: &'static str,
+}
+
+#[derive(Clone, Copy, Debug)]
+pub struct CheckInfo {
+    pub text: &'static str,
+    pub message: &'static str,
+    /// Parameters the check depends on (named in the error).
+    pub params: &'static [&'static str],
+    pub line: u32,
+}
+
+/// Gait-level settings of a spec: where a step begins, the initial guess, limits.
+#[derive(Clone, Copy, Debug)]
+pub struct GaitInfo {
+    /// Mode in which a step begins.
+    pub start_mode: usize,
+    /// The guard (mode index, guard index within the mode) whose firing ends a step; the
+    /// Poincaré section is the state just after its reset.
+    pub section: (usize, usize),
+    /// Guard after which the *leading* foot touches down (for gait characteristics): (mode, guard).
+    pub touchdown: (usize, usize),
+    /// Guard at which the trailing foot lifts off, if it is not the same as `touchdown`.
+    pub liftoff: Option<(usize, usize)>,
+    /// Parameter holding the total mechanical energy, for conservative walkers.
+    pub energy_param: Option<usize>,
+    /// Longest a step may last before the walker is declared stuck (model time).
+    pub max_step_time: f64,
+    /// Output point giving the hip position (for speed and plots).
+    pub hip_point: usize,
+    /// Output points giving the contact points of the stance and swing feet.
+    pub stance_contact_point: usize,
+    pub swing_contact_point: usize,
+    /// Scalar outputs for the stance and swing leg angles from the slope normal (for the
+    /// inter-leg angle and plots).
+    pub interleg_angle: usize,
+}
+
+/// Static description of a generated model.
+#[derive(Clone, Copy, Debug)]
+pub struct ModelInfo {
+    pub name: &'static str,
+    pub title: &'static str,
+    pub spec_file: &'static str,
+    /// FNV-1a hash of the spec text the code was generated from.
+    pub spec_hash: u64,
+    pub generator: &'static str,
+    pub parameters: &'static [ParamInfo],
+    pub derived: &'static [DerivedInfo],
+    pub legs: Option<LegsInfo>,
+    pub coordinates: &'static [CoordInfo],
+    pub modes: &'static [ModeInfo],
+    pub resets: &'static [ResetInfo],
+    pub constraints: &'static [ConstraintInfo],
+    pub points: &'static [PointInfo],
+    pub scalars: &'static [ScalarInfo],
+    pub checks: &'static [CheckInfo],
+    pub gait: Option<GaitInfo>,
+    /// Initial guess at the section (leg A in stance): full coordinate vector.
+    pub guess_q: &'static [f64],
+    pub guess_qd: &'static [f64],
+    /// Masses of all bodies, by name (validated positive).
+    pub bodies: &'static [&'static str],
+}
+
+impl ModelInfo {
+    pub fn nq(&self) -> usize {
+        self.coordinates.len()
+    }
+    pub fn param_index(&self, name: &str) -> Option<usize> {
+        self.parameters.iter().position(|p| p.name == name)
+    }
+    pub fn coord_index(&self, name: &str) -> Option<usize> {
+        self.coordinates.iter().position(|c| c.name == name)
+    }
+    pub fn point_index(&self, name: &str) -> Option<usize> {
+        self.points.iter().position(|c| c.name == name)
+    }
+    pub fn scalar_index(&self, name: &str) -> Option<usize> {
+        self.scalars.iter().position(|c| c.name == name)
+    }
+    pub fn n_constraint_rows(&self) -> usize {
+        self.constraints.iter().map(|c| c.rows).sum()
+    }
+    pub fn default_params(&self) -> Vec<f64> {
+        self.parameters.iter().map(|p| p.default).collect()
+    }
+}
+
+/// A generated walker model. All array arguments are full-length (every coordinate); matrices
+/// are row-major `nq × nq`. `B` is the parameter set bound to a leg assignment.
+pub trait Model: Send + Sync + 'static {
+    /// Parameters bound to a leg assignment, with every derived parameter evaluated.
+    type Bound: Clone + Send + Sync + std::fmt::Debug;
+
+    fn info(&self) -> &'static ModelInfo;
+
+    /// Bind raw parameter values (in [`ModelInfo::parameters`] order) to a leg assignment.
+    fn bind(&self, params: &[f64], legs: LegAssignment) -> Self::Bound;
+
+    /// Value of check `i` ([`ModelInfo::checks`]); the check holds when the value is > 0.
+    fn check(&self, i: usize, params: &[f64]) -> f64;
+
+    /// Masses of the bodies (for validation), in [`ModelInfo::bodies`] order.
+    fn body_masses(&self, b: &Self::Bound, out: &mut [f64]);
+
+    /// Mass matrix M(q) (thesis 3.17).
+    fn mass_matrix<S: Scalar>(&self, b: &Self::Bound, q: &[S], out: &mut [S]);
+    /// Coriolis/centrifugal matrix N(q, q̇) in Christoffel form (Ṁ − 2N skew-symmetric).
+    fn coriolis_matrix<S: Scalar>(&self, b: &Self::Bound, q: &[S], qd: &[S], out: &mut [S]);
+    /// Gradient of the potential V′(q) (thesis 3.21).
+    fn potential_gradient<S: Scalar>(&self, b: &Self::Bound, q: &[S], out: &mut [S]);
+    fn kinetic_energy<S: Scalar>(&self, b: &Self::Bound, q: &[S], qd: &[S]) -> S;
+    fn potential_energy<S: Scalar>(&self, b: &Self::Bound, q: &[S]) -> S;
+
+    /// Reduced dynamics of `mode`: the free-free block of M (row-major `nf × nf`) and the
+    /// free part of `N q̇ + V′` with the locked velocities zero (length `nf`). `qd` is full
+    /// length; locked entries are ignored.
+    fn mode_dynamics<S: Scalar>(
+        &self,
+        mode: usize,
+        b: &Self::Bound,
+        q: &[S],
+        qd: &[S],
+        m_out: &mut [S],
+        h_out: &mut [S],
+    );
+
+    /// Constraint `c`: its value (length `rows`), Jacobian (row-major `rows × nq`) and the
+    /// velocity-product term `Ġ q̇` (length `rows`).
+    fn constraint<S: Scalar>(&self, c: usize, b: &Self::Bound, q: &[S], out: &mut [S]);
+    fn constraint_jacobian<S: Scalar>(&self, c: usize, b: &Self::Bound, q: &[S], out: &mut [S]);
+    fn constraint_bias<S: Scalar>(&self, c: usize, b: &Self::Bound, q: &[S], qd: &[S], out: &mut [S]);
+
+    /// Guard function `g` at (q, q̇).
+    fn guard<S: Scalar>(&self, g: usize, b: &Self::Bound, q: &[S], qd: &[S]) -> S;
+    /// Side condition `c` at (q, q̇): holds when positive.
+    fn condition(&self, c: usize, b: &Self::Bound, q: &[f64], qd: &[f64]) -> f64;
+
+    /// Positions assigned before the impact of reset `r`: writes the full coordinate vector.
+    fn reset_set<S: Scalar>(&self, r: usize, b: &Self::Bound, q: &[S], out: &mut [S]);
+    /// Relabelling map of reset `r` applied after the impact: writes the full new coordinate
+    /// vector (evaluated with the pre-swap parameters).
+    fn reset_map<S: Scalar>(&self, r: usize, b: &Self::Bound, q: &[S], out: &mut [S]);
+
+    /// Output point `i`: position (X, Y) in the slope frame, its Jacobian (row-major `2 × nq`)
+    /// and `J̇ q̇` (length 2).
+    fn point<S: Scalar>(&self, i: usize, b: &Self::Bound, q: &[S], out: &mut [S; 2]);
+    fn point_jacobian<S: Scalar>(&self, i: usize, b: &Self::Bound, q: &[S], out: &mut [S]);
+    fn point_bias<S: Scalar>(&self, i: usize, b: &Self::Bound, q: &[S], qd: &[S], out: &mut [S; 2]);
+    /// Scalar output `i` at (q, q̇).
+    fn scalar<S: Scalar>(&self, i: usize, b: &Self::Bound, q: &[S], qd: &[S]) -> S;
+
+    /// Total mass and the slope-frame gravity vector (per unit mass), for ground reaction forces.
+    fn total_mass(&self, b: &Self::Bound) -> f64;
+    fn gravity(&self, b: &Self::Bound) -> [f64; 2];
+    /// Centre of mass position, Jacobian (2 × nq) and J̇q̇.
+    fn com<S: Scalar>(&self, b: &Self::Bound, q: &[S], out: &mut [S; 2]);
+    fn com_jacobian<S: Scalar>(&self, b: &Self::Bound, q: &[S], out: &mut [S]);
+    fn com_bias<S: Scalar>(&self, b: &Self::Bound, q: &[S], qd: &[S], out: &mut [S; 2]);
+}

@@ -1,0 +1,788 @@
+//! Adaptive explicit Runge–Kutta integration with dense output and event location.
+//!
+//! Two embedded pairs of Dormand and Prince are provided, implemented after Hairer's codes
+//! `dopri5.f` and `dop853.f` (E. Hairer, S. P. Nørsett, G. Wanner, *Solving Ordinary
+//! Differential Equations I*, 2nd ed., Springer 1993, sections II.4–II.6):
+//!
+//! * [`Method::Dopri5`]: DOPRI5(4), order 5 with a 4th-order embedded estimate, FSAL, and the
+//!   4th-order continuous extension of `dopri5.f` (`CONTD5`, no extra stage);
+//! * [`Method::Dop853`]: DOP853, order 8 with the 5th/3rd-order combined error estimate of
+//!   section II.10, FSAL, and the 7th-order continuous extension of `dop853.f` (`CONTD8`),
+//!   which needs three extra stages. Those are evaluated lazily, only for accepted steps whose
+//!   dense output is actually used (an observer, a guard sign change, or `guard_samples > 0`).
+//!
+//! Step-size control is Hairer's: `h_new = h · min(fac_max, max(fac_min, 0.9 / (err^α ·
+//! err_old^-β)))`, α = 1/5 − 0.75β with Lund's β = 0.04 for DOPRI5, α = 1/8 and β = 0 for DOP853,
+//! no increase right after a rejection, and the automatic initial step of `HINIT`. The error
+//! norm is the RMS over the error-controlled components (see [`Options::error_dims`]) of the
+//! local error estimate scaled by `atol + rtol · max(|y0_i|, |y1_i|)`.
+//!
+//! # Events
+//! An [`EventSet`] provides guard functions `g_i(t, y)`; every event is terminal. After each
+//! accepted step the guards are sampled at the step end and at [`Options::guard_samples`]
+//! equally spaced interior points of the dense output (the step start is the previous step's
+//! end). A sign change between two consecutive samples in the allowed [`Direction`] brackets
+//! a crossing, which is located on the dense output by Brent's method to
+//! [`Options::event_tol`]; the reported time is the end of the final bracket on the far
+//! (post-crossing) side, so a continuation from the returned state does not see the same
+//! crossing again. [`EventSet::accept`] may veto a located crossing; the search then continues
+//! with later brackets, of that guard and of the others, and the earliest accepted crossing is
+//! reported. Zeros are handled as follows:
+//!
+//! * a guard exactly `0.0` at the initial time has no sign yet: its first nonzero sample gives
+//!   the reference sign, so a crossing at `t0` itself is never reported (restart after a
+//!   reset map that left the state on the switching surface);
+//! * a sample exactly `0.0` later on is the crossing point of its bracket: the sign change is
+//!   judged between the nonzero samples before and after it (a touch that returns to the same
+//!   sign is no crossing), and the crossing is reported at the zero sample itself (at the last
+//!   one if several consecutive samples are zero).
+//!
+//! Directions refer to the direction of integration: [`Direction::Rising`] means the guard
+//! goes from negative to positive as the integration proceeds (also when integrating
+//! backwards in time).
+//!
+//! Two crossings of one guard between consecutive samples cancel and are not seen; raise
+//! `guard_samples` where that can happen (for instance a guard that starts at zero, leaves it
+//! and comes back within the first step). In particular, after a reset that leaves a guard at
+//! zero, do not warm-start with an `h0` longer than the guard's next excursion: with
+//! `h0 = None` the automatic initial step is short.
+
+mod dop853;
+mod dopri5;
+mod events;
+
+use dop853::Dop853;
+use dopri5::Dopri5;
+
+/// The right-hand side of the first-order system `y' = f(t, y)`.
+pub trait OdeRhs {
+    type Error: std::fmt::Debug;
+    /// Dimension of the state.
+    fn dim(&self) -> usize;
+    /// dy = f(t, y)
+    fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), Self::Error>;
+}
+
+/// The crossing direction an event reacts to, along the direction of integration.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Direction {
+    /// g goes from < 0 to > 0.
+    Rising,
+    /// g goes from > 0 to < 0.
+    Falling,
+    /// Either crossing.
+    Either,
+}
+
+impl Direction {
+    /// Whether a crossing (rising if `rising`, else falling) is reported for this direction.
+    #[inline]
+    pub fn admits(self, rising: bool) -> bool {
+        match self {
+            Direction::Rising => rising,
+            Direction::Falling => !rising,
+            Direction::Either => true,
+        }
+    }
+}
+
+/// A set of (terminal) events: guard functions with crossing directions and side conditions.
+pub trait EventSet<R: OdeRhs + ?Sized> {
+    /// Number of guards.
+    fn count(&self) -> usize;
+    /// Crossing direction guard `i` reacts to.
+    fn direction(&self, i: usize) -> Direction;
+    /// all guard values at (t, y) into out[..count()]
+    fn guards(&mut self, rhs: &mut R, t: f64, y: &[f64], out: &mut [f64]);
+    /// side conditions at a located crossing of guard i; false = ignore this crossing
+    fn accept(&mut self, rhs: &mut R, i: usize, t: f64, y: &[f64]) -> bool;
+}
+
+/// an event set with no events
+#[derive(Clone, Copy, Debug, Default)]
+pub struct NoEvents;
+
+impl<R: OdeRhs + ?Sized> EventSet<R> for NoEvents {
+    fn count(&self) -> usize {
+        0
+    }
+    fn direction(&self, _i: usize) -> Direction {
+        Direction::Either
+    }
+    fn guards(&mut self, _rhs: &mut R, _t: f64, _y: &[f64], _out: &mut [f64]) {}
+    fn accept(&mut self, _rhs: &mut R, _i: usize, _t: f64, _y: &[f64]) -> bool {
+        true
+    }
+}
+
+/// The Runge–Kutta pair.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Method {
+    /// Dormand–Prince 5(4), `dopri5.f`.
+    Dopri5,
+    /// Dormand–Prince 8(5,3), `dop853.f`.
+    Dop853,
+}
+
+/// Integration options.
+#[derive(Clone, Debug)]
+pub struct Options {
+    /// Default [`Method::Dop853`].
+    pub method: Method,
+    /// Relative tolerance, default 1e-10.
+    pub rtol: f64,
+    /// Absolute tolerance, default 1e-10.
+    pub atol: f64,
+    /// initial step; None = Hairer's automatic guess
+    pub h0: Option<f64>,
+    /// Largest step size, default `f64::INFINITY`.
+    pub hmax: f64,
+    /// Largest number of attempted (accepted + rejected) steps in one call, default 100_000.
+    pub max_steps: usize,
+    /// error control only on the first k components (variational equations appended after
+    /// the state); None = all
+    pub error_dims: Option<usize>,
+    /// absolute tolerance in time for located crossings, default 1e-13
+    pub event_tol: f64,
+    /// number of interior dense-output samples per step at which guards are also evaluated,
+    /// to catch two crossings inside one step; default 0 (endpoints only)
+    pub guard_samples: usize,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            method: Method::Dop853,
+            rtol: 1e-10,
+            atol: 1e-10,
+            h0: None,
+            hmax: f64::INFINITY,
+            max_steps: 100_000,
+            error_dims: None,
+            event_tol: 1e-13,
+            guard_samples: 0,
+        }
+    }
+}
+
+/// Work counters of one call.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
+pub struct Stats {
+    /// Accepted steps.
+    pub steps: usize,
+    /// Rejected steps (error test failed, or a non-finite trial).
+    pub rejected: usize,
+    /// Calls of [`OdeRhs::rhs`].
+    pub rhs_evals: usize,
+    /// Calls of [`EventSet::guards`].
+    pub guard_evals: usize,
+}
+
+/// A located, accepted crossing.
+#[derive(Clone, Debug)]
+pub struct EventHit {
+    /// Index of the guard.
+    pub index: usize,
+    /// Crossing time.
+    pub t: f64,
+}
+
+/// Result of [`Solver::integrate`].
+#[derive(Clone, Debug)]
+pub struct Outcome {
+    /// final time (event time, or t_end)
+    pub t: f64,
+    /// state at t (from dense output if an event)
+    pub y: Vec<f64>,
+    /// None if t_end was reached
+    pub event: Option<EventHit>,
+    /// last accepted step size (to warm-start the next call); the full step also when the
+    /// event lies inside it, the shortened one when the last step was clipped to `t_end`
+    pub h_last: f64,
+    /// the step size the controller proposed after the last accepted step (unsigned); the
+    /// better warm start after a call that ended at `t_end` with a clipped step
+    pub h_next: f64,
+    /// Work counters.
+    pub stats: Stats,
+}
+
+/// Integration failures.
+#[derive(Debug, thiserror::Error)]
+pub enum IntegrateError<E: std::fmt::Debug> {
+    #[error("right-hand side failed at t = {t}: {source:?}")]
+    Rhs { t: f64, source: E },
+    #[error("step size {h:e} became too small at t = {t}")]
+    StepTooSmall { t: f64, h: f64 },
+    #[error("more than {max_steps} steps before t = {t}")]
+    MaxSteps { t: f64, max_steps: usize },
+    #[error("state became non-finite at t = {t}")]
+    NonFinite { t: f64 },
+}
+
+/// An accepted step's continuous extension, handed to observers.
+///
+/// Valid on `[t0, t1]`; `t1` is the step end, or the event time on the last step of a call
+/// that stopped at an event.
+pub struct DenseStep<'a> {
+    method: Method,
+    t0: f64,
+    t1: f64,
+    h: f64,
+    dim: usize,
+    cont: &'a [f64],
+}
+
+impl DenseStep<'_> {
+    /// Start of the step.
+    pub fn t0(&self) -> f64 {
+        self.t0
+    }
+    /// End of the valid range (step end, or event time).
+    pub fn t1(&self) -> f64 {
+        self.t1
+    }
+    /// Full size of the accepted step (`t0 + h` is the step end even if `t1` is an event time).
+    pub fn h(&self) -> f64 {
+        self.h
+    }
+    /// Dimension of the state.
+    pub fn dim(&self) -> usize {
+        self.dim
+    }
+    /// The method whose continuous extension this is.
+    pub fn method(&self) -> Method {
+        self.method
+    }
+    /// The interpolated state at `t` into `out[..dim]` (`t` should lie in `[t0, t1]`).
+    pub fn eval(&self, t: f64, out: &mut [f64]) {
+        let theta = (t - self.t0) / self.h;
+        let out = &mut out[..self.dim];
+        match self.method {
+            Method::Dopri5 => Dopri5::eval(theta, self.cont, self.dim, out),
+            Method::Dop853 => Dop853::eval(theta, self.cont, self.dim, out),
+        }
+    }
+}
+
+/// Tolerances of the error norm.
+struct Tol {
+    atol: f64,
+    rtol: f64,
+    /// Number of leading components under error control.
+    nerr: usize,
+}
+
+/// One embedded Runge–Kutta pair with its continuous extension (implemented by zero-sized
+/// types so that the driver is monomorphized per method).
+trait Scheme {
+    const METHOD: Method;
+    /// Order used by the initial step guess (`IORD` of `HINIT`).
+    const ORDER: i32;
+    /// Stage vectors held in the work buffer (including the dense-output stages).
+    const STAGES: usize;
+    /// Index of the stage holding f(t + h, y1) after [`Scheme::finish`] (FSAL).
+    const FSAL: usize;
+    /// Coefficient vectors of the continuous extension.
+    const NCONT: usize;
+    /// Exponent α of the controller.
+    const EXPO1: f64;
+    /// Lund stabilisation exponent β.
+    const BETA: f64;
+    /// Smallest step ratio h_new / h.
+    const FAC_MIN: f64;
+    /// Largest step ratio h_new / h.
+    const FAC_MAX: f64;
+
+    /// `err^α` (α = `EXPO1`); overridden where a cheaper exact form exists.
+    #[inline]
+    fn pow_expo1(err: f64) -> f64 {
+        err.powf(Self::EXPO1)
+    }
+    /// `x^β` (β = `BETA`).
+    #[inline]
+    fn pow_beta(x: f64) -> f64 {
+        x.powf(Self::BETA)
+    }
+
+    /// Computes the stages 2.. of a step from (t, y) of size `h` (stage 1, f(t, y), is in
+    /// `k[..n]`), the new state into `y1`, and returns the scaled error norm. `t1` is the
+    /// step end (exactly `t + h` up to the clipping of the last step).
+    #[allow(clippy::too_many_arguments)]
+    fn attempt<R: OdeRhs>(
+        rhs: &mut R,
+        t: f64,
+        t1: f64,
+        h: f64,
+        y: &[f64],
+        k: &mut [f64],
+        y1: &mut [f64],
+        ytmp: &mut [f64],
+        tol: &Tol,
+        evals: &mut usize,
+    ) -> Result<f64, IntegrateError<R::Error>>;
+
+    /// After the error test passed: make `k[FSAL]` hold f(t1, y1).
+    fn finish<R: OdeRhs>(
+        rhs: &mut R,
+        t1: f64,
+        y1: &[f64],
+        k: &mut [f64],
+        evals: &mut usize,
+    ) -> Result<(), IntegrateError<R::Error>>;
+
+    /// Coefficients of the continuous extension of an accepted step into `cont`.
+    #[allow(clippy::too_many_arguments)]
+    fn dense<R: OdeRhs>(
+        rhs: &mut R,
+        t: f64,
+        h: f64,
+        y: &[f64],
+        y1: &[f64],
+        k: &mut [f64],
+        ytmp: &mut [f64],
+        cont: &mut [f64],
+        evals: &mut usize,
+    ) -> Result<(), IntegrateError<R::Error>>;
+
+    /// Evaluates the continuous extension at `theta = (t - t0) / h`.
+    fn eval(theta: f64, cont: &[f64], n: usize, out: &mut [f64]);
+}
+
+/// Safety factor of the step-size controller.
+const SAFE: f64 = 0.9;
+/// Unit roundoff as used by Hairer's codes for the step-too-small test.
+const UROUND: f64 = 2.3e-16;
+/// Consecutive non-finite trial steps after which the integration gives up.
+const MAX_NONFINITE: usize = 50;
+
+/// `dst = y + h * Σ a_j k_j` over the nonzero entries `(j, a_j)` of a tableau row.
+#[inline(always)]
+fn combine(dst: &mut [f64], y: &[f64], h: f64, row: &[(usize, f64)], k: &[f64], n: usize) {
+    for i in 0..n {
+        let mut acc = 0.0;
+        for &(j, a) in row {
+            acc += a * k[j * n + i];
+        }
+        dst[i] = y[i] + h * acc;
+    }
+}
+
+/// Evaluates the right-hand side into stage `s` of `k`.
+#[inline(always)]
+fn eval_stage<R: OdeRhs>(
+    rhs: &mut R,
+    t: f64,
+    y: &[f64],
+    k: &mut [f64],
+    s: usize,
+    n: usize,
+    evals: &mut usize,
+) -> Result<(), IntegrateError<R::Error>> {
+    *evals += 1;
+    rhs.rhs(t, y, &mut k[s * n..(s + 1) * n])
+        .map_err(|source| IntegrateError::Rhs { t, source })
+}
+
+/// Hairer's initial step guess (`HINIT` of `dopri5.f` / `dop853.f`): an explicit Euler step
+/// of size 0.01 · ‖y0‖ / ‖f0‖ estimates the second derivative, and h is chosen such that
+/// h^order · max(‖f0‖, ‖y''‖) = 0.01, at most 100 times the Euler step and `hmax`.
+#[allow(clippy::too_many_arguments)]
+fn initial_step<R: OdeRhs>(
+    rhs: &mut R,
+    t: f64,
+    y: &[f64],
+    f0: &[f64],
+    posneg: f64,
+    order: i32,
+    hmax: f64,
+    tol: &Tol,
+    y1: &mut [f64],
+    f1: &mut [f64],
+    evals: &mut usize,
+) -> Result<f64, IntegrateError<R::Error>> {
+    let n = y.len();
+    let (mut dnf, mut dny) = (0.0, 0.0);
+    for i in 0..tol.nerr {
+        let sk = tol.atol + tol.rtol * y[i].abs();
+        dnf += (f0[i] / sk).powi(2);
+        dny += (y[i] / sk).powi(2);
+    }
+    let mut h = if dnf <= 1e-10 || dny <= 1e-10 {
+        1e-6
+    } else {
+        (dny / dnf).sqrt() * 0.01
+    };
+    h = h.min(hmax) * posneg;
+    for i in 0..n {
+        y1[i] = y[i] + h * f0[i];
+    }
+    *evals += 1;
+    rhs.rhs(t + h, y1, f1)
+        .map_err(|source| IntegrateError::Rhs { t: t + h, source })?;
+    let mut der2 = 0.0;
+    for i in 0..tol.nerr {
+        let sk = tol.atol + tol.rtol * y[i].abs();
+        der2 += ((f1[i] - f0[i]) / sk).powi(2);
+    }
+    let der2 = der2.sqrt() / h.abs();
+    let der12 = der2.max(dnf.sqrt());
+    let h1 = if der12 <= 1e-15 {
+        (h.abs() * 1e-3).max(1e-6)
+    } else {
+        (0.01 / der12).powf(1.0 / order as f64)
+    };
+    Ok((100.0 * h.abs()).min(h1).min(hmax) * posneg)
+}
+
+/// Reusable integrator: holds work buffers (no allocation per step once created).
+#[derive(Clone, Debug, Default)]
+pub struct Solver {
+    y: Vec<f64>,
+    y1: Vec<f64>,
+    ytmp: Vec<f64>,
+    /// Stage vectors, stage-major: `k[s * n + i]`.
+    k: Vec<f64>,
+    /// Continuous-extension coefficients, `cont[r * n + i]`.
+    cont: Vec<f64>,
+    /// Guard samples of the current step, sample-major: `g[j * ne + i]`, j = 0 step start.
+    g: Vec<f64>,
+    /// Scratch guard values for root finding.
+    gtmp: Vec<f64>,
+    /// Sign of the last nonzero sample of each guard (0 = none yet).
+    sign: Vec<f64>,
+    cand: Vec<events::Cand>,
+}
+
+impl Solver {
+    /// grows buffers automatically if a later call has a larger dim
+    pub fn new(dim: usize) -> Self {
+        let mut s = Solver::default();
+        s.reserve(dim, 0, 2);
+        s
+    }
+
+    /// Makes room for a state of dimension `n`, `ne` guards and `ns` samples per step.
+    fn reserve(&mut self, n: usize, ne: usize, ns: usize) {
+        fn grow<T: Clone + Default>(v: &mut Vec<T>, len: usize) {
+            if v.len() < len {
+                v.resize(len, T::default());
+            }
+        }
+        grow(&mut self.y, n);
+        grow(&mut self.y1, n);
+        grow(&mut self.ytmp, n);
+        grow(&mut self.k, 16 * n);
+        grow(&mut self.cont, 8 * n);
+        grow(&mut self.g, ne * ns);
+        grow(&mut self.gtmp, ne);
+        grow(&mut self.sign, ne);
+        grow(&mut self.cand, ne);
+    }
+
+    /// Integrate from (t0, y0) until t_end or the first accepted event (all events are
+    /// terminal).
+    ///
+    /// `observer`, if given, is called after every accepted step with its dense output (up to
+    /// the event time on the last step; a step whose event lies exactly at its start is not
+    /// passed). Dense output is computed only when an observer is present or a guard changed
+    /// sign (or guard_samples > 0). `t_end < t0` integrates backwards.
+    ///
+    /// # Panics
+    /// If `y0.len() != rhs.dim()`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn integrate<R: OdeRhs, E: EventSet<R>>(
+        &mut self,
+        rhs: &mut R,
+        events: &mut E,
+        t0: f64,
+        y0: &[f64],
+        t_end: f64,
+        opts: &Options,
+        observer: Option<&mut dyn FnMut(&DenseStep)>,
+    ) -> Result<Outcome, IntegrateError<R::Error>> {
+        match opts.method {
+            Method::Dopri5 => self.run::<Dopri5, R, E>(rhs, events, t0, y0, t_end, opts, observer),
+            Method::Dop853 => self.run::<Dop853, R, E>(rhs, events, t0, y0, t_end, opts, observer),
+        }
+    }
+
+    /// [`Solver::integrate`] without events and observer.
+    pub fn integrate_to<R: OdeRhs>(
+        &mut self,
+        rhs: &mut R,
+        t0: f64,
+        y0: &[f64],
+        t_end: f64,
+        opts: &Options,
+    ) -> Result<Outcome, IntegrateError<R::Error>> {
+        self.integrate(rhs, &mut NoEvents, t0, y0, t_end, opts, None)
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn run<S: Scheme, R: OdeRhs, E: EventSet<R>>(
+        &mut self,
+        rhs: &mut R,
+        events: &mut E,
+        t0: f64,
+        y0: &[f64],
+        t_end: f64,
+        opts: &Options,
+        mut observer: Option<&mut dyn FnMut(&DenseStep)>,
+    ) -> Result<Outcome, IntegrateError<R::Error>> {
+        let n = rhs.dim();
+        assert_eq!(
+            y0.len(),
+            n,
+            "y0 has length {} but rhs.dim() = {n}",
+            y0.len()
+        );
+        let ne = events.count();
+        let m = if ne > 0 { opts.guard_samples } else { 0 };
+        let ns = m + 2;
+        self.reserve(n, ne, ns);
+        let mut stats = Stats::default();
+        if !(t0.is_finite() && t_end.is_finite()) || y0.iter().any(|v| !v.is_finite()) {
+            return Err(IntegrateError::NonFinite { t: t0 });
+        }
+        if t_end == t0 {
+            return Ok(Outcome {
+                t: t0,
+                y: y0.to_vec(),
+                event: None,
+                h_last: 0.0,
+                h_next: 0.0,
+                stats,
+            });
+        }
+
+        let Solver {
+            y,
+            y1,
+            ytmp,
+            k,
+            cont,
+            g,
+            gtmp,
+            sign,
+            cand,
+        } = self;
+        let y = &mut y[..n];
+        let y1 = &mut y1[..n];
+        let ytmp = &mut ytmp[..n];
+        let k = &mut k[..S::STAGES * n];
+        let cont = &mut cont[..S::NCONT * n];
+        let g = &mut g[..ne * ns];
+        let gtmp = &mut gtmp[..ne];
+        let sign = &mut sign[..ne];
+        let cand = &mut cand[..ne];
+
+        let posneg = (t_end - t0).signum();
+        let hmax = if opts.hmax > 0.0 {
+            opts.hmax.abs()
+        } else {
+            f64::INFINITY
+        };
+        let tol = Tol {
+            atol: opts.atol,
+            rtol: opts.rtol,
+            nerr: opts.error_dims.map_or(n, |e| e.min(n)),
+        };
+
+        y.copy_from_slice(y0);
+        eval_stage(rhs, t0, y, k, 0, n, &mut stats.rhs_evals)?;
+        if k[..n].iter().any(|v| !v.is_finite()) {
+            return Err(IntegrateError::NonFinite { t: t0 });
+        }
+        if ne > 0 {
+            events.guards(rhs, t0, y, &mut g[..ne]);
+            stats.guard_evals += 1;
+            for i in 0..ne {
+                sign[i] = events::sign_of(g[i]);
+            }
+        }
+
+        let mut h = match opts.h0 {
+            Some(h0) if h0 != 0.0 && h0.is_finite() => h0.abs().min(hmax) * posneg,
+            _ => {
+                let (f0, f1) = k.split_at_mut(n);
+                initial_step(
+                    rhs,
+                    t0,
+                    y,
+                    f0,
+                    posneg,
+                    S::ORDER,
+                    hmax,
+                    &tol,
+                    ytmp,
+                    &mut f1[..n],
+                    &mut stats.rhs_evals,
+                )?
+            }
+        };
+
+        let mut t = t0;
+        // facold^β of Hairer's codes (facold = max(err of the last accepted step, 1e-4)).
+        let mut facold_beta = S::pow_beta(1e-4);
+        let mut reject = false;
+        let mut nonfinite = 0usize;
+        let mut attempts = 0usize;
+        loop {
+            if attempts >= opts.max_steps {
+                return Err(IntegrateError::MaxSteps {
+                    t,
+                    max_steps: opts.max_steps,
+                });
+            }
+            if h == 0.0 || !h.is_finite() || 0.1 * h.abs() <= t.abs() * UROUND {
+                return Err(if nonfinite > 0 {
+                    IntegrateError::NonFinite { t }
+                } else {
+                    IntegrateError::StepTooSmall { t, h }
+                });
+            }
+            let mut last = false;
+            if (t + 1.01 * h - t_end) * posneg > 0.0 {
+                h = t_end - t;
+                last = true;
+            }
+            attempts += 1;
+            let t1 = if last { t_end } else { t + h };
+
+            let mut err = S::attempt(rhs, t, t1, h, y, k, y1, ytmp, &tol, &mut stats.rhs_evals)?;
+            if err.is_finite() && err <= 1.0 {
+                S::finish(rhs, t1, y1, k, &mut stats.rhs_evals)?;
+                if k[S::FSAL * n..(S::FSAL + 1) * n]
+                    .iter()
+                    .any(|v| !v.is_finite())
+                {
+                    err = f64::NAN;
+                }
+            }
+            if !err.is_finite() {
+                // A non-finite trial (overflow, or the rhs left its domain): retry smaller.
+                stats.rejected += 1;
+                nonfinite += 1;
+                if nonfinite >= MAX_NONFINITE {
+                    return Err(IntegrateError::NonFinite { t });
+                }
+                reject = true;
+                h *= 0.1;
+                continue;
+            }
+            nonfinite = 0;
+
+            let fac11 = S::pow_expo1(err);
+            if err > 1.0 {
+                h *= S::FAC_MIN.max(SAFE / fac11);
+                reject = true;
+                stats.rejected += 1;
+                continue;
+            }
+
+            // Accepted step from (t, y) to (t1, y1).
+            let ratio = (SAFE * facold_beta / fac11).clamp(S::FAC_MIN, S::FAC_MAX);
+            facold_beta = S::pow_beta(err.max(1e-4));
+            let mut hnew = h * ratio;
+            if hnew.abs() > hmax {
+                hnew = posneg * hmax;
+            }
+            if reject {
+                hnew = posneg * hnew.abs().min(h.abs());
+            }
+            reject = false;
+            stats.steps += 1;
+            let mut dense_ready = false;
+
+            if ne > 0 {
+                if m > 0 {
+                    S::dense(rhs, t, h, y, y1, k, ytmp, cont, &mut stats.rhs_evals)?;
+                    dense_ready = true;
+                    for j in 1..=m {
+                        let theta = j as f64 / (m + 1) as f64;
+                        S::eval(theta, cont, n, ytmp);
+                        events.guards(rhs, t + h * theta, ytmp, &mut g[j * ne..(j + 1) * ne]);
+                    }
+                    stats.guard_evals += m;
+                }
+                events.guards(rhs, t1, y1, &mut g[(ns - 1) * ne..ns * ne]);
+                stats.guard_evals += 1;
+
+                if events::any_bracket(g, ne, ns, sign, |i| events.direction(i)) {
+                    if !dense_ready {
+                        S::dense(rhs, t, h, y, y1, k, ytmp, cont, &mut stats.rhs_evals)?;
+                        dense_ready = true;
+                    }
+                    let mut ctx = events::StepCtx {
+                        t0: t,
+                        t1,
+                        h,
+                        ns,
+                        ne,
+                        y0: y,
+                        cont,
+                        g,
+                        sign,
+                        tol: opts.event_tol,
+                        guard_evals: &mut stats.guard_evals,
+                    };
+                    if let Some((index, te)) =
+                        events::search::<S, R, E>(&mut ctx, rhs, events, cand, ytmp, gtmp)
+                    {
+                        if te != t
+                            && let Some(obs) = observer.as_mut()
+                        {
+                            obs(&DenseStep {
+                                method: S::METHOD,
+                                t0: t,
+                                t1: te,
+                                h,
+                                dim: n,
+                                cont,
+                            });
+                        }
+                        return Ok(Outcome {
+                            t: te,
+                            y: ytmp.to_vec(),
+                            event: Some(EventHit { index, t: te }),
+                            h_last: h.abs(),
+                            h_next: hnew.abs(),
+                            stats,
+                        });
+                    }
+                }
+                events::update_signs(g, ne, ns, sign);
+                g.copy_within((ns - 1) * ne..ns * ne, 0);
+            }
+
+            if let Some(obs) = observer.as_mut() {
+                if !dense_ready {
+                    S::dense(rhs, t, h, y, y1, k, ytmp, cont, &mut stats.rhs_evals)?;
+                }
+                obs(&DenseStep {
+                    method: S::METHOD,
+                    t0: t,
+                    t1,
+                    h,
+                    dim: n,
+                    cont,
+                });
+            }
+
+            y.copy_from_slice(y1);
+            k.copy_within(S::FSAL * n..(S::FSAL + 1) * n, 0);
+            t = t1;
+            if last {
+                return Ok(Outcome {
+                    t: t_end,
+                    y: y.to_vec(),
+                    event: None,
+                    h_last: h.abs(),
+                    h_next: hnew.abs(),
+                    stats,
+                });
+            }
+            h = hnew;
+        }
+    }
+}

@@ -1,0 +1,295 @@
+//! The scalar type the generated equations are written over.
+//!
+//! Every generated function is generic over [`Scalar`], so the same code evaluates in `f64`
+//! and in forward-mode dual numbers ([`Dual`]). Dual evaluation gives exact Jacobians of the
+//! vector field, guards and reset maps — the ingredients of the variational equations and the
+//! saltation matrices used for Floquet multipliers — without a second symbolic derivation.
+//!
+//! Mixed arithmetic is one-sided: `S op f64` is provided, `f64 op S` is not, and the code
+//! generator orders operands accordingly (parameters are plain `f64`).
+
+use std::fmt::Debug;
+use std::ops::{Add, AddAssign, Div, Mul, MulAssign, Neg, Sub, SubAssign};
+
+/// A real scalar: `f64`, or a dual number carrying derivatives.
+pub trait Scalar:
+    Copy
+    + Debug
+    + Send
+    + Sync
+    + 'static
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+    + Add<f64, Output = Self>
+    + Sub<f64, Output = Self>
+    + Mul<f64, Output = Self>
+    + Div<f64, Output = Self>
+    + AddAssign
+    + SubAssign
+    + MulAssign
+{
+    /// A constant (all derivative parts zero).
+    fn cst(v: f64) -> Self;
+    /// The real (value) part.
+    fn re(self) -> f64;
+    fn sin(self) -> Self;
+    fn cos(self) -> Self;
+    fn tan(self) -> Self;
+    fn exp(self) -> Self;
+    fn ln(self) -> Self;
+    fn sqrt(self) -> Self;
+    fn powi(self, n: i32) -> Self;
+    fn powf(self, e: f64) -> Self;
+    fn recip(self) -> Self {
+        Self::cst(1.0) / self
+    }
+    fn zero() -> Self {
+        Self::cst(0.0)
+    }
+}
+
+impl Scalar for f64 {
+    #[inline(always)]
+    fn cst(v: f64) -> Self {
+        v
+    }
+    #[inline(always)]
+    fn re(self) -> f64 {
+        self
+    }
+    #[inline(always)]
+    fn sin(self) -> Self {
+        f64::sin(self)
+    }
+    #[inline(always)]
+    fn cos(self) -> Self {
+        f64::cos(self)
+    }
+    #[inline(always)]
+    fn tan(self) -> Self {
+        f64::tan(self)
+    }
+    #[inline(always)]
+    fn exp(self) -> Self {
+        f64::exp(self)
+    }
+    #[inline(always)]
+    fn ln(self) -> Self {
+        f64::ln(self)
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        f64::sqrt(self)
+    }
+    #[inline(always)]
+    fn powi(self, n: i32) -> Self {
+        f64::powi(self, n)
+    }
+    #[inline(always)]
+    fn powf(self, e: f64) -> Self {
+        f64::powf(self, e)
+    }
+}
+
+/// A forward-mode dual number `re + Σ eps[k] ε_k` with `K` independent infinitesimals.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Dual<const K: usize> {
+    pub re: f64,
+    pub eps: [f64; K],
+}
+
+impl<const K: usize> Dual<K> {
+    /// The `k`-th independent variable with value `v` (derivative 1 along `k`).
+    pub fn var(v: f64, k: usize) -> Self {
+        let mut eps = [0.0; K];
+        eps[k] = 1.0;
+        Dual { re: v, eps }
+    }
+    #[inline(always)]
+    fn chain(self, f: f64, df: f64) -> Self {
+        let mut eps = self.eps;
+        for e in &mut eps {
+            *e *= df;
+        }
+        Dual { re: f, eps }
+    }
+}
+
+impl<const K: usize> Add for Dual<K> {
+    type Output = Self;
+    #[inline(always)]
+    fn add(mut self, o: Self) -> Self {
+        self.re += o.re;
+        for k in 0..K {
+            self.eps[k] += o.eps[k];
+        }
+        self
+    }
+}
+impl<const K: usize> Sub for Dual<K> {
+    type Output = Self;
+    #[inline(always)]
+    fn sub(mut self, o: Self) -> Self {
+        self.re -= o.re;
+        for k in 0..K {
+            self.eps[k] -= o.eps[k];
+        }
+        self
+    }
+}
+impl<const K: usize> Mul for Dual<K> {
+    type Output = Self;
+    #[inline(always)]
+    fn mul(self, o: Self) -> Self {
+        let mut eps = [0.0; K];
+        for k in 0..K {
+            eps[k] = self.eps[k] * o.re + self.re * o.eps[k];
+        }
+        Dual { re: self.re * o.re, eps }
+    }
+}
+impl<const K: usize> Div for Dual<K> {
+    type Output = Self;
+    #[inline(always)]
+    fn div(self, o: Self) -> Self {
+        let inv = 1.0 / o.re;
+        let re = self.re * inv;
+        let mut eps = [0.0; K];
+        for k in 0..K {
+            eps[k] = (self.eps[k] - re * o.eps[k]) * inv;
+        }
+        Dual { re, eps }
+    }
+}
+impl<const K: usize> Neg for Dual<K> {
+    type Output = Self;
+    #[inline(always)]
+    fn neg(self) -> Self {
+        self.chain(-self.re, -1.0)
+    }
+}
+impl<const K: usize> Add<f64> for Dual<K> {
+    type Output = Self;
+    #[inline(always)]
+    fn add(mut self, o: f64) -> Self {
+        self.re += o;
+        self
+    }
+}
+impl<const K: usize> Sub<f64> for Dual<K> {
+    type Output = Self;
+    #[inline(always)]
+    fn sub(mut self, o: f64) -> Self {
+        self.re -= o;
+        self
+    }
+}
+impl<const K: usize> Mul<f64> for Dual<K> {
+    type Output = Self;
+    #[inline(always)]
+    fn mul(self, o: f64) -> Self {
+        self.chain(self.re * o, o)
+    }
+}
+impl<const K: usize> Div<f64> for Dual<K> {
+    type Output = Self;
+    #[inline(always)]
+    fn div(self, o: f64) -> Self {
+        self.chain(self.re / o, 1.0 / o)
+    }
+}
+impl<const K: usize> AddAssign for Dual<K> {
+    #[inline(always)]
+    fn add_assign(&mut self, o: Self) {
+        *self = *self + o;
+    }
+}
+impl<const K: usize> SubAssign for Dual<K> {
+    #[inline(always)]
+    fn sub_assign(&mut self, o: Self) {
+        *self = *self - o;
+    }
+}
+impl<const K: usize> MulAssign for Dual<K> {
+    #[inline(always)]
+    fn mul_assign(&mut self, o: Self) {
+        *self = *self * o;
+    }
+}
+
+impl<const K: usize> Scalar for Dual<K> {
+    #[inline(always)]
+    fn cst(v: f64) -> Self {
+        Dual { re: v, eps: [0.0; K] }
+    }
+    #[inline(always)]
+    fn re(self) -> f64 {
+        self.re
+    }
+    fn sin(self) -> Self {
+        let (s, c) = self.re.sin_cos();
+        self.chain(s, c)
+    }
+    fn cos(self) -> Self {
+        let (s, c) = self.re.sin_cos();
+        self.chain(c, -s)
+    }
+    fn tan(self) -> Self {
+        let t = self.re.tan();
+        self.chain(t, 1.0 + t * t)
+    }
+    fn exp(self) -> Self {
+        let e = self.re.exp();
+        self.chain(e, e)
+    }
+    fn ln(self) -> Self {
+        self.chain(self.re.ln(), 1.0 / self.re)
+    }
+    fn sqrt(self) -> Self {
+        let r = self.re.sqrt();
+        self.chain(r, 0.5 / r)
+    }
+    fn powi(self, n: i32) -> Self {
+        if n == 0 {
+            return Self::cst(1.0);
+        }
+        let p = self.re.powi(n - 1);
+        self.chain(p * self.re, n as f64 * p)
+    }
+    fn powf(self, e: f64) -> Self {
+        let p = self.re.powf(e - 1.0);
+        self.chain(p * self.re, e * p)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn f<S: Scalar>(x: S, y: S) -> S {
+        (x.sin() * y + x.powi(3) / y.exp()).sqrt() - (x * 2.0).cos() * y.ln().tan() + x.powf(1.5)
+    }
+
+    #[test]
+    fn dual_matches_central_differences() {
+        let (x, y) = (0.7, 1.3);
+        let d = f(Dual::<2>::var(x, 0), Dual::<2>::var(y, 1));
+        let h = 1e-6;
+        let fx = (f(x + h, y) - f(x - h, y)) / (2.0 * h);
+        let fy = (f(x, y + h) - f(x, y - h)) / (2.0 * h);
+        assert!((d.re - f(x, y)).abs() < 1e-15);
+        assert!((d.eps[0] - fx).abs() < 1e-8, "{} vs {}", d.eps[0], fx);
+        assert!((d.eps[1] - fy).abs() < 1e-8, "{} vs {}", d.eps[1], fy);
+    }
+
+    #[test]
+    fn powi_zero_and_negative() {
+        let d = Dual::<1>::var(2.0, 0).powi(-2);
+        assert_eq!(d.re, 0.25);
+        assert!((d.eps[0] + 0.25).abs() < 1e-15);
+        assert_eq!(Dual::<1>::var(2.0, 0).powi(0).eps[0], 0.0);
+    }
+}
