@@ -38,6 +38,8 @@ pub struct ModeEq {
 pub struct ResetEq {
     pub set: Option<Vec<Atom>>,
     pub map: Option<Vec<Atom>>,
+    /// ∂map_i/∂q_j (maps velocities through the relabelling).
+    pub map_jac: Option<Vec<Atom>>,
 }
 
 pub struct Equations {
@@ -203,9 +205,10 @@ pub fn derive(m: &Model, br: &Bridge) -> Equations {
             }
         }
     }
-    let reset_eq = |r: &Reset| ResetEq {
-        set: r.set.as_ref().map(|v| v.iter().map(|e| br.atom(e)).collect()),
-        map: r.map.as_ref().map(|v| v.iter().map(|e| br.atom(e)).collect()),
+    let reset_eq = |r: &Reset| {
+        let map: Option<Vec<Atom>> = r.map.as_ref().map(|v| v.iter().map(|e| br.atom(e)).collect());
+        let map_jac = map.as_ref().map(|v| v.iter().flat_map(|a| (0..n).map(|k| br.d(a, k)).collect::<Vec<_>>()).collect());
+        ResetEq { set: r.set.as_ref().map(|v| v.iter().map(|e| br.atom(e)).collect()), map, map_jac }
     };
     let resets = m.resets.iter().map(reset_eq).collect();
     let gravity = [&g * &sin_slope, -(&g * &cos_slope)];

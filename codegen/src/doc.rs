@@ -192,7 +192,7 @@ pub fn document(m: &Model, eq: &Equations, br: &Bridge, source_name: &str) -> St
         for r in &m.resets {
             let law = match &r.law {
                 ImpactLaw::None => "no impact (velocities carried over)".to_string(),
-                ImpactLaw::Plastic => "plastic impact: $M(\\dot q^+ - \\dot q^-) = G^T \\Lambda$, $G \\dot q^+ = 0$ (angular momentum about the new contact and of the trailing leg about the hip conserved, thesis 3.28–3.29)".to_string(),
+                ImpactLaw::Plastic => "plastic impact, solved after the relabelling: impulses act only on the next mode's locked coordinates and contact constraints, so the generalized momentum of every free coordinate is conserved — for a walker, the angular momentum about the new contact and that of the trailing leg about the hip (thesis 3.28–3.29)".to_string(),
                 ImpactLaw::EnergyConserving { push_off } => format!(
                     "energy-conserving collision: plastic impulses at the new contact plus a push-off impulse along ${}$ sized so that $K^+ = K^-$",
                     q[*push_off]
@@ -201,9 +201,6 @@ pub fn document(m: &Model, eq: &Equations, br: &Bridge, source_name: &str) -> St
             let _ = writeln!(d, "### `{}`\n\n{}{}\n", r.name, if r.doc.is_empty() { String::new() } else { format!("{}\n\n", r.doc) }, law);
             if !r.contact.is_empty() {
                 let _ = writeln!(d, "Impulse carried by: {}.", r.contact.iter().map(|&c| format!("`{}`", m.constraints[c].name)).collect::<Vec<_>>().join(", "));
-            }
-            if !r.release.is_empty() {
-                let _ = writeln!(d, "Free during the impact: {}.", r.release.iter().map(|&c| format!("${}$", q[c])).collect::<Vec<_>>().join(", "));
             }
             if r.swap_legs {
                 let _ = writeln!(d, "The legs exchange roles after the impact.");

@@ -516,9 +516,10 @@ pub fn emit(m: &Model, eq: &Equations, br: &Bridge, source_name: &str) -> Result
     // Resets.
     let mut set_arms = TokenStream::new();
     let mut map_arms = TokenStream::new();
+    let mut mapj_arms = TokenStream::new();
     for (ri, re) in eq.resets.iter().enumerate() {
         let l = Literal::usize_unsuffixed(ri);
-        for (which, v, arms) in [("set", &re.set, &mut set_arms), ("map", &re.map, &mut map_arms)] {
+        for (which, v, arms) in [("set", &re.set, &mut set_arms), ("map", &re.map, &mut map_arms), ("map_jacobian", &re.map_jac, &mut mapj_arms)] {
             if let Some(atoms) = v {
                 let (body, outs) = compile(&format!("reset {} {which}", m.resets[ri].name), atoms)?;
                 let w = write(&outs, &|k| vec![k]);
@@ -710,6 +711,16 @@ pub fn emit(m: &Model, eq: &Equations, br: &Bridge, source_name: &str) -> Result
                 fn reset_map<S: Scalar>(&self, r: usize, b: &Bound, q: &[S], out: &mut [S]) {
                     match r { #map_arms _ => out.copy_from_slice(q) }
                 }
+                fn reset_map_jacobian<S: Scalar>(&self, r: usize, b: &Bound, q: &[S], out: &mut [S]) {
+                    match r {
+                        #mapj_arms
+                        _ => {
+                            for (i, o) in out.iter_mut().enumerate() {
+                                *o = S::cst(if i % (NQ + 1) == 0 { 1.0 } else { 0.0 });
+                            }
+                        }
+                    }
+                }
                 fn point<S: Scalar>(&self, i: usize, b: &Bound, q: &[S], out: &mut [S; 2]) {
                     match i { #p_val _ => panic!("no point {}", i) }
                 }
@@ -837,10 +848,9 @@ fn info_tokens(m: &Model) -> TokenStream {
             }
         };
         let contact = usizes(&r.contact);
-        let release = usizes(&r.release);
         let swap = r.swap_legs;
         let has_map = r.map.is_some();
-        quote!(ResetInfo { name: #name, set: #set, law: #law, contact: #contact, release: #release, swap_legs: #swap, has_map: #has_map })
+        quote!(ResetInfo { name: #name, set: #set, law: #law, contact: #contact, swap_legs: #swap, has_map: #has_map })
     });
     let mut off = 0usize;
     let constraints: Vec<TokenStream> = m

@@ -170,7 +170,6 @@ pub struct Reset {
     pub set_coords: Vec<usize>,
     pub law: ImpactLaw,
     pub contact: Vec<usize>,
-    pub release: Vec<usize>,
     pub swap_legs: bool,
     /// Full coordinate vector after relabelling (identity where not given).
     pub map: Option<Vec<Expr>>,
@@ -1056,7 +1055,6 @@ impl<'a> Resolver<'a> {
             let (set, set_coords) = full(&d.set, "set", &mut text)?;
             let (map, _) = full(&d.map, "map", &mut text)?;
             let contact = d.contact.iter().map(|s| self.constraint_index(&constraints, s, &format!("{key}.contact"))).collect::<Result<Vec<_>, _>>()?;
-            let release = d.release.iter().map(|s| self.coord_ref(s, &format!("{key}.release"))).collect::<Result<Vec<_>, _>>()?;
             let law = match d.impact.get_ref().as_str() {
                 "none" => ImpactLaw::None,
                 "plastic" => ImpactLaw::Plastic,
@@ -1066,14 +1064,11 @@ impl<'a> Resolver<'a> {
                 }
                 other => return Err(self.err(&d.impact, &format!("{key}.impact"), format!("unknown impact law `{other}` (expected `none`, `plastic` or `energy_conserving`)"))),
             };
-            if law != ImpactLaw::None && contact.is_empty() {
-                return Err(self.err(&d.impact, &format!("{key}.contact"), "an impact needs the `contact` constraint(s) that carry its impulse"));
-            }
             if d.swap_legs && legs.is_none() {
                 return Err(self.err(decl, &format!("{key}.swap_legs"), "swap_legs needs a [legs] section"));
             }
             let _ = nq;
-            resets.push(Reset { name: name.get_ref().clone(), doc: doc(&d.doc), set, set_coords, law, contact, release, swap_legs: d.swap_legs, map, text });
+            resets.push(Reset { name: name.get_ref().clone(), doc: doc(&d.doc), set, set_coords, law, contact, swap_legs: d.swap_legs, map, text });
         }
 
         // Checks.

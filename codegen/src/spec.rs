@@ -243,14 +243,14 @@ pub struct ResetDecl {
     pub set: Table<Str>,
     /// `none`, `plastic` or `energy_conserving`.
     pub impact: Str,
+    /// Constraints, in the coordinates after the map, that carry the impulse together with
+    /// the next mode's locked coordinates.
     #[serde(default)]
     pub contact: Vec<Str>,
-    #[serde(default)]
-    pub release: Vec<Str>,
     pub push_off: Option<Str>,
     #[serde(default)]
     pub swap_legs: bool,
-    /// Relabelling after the impact: new coordinates as expressions of the old.
+    /// Relabelling (before the impact): new coordinates as expressions of the old.
     #[serde(default)]
     pub map: Table<Str>,
     #[serde(default)]

@@ -3,8 +3,12 @@
 //! No symbolic dependencies live here: generated code implements [`model::Model`] and the
 //! runtime integrates it ([`ode`]), runs its hybrid dynamics, and analyses the gaits.
 
+pub mod error;
+pub mod hybrid;
+pub mod linalg;
 pub mod ode;
 pub mod scalar;
+pub mod walker;
 
 pub use scalar::{Dual, Scalar};
 pub mod model;

@@ -135,14 +135,12 @@ pub struct ResetInfo {
     /// Coordinates whose positions are assigned before the impact ([`Model::reset_set`]).
     pub set: &'static [usize],
     pub law: ImpactLaw,
-    /// Constraints that become active at the impact and carry its impulse.
+    /// Constraints (in the next mode's coordinates) that carry the impulse, in addition to the
+    /// next mode's locked coordinates.
     pub contact: &'static [usize],
-    /// Coordinates free during the impact in addition to the next mode's free coordinates
-    /// (e.g. the stance foot's position when the trailing foot leaves the ground).
-    pub release: &'static [usize],
     /// Legs exchange roles after the impact (the swing leg becomes the stance leg).
     pub swap_legs: bool,
-    /// Whether a relabelling map is applied after the impact ([`Model::reset_map`]).
+    /// Whether a relabelling map is applied before the impact ([`Model::reset_map`]).
     pub has_map: bool,
 }
 
@@ -305,9 +303,12 @@ pub trait Model: Send + Sync + 'static {
 
     /// Positions assigned before the impact of reset `r`: writes the full coordinate vector.
     fn reset_set<S: Scalar>(&self, r: usize, b: &Self::Bound, q: &[S], out: &mut [S]);
-    /// Relabelling map of reset `r` applied after the impact: writes the full new coordinate
-    /// vector (evaluated with the pre-swap parameters).
+    /// Relabelling map of reset `r` (applied before its impact): writes the full new
+    /// coordinate vector (evaluated with the pre-swap parameters).
     fn reset_map<S: Scalar>(&self, r: usize, b: &Self::Bound, q: &[S], out: &mut [S]);
+    /// Jacobian ∂map/∂q of the relabelling (row-major `nq × nq`; identity without a map), which
+    /// carries velocities through the relabelling: `q̇⁺ = (∂map/∂q) q̇`.
+    fn reset_map_jacobian<S: Scalar>(&self, r: usize, b: &Self::Bound, q: &[S], out: &mut [S]);
 
     /// Output point `i`: position (X, Y) in the slope frame, its Jacobian (row-major `2 × nq`)
     /// and `J̇ q̇` (length 2).

@@ -1,0 +1,122 @@
+//! Small dense linear algebra over any [`Scalar`] (so that dual numbers flow through solves).
+//!
+//! The systems here are the mass matrix and the constrained (KKT) systems of a walker: at most
+//! a few dozen unknowns. Gaussian elimination with partial pivoting on the real parts; a pivot
+//! below `1e-13 ·` (largest entry) is reported as singular rather than producing NaN.
+
+use crate::scalar::Scalar;
+
+/// The matrix was singular to working precision.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Singular {
+    /// Column at which elimination found no usable pivot.
+    pub column: usize,
+}
+
+/// Solves `A X = B` in place: `a` is row-major `n × n` (destroyed), `b` is row-major `n × m`
+/// (overwritten by `X`).
+pub fn solve<S: Scalar>(a: &mut [S], n: usize, b: &mut [S], m: usize) -> Result<(), Singular> {
+    debug_assert!(a.len() >= n * n && b.len() >= n * m);
+    let scale = a[..n * n].iter().fold(0.0f64, |s, x| s.max(x.re().abs()));
+    if !(scale > 0.0) || !scale.is_finite() {
+        return Err(Singular { column: 0 });
+    }
+    let tiny = 1e-13 * scale;
+    for k in 0..n {
+        let mut p = k;
+        let mut best = a[k * n + k].re().abs();
+        for i in k + 1..n {
+            let v = a[i * n + k].re().abs();
+            if v > best {
+                best = v;
+                p = i;
+            }
+        }
+        if !(best > tiny) {
+            return Err(Singular { column: k });
+        }
+        if p != k {
+            for j in 0..n {
+                a.swap(k * n + j, p * n + j);
+            }
+            for j in 0..m {
+                b.swap(k * m + j, p * m + j);
+            }
+        }
+        let inv = a[k * n + k].recip();
+        for i in k + 1..n {
+            let f = a[i * n + k] * inv;
+            for j in k + 1..n {
+                let t = a[k * n + j];
+                a[i * n + j] -= f * t;
+            }
+            a[i * n + k] = S::zero();
+            for j in 0..m {
+                let t = b[k * m + j];
+                b[i * m + j] -= f * t;
+            }
+        }
+    }
+    for k in (0..n).rev() {
+        let inv = a[k * n + k].recip();
+        for j in 0..m {
+            let mut s = b[k * m + j];
+            for i in k + 1..n {
+                s -= a[k * n + i] * b[i * m + j];
+            }
+            b[k * m + j] = s * inv;
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scalar::Dual;
+
+    #[test]
+    fn solves_with_pivoting() {
+        // A with a zero leading entry needs a row exchange.
+        let mut a = [0.0, 2.0, 1.0, 1.0, 1.0, 0.0, 3.0, 0.0, 1.0];
+        let x = [1.0, -2.0, 0.5];
+        let mut b = [0.0; 3];
+        for i in 0..3 {
+            for j in 0..3 {
+                b[i] += a[i * 3 + j] * x[j];
+            }
+        }
+        solve(&mut a, 3, &mut b, 1).unwrap();
+        for i in 0..3 {
+            assert!((b[i] - x[i]).abs() < 1e-14);
+        }
+    }
+
+    #[test]
+    fn singular_is_an_error() {
+        let mut a = [1.0, 2.0, 2.0, 4.0];
+        let mut b = [1.0, 1.0];
+        assert_eq!(solve(&mut a, 2, &mut b, 1), Err(Singular { column: 1 }));
+    }
+
+    #[test]
+    fn duals_differentiate_the_solution() {
+        // x(p) solves [[2+p, 1], [1, 3]] x = [1, p]; compare dx/dp with finite differences.
+        let f = |p: f64| {
+            let mut a = [2.0 + p, 1.0, 1.0, 3.0];
+            let mut b = [1.0, p];
+            solve(&mut a, 2, &mut b, 1).unwrap();
+            b
+        };
+        let p = Dual::<1>::var(0.3, 0);
+        let one = Dual::cst(1.0);
+        let mut a = [p + 2.0, one, one, one * 3.0];
+        let mut b = [one, p];
+        solve(&mut a, 2, &mut b, 1).unwrap();
+        let h = 1e-6;
+        let (fp, fm) = (f(0.3 + h), f(0.3 - h));
+        for i in 0..2 {
+            assert!((b[i].eps[0] - (fp[i] - fm[i]) / (2.0 * h)).abs() < 1e-8);
+        }
+    }
+}

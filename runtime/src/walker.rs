@@ -1,0 +1,390 @@
+//! A model with bound, validated parameters: constrained dynamics of each mode and the
+//! reset maps, all generic over [`Scalar`] so that their Jacobians come from dual numbers.
+
+use crate::error::{DynamicsError, ParamError};
+use crate::linalg;
+use crate::model::{GuardAction, ImpactLaw, LegAssignment, Model, ModelInfo};
+use crate::scalar::Scalar;
+
+/// Reusable buffers for the dynamics of one scalar type (no allocation per evaluation).
+#[derive(Clone, Debug)]
+pub struct Work<S> {
+    m: Vec<S>,
+    h: Vec<S>,
+    kkt: Vec<S>,
+    rhs: Vec<S>,
+    g: Vec<S>,
+    gb: Vec<S>,
+    gf: Vec<S>,
+    pub q: Vec<S>,
+    pub qd: Vec<S>,
+    pub qdd: Vec<S>,
+    pub lambda: Vec<S>,
+    full: Vec<S>,
+    full2: Vec<S>,
+}
+
+impl<S: Scalar> Work<S> {
+    pub fn new(info: &ModelInfo) -> Self {
+        let n = info.nq();
+        let r = info.n_constraint_rows().max(1);
+        let k = n + r;
+        let z = S::zero();
+        Work {
+            m: vec![z; n * n],
+            h: vec![z; n],
+            kkt: vec![z; k * k],
+            rhs: vec![z; 2 * k],
+            g: vec![z; r * n],
+            gb: vec![z; r],
+            gf: vec![z; r * n],
+            q: vec![z; n],
+            qd: vec![z; n],
+            qdd: vec![z; n],
+            lambda: vec![z; r],
+            full: vec![z; n * n],
+            full2: vec![z; n],
+        }
+    }
+}
+
+/// A model with parameter values bound to both leg assignments.
+#[derive(Clone, Debug)]
+pub struct Walker<M: Model> {
+    pub model: M,
+    pub info: &'static ModelInfo,
+    pub params: Vec<f64>,
+    bound: [M::Bound; 2],
+}
+
+/// Formats `name = value` pairs for messages.
+fn values(info: &ModelInfo, params: &[f64], names: &[&str]) -> String {
+    names
+        .iter()
+        .filter_map(|n| info.param_index(n).map(|i| format!("{n} = {}", params[i])))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+impl<M: Model> Walker<M> {
+    /// Binds and validates parameters: finite values, the spec's `[[checks]]`, positive masses.
+    pub fn new(model: M, params: Vec<f64>) -> Result<Self, ParamError> {
+        let info = model.info();
+        if params.len() != info.parameters.len() {
+            return Err(ParamError::Count { expected: info.parameters.len(), got: params.len() });
+        }
+        for (p, v) in info.parameters.iter().zip(&params) {
+            if !v.is_finite() {
+                return Err(ParamError::Invalid { name: p.name.into(), value: v.to_string(), reason: "must be a finite number".into() });
+            }
+        }
+        for (i, c) in info.checks.iter().enumerate() {
+            let v = model.check(i, &params);
+            if !(v > 0.0) && !(v == 0.0 && (c.text.contains(">=") || c.text.contains("<="))) {
+                return Err(ParamError::Check {
+                    message: c.message.into(),
+                    check: c.text.into(),
+                    values: values(info, &params, c.params),
+                    line: c.line,
+                });
+            }
+        }
+        let bound = [model.bind(&params, LegAssignment::A_STANCE), model.bind(&params, LegAssignment::B_STANCE)];
+        let mut masses = vec![0.0; info.bodies.len()];
+        for b in &bound {
+            model.body_masses(b, &mut masses);
+            for (name, m) in info.bodies.iter().zip(&masses) {
+                if !(*m > 0.0) || !m.is_finite() {
+                    let names: Vec<&str> = info.parameters.iter().map(|p| p.name).collect();
+                    return Err(ParamError::Mass { body: (*name).into(), mass: *m, values: values(info, &params, &names) });
+                }
+            }
+        }
+        Ok(Walker { model, info, params, bound })
+    }
+
+    /// The walker with its default parameters.
+    pub fn with_defaults(model: M) -> Result<Self, ParamError> {
+        let p = model.info().default_params();
+        Self::new(model, p)
+    }
+
+    pub fn bound(&self, legs: LegAssignment) -> &M::Bound {
+        &self.bound[legs.0 as usize]
+    }
+
+    pub fn nq(&self) -> usize {
+        self.info.nq()
+    }
+
+    /// Kinetic and potential energy at a full state.
+    pub fn energies(&self, legs: LegAssignment, q: &[f64], qd: &[f64]) -> (f64, f64) {
+        let b = self.bound(legs);
+        (self.model.kinetic_energy(b, q, qd), self.model.potential_energy(b, q))
+    }
+
+    /// Accelerations of the free coordinates of `mode` and the multipliers λ of its active
+    /// constraints at the full state (q, q̇): solves
+    /// `[M_ff  −G_fᵀ; G_f  0] [q̈_f; λ] = [−h_f; −Ġq̇]` (thesis 5.23–5.24).
+    pub fn accelerations<S: Scalar>(
+        &self,
+        mode: usize,
+        legs: LegAssignment,
+        w: &mut Work<S>,
+    ) -> Result<(), DynamicsError> {
+        let info = self.info;
+        let md = &info.modes[mode];
+        let (n, nf) = (info.nq(), md.free.len());
+        let b = self.bound(legs);
+        self.model.mode_dynamics(mode, b, &w.q, &w.qd, &mut w.m[..nf * nf], &mut w.h[..nf]);
+        let rows: usize = md.constraints.iter().map(|&c| info.constraints[c].rows).sum();
+        let mut r0 = 0;
+        for &c in md.constraints {
+            let cr = info.constraints[c].rows;
+            self.model.constraint_jacobian(c, b, &w.q, &mut w.g[..cr * n]);
+            self.model.constraint_bias(c, b, &w.q, &w.qd, &mut w.gb[r0..r0 + cr]);
+            for r in 0..cr {
+                for (j, &fj) in md.free.iter().enumerate() {
+                    w.gf[(r0 + r) * nf + j] = w.g[r * n + fj];
+                }
+            }
+            r0 += cr;
+        }
+        for i in 0..nf {
+            w.rhs[i] = -w.h[i];
+        }
+        for r in 0..rows {
+            w.rhs[nf + r] = -w.gb[r];
+        }
+        kkt_solve(nf, rows, &w.m[..nf * nf], &w.gf[..rows * nf], &mut w.rhs[..nf + rows], 1, &mut w.kkt)
+            .map_err(|s| DynamicsError::Singular {
+                mode: md.name.into(),
+                what: if rows == 0 { "mass matrix" } else { "constrained (KKT) system" },
+                column: s.column,
+            })?;
+        for (i, &fi) in md.free.iter().enumerate() {
+            w.qdd[fi] = w.rhs[i];
+        }
+        for r in 0..rows {
+            w.lambda[r] = w.rhs[nf + r];
+        }
+        Ok(())
+    }
+
+    /// Applies the transition of guard `gi` of `mode` to the full state in `w.q`, `w.qd`
+    /// (pre-event), in place. Returns the next mode and leg assignment.
+    ///
+    /// Order: (1) positions assigned by `set`; (2) the relabelling map (with the pre-swap
+    /// parameters), velocities through its Jacobian, and the legs swap — a change of
+    /// coordinates only, the configuration and the physical velocities are unchanged; (3) the
+    /// impact in the next mode's coordinates: impulses act on the next mode's locked
+    /// coordinates (e.g. the new stance foot) and through its `contact` constraints, so the
+    /// generalized momentum of every other coordinate is conserved; (4) the next mode's locked
+    /// velocities are zero.
+    ///
+    /// Solving the impact after relabelling keeps it well conditioned: a light trailing leg
+    /// sits at the end of the new kinematic chain, so its small momentum is never the
+    /// difference of large ones.
+    pub fn transition<S: Scalar>(
+        &self,
+        mode: usize,
+        gi: usize,
+        legs: LegAssignment,
+        w: &mut Work<S>,
+    ) -> Result<(usize, LegAssignment), String> {
+        let info = self.info;
+        let g = &info.modes[mode].guards[gi];
+        let (next, reset) = match g.action {
+            GuardAction::Transition { next, reset } => (next, reset),
+            GuardAction::Fail { message } => return Err(message.into()),
+        };
+        let n = info.nq();
+        let b = self.bound(legs);
+        let mut legs_after = legs;
+        if let Some(r) = reset {
+            let ri = &info.resets[r];
+            if !ri.set.is_empty() {
+                self.model.reset_set(r, b, &w.q, &mut w.full2);
+                w.q.copy_from_slice(&w.full2);
+            }
+            if ri.has_map {
+                self.model.reset_map_jacobian(r, b, &w.q, &mut w.full);
+                for i in 0..n {
+                    let mut s = S::zero();
+                    for j in 0..n {
+                        s += w.full[i * n + j] * w.qd[j];
+                    }
+                    w.qdd[i] = s;
+                }
+                w.qd.copy_from_slice(&w.qdd[..n]);
+                self.model.reset_map(r, b, &w.q, &mut w.full2);
+                w.q.copy_from_slice(&w.full2);
+            }
+            if ri.swap_legs {
+                legs_after = legs.swapped();
+            }
+            if ri.law != ImpactLaw::None {
+                self.impact(r, next, legs_after, w)?;
+            }
+        }
+        for &l in info.modes[next].locked {
+            w.qd[l] = S::zero();
+        }
+        Ok((next, legs_after))
+    }
+
+    /// The velocity jump of reset `r` in the next mode's coordinates, over its free set F:
+    /// `M_FF q̇⁺_F − G_Fᵀ Λ = (M q̇⁻)_F (+ e σ)`, `G_F q̇⁺_F = 0`.
+    fn impact<S: Scalar>(&self, r: usize, next: usize, legs: LegAssignment, w: &mut Work<S>) -> Result<(), String> {
+        let info = self.info;
+        let ri = &info.resets[r];
+        let n = info.nq();
+        let b = self.bound(legs);
+        let fset: &[usize] = info.modes[next].free;
+        let nf = fset.len();
+        self.model.mass_matrix(b, &w.q, &mut w.full);
+        // Pre-impact generalized momentum of the F rows.
+        let mut p = vec![S::zero(); nf];
+        for (a, &i) in fset.iter().enumerate() {
+            let mut s = S::zero();
+            for j in 0..n {
+                s += w.full[i * n + j] * w.qd[j];
+            }
+            p[a] = s;
+        }
+        let ke_before = {
+            let mut s = S::zero();
+            for i in 0..n {
+                for j in 0..n {
+                    s += w.qd[i] * w.full[i * n + j] * w.qd[j];
+                }
+            }
+            s * 0.5
+        };
+        let rows: usize = ri.contact.iter().map(|&c| info.constraints[c].rows).sum();
+        let mut gf = vec![S::zero(); rows * nf];
+        let mut r0 = 0;
+        let mut gbuf = vec![S::zero(); n * rows.max(1)];
+        for &c in ri.contact {
+            let cr = info.constraints[c].rows;
+            self.model.constraint_jacobian(c, b, &w.q, &mut gbuf[..cr * n]);
+            for rr in 0..cr {
+                for (a, &j) in fset.iter().enumerate() {
+                    gf[(r0 + rr) * nf + a] = gbuf[rr * n + j];
+                }
+            }
+            r0 += cr;
+        }
+        let k = nf + rows;
+        let mut mff = vec![S::zero(); nf * nf];
+        for a in 0..nf {
+            for c in 0..nf {
+                mff[a * nf + c] = w.full[fset[a] * n + fset[c]];
+            }
+        }
+        // Two right-hand sides: the momentum, and a unit push-off impulse.
+        let mut rhs = vec![S::zero(); 2 * k];
+        for a in 0..nf {
+            rhs[a * 2] = p[a];
+        }
+        let push = match ri.law {
+            ImpactLaw::EnergyConserving { push_off } => {
+                let a = fset.iter().position(|&i| i == push_off).ok_or_else(|| {
+                    format!("push-off coordinate `{}` is not free during the impact", info.coordinates[push_off].name)
+                })?;
+                rhs[a * 2 + 1] = S::cst(1.0);
+                true
+            }
+            _ => false,
+        };
+        let mut buf = vec![S::zero(); k * k];
+        kkt_solve(nf, rows, &mff, &gf, &mut rhs, 2, &mut buf)
+            .map_err(|s| format!("singular impact system (column {}): the contact is degenerate", s.column))?;
+        let va: Vec<S> = (0..nf).map(|a| rhs[a * 2]).collect();
+        let mut v = va.clone();
+        if push {
+            let vb: Vec<S> = (0..nf).map(|a| rhs[a * 2 + 1]).collect();
+            let quad = |x: &[S], y: &[S]| {
+                let mut s = S::zero();
+                for (a, &i) in fset.iter().enumerate() {
+                    for (c, &j) in fset.iter().enumerate() {
+                        s += x[a] * w.full[i * n + j] * y[c];
+                    }
+                }
+                s
+            };
+            let (aa, bb, cc) = (quad(&va, &va), quad(&va, &vb), quad(&vb, &vb));
+            // c σ² + 2 b σ + (a − 2 K⁻) = 0; the plastic part never gains energy, so a ≤ 2K⁻ and
+            // exactly one root is non-negative.
+            let disc = bb * bb - cc * (aa - ke_before * 2.0);
+            if !(disc.re() >= 0.0) || !(cc.re() > 0.0) {
+                return Err("no push-off impulse restores the kinetic energy".into());
+            }
+            let sigma = (-bb + disc.sqrt()) / cc;
+            for a in 0..nf {
+                v[a] = va[a] + vb[a] * sigma;
+            }
+        }
+        for x in w.qd.iter_mut() {
+            *x = S::zero();
+        }
+        for (a, &i) in fset.iter().enumerate() {
+            w.qd[i] = v[a];
+        }
+        Ok(())
+    }
+}
+
+/// Solves `[M  −Gᵀ; G  0] [x; λ] = [a; c]` (M: `nf × nf`, G: `rows × nf`, right-hand sides
+/// row-major `(nf + rows) × ncol`, overwritten by the solution) after symmetric diagonal
+/// equilibration `M̃ = D⁻¹ M D⁻¹`, `D = diag(√M_ii)`, and unit-scaled constraint rows.
+/// Equilibration keeps walkers with very unequal masses (e.g. the simplest walker's
+/// vanishing feet) accurate to working precision; it is exact, so derivatives carried by
+/// dual numbers are unaffected.
+pub fn kkt_solve<S: Scalar>(
+    nf: usize,
+    rows: usize,
+    m: &[S],
+    g: &[S],
+    rhs: &mut [S],
+    ncol: usize,
+    buf: &mut [S],
+) -> Result<(), linalg::Singular> {
+    let k = nf + rows;
+    let mut d = [1.0f64; 32];
+    let mut sr = [1.0f64; 32];
+    assert!(nf <= 32 && rows <= 32, "systems up to 32 coordinates and 32 constraint rows");
+    for i in 0..nf {
+        let mii = m[i * nf + i].re().abs();
+        d[i] = if mii > 0.0 { mii.sqrt() } else { 1.0 };
+    }
+    for r in 0..rows {
+        let mx = (0..nf).fold(0.0f64, |a, j| a.max((g[r * nf + j].re() / d[j]).abs()));
+        sr[r] = if mx > 0.0 { 1.0 / mx } else { 1.0 };
+    }
+    for i in 0..k {
+        for j in 0..k {
+            buf[i * k + j] = if i < nf && j < nf {
+                m[i * nf + j] * (1.0 / (d[i] * d[j]))
+            } else if i < nf {
+                -g[(j - nf) * nf + i] * (sr[j - nf] / d[i])
+            } else if j < nf {
+                g[(i - nf) * nf + j] * (sr[i - nf] / d[j])
+            } else {
+                S::zero()
+            };
+        }
+        let f = if i < nf { 1.0 / d[i] } else { sr[i - nf] };
+        for c in 0..ncol {
+            rhs[i * ncol + c] = rhs[i * ncol + c] * f;
+        }
+    }
+    linalg::solve(&mut buf[..k * k], k, &mut rhs[..k * ncol], ncol)?;
+    for i in 0..k {
+        let f = if i < nf { 1.0 / d[i] } else { sr[i - nf] };
+        for c in 0..ncol {
+            rhs[i * ncol + c] = rhs[i * ncol + c] * f;
+        }
+    }
+    Ok(())
+}
