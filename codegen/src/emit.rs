@@ -96,13 +96,35 @@ impl Ctx<'_> {
             let (expr, ty) = match &ins.op {
                 Op::Add(xs) | Op::Mul(xs) => {
                     let is_add = matches!(ins.op, Op::Add(_));
-                    let vals: Vec<(TokenStream, Ty)> = xs.iter().map(|x| val(x, &temps)).collect::<Result<_, _>>()?;
+                    // Readable forms: `a - 2.0` for a negative literal term, `-a` for a factor −1.
+                    let mut sign_flip = false;
+                    let mut sub_lits = Vec::new();
+                    let mut rest = Vec::new();
+                    for x in xs {
+                        match x {
+                            Slot::Lit(v) if is_add && *v < 0.0 => sub_lits.push(-*v),
+                            Slot::Lit(v) if !is_add && *v == -1.0 => sign_flip = !sign_flip,
+                            other => rest.push(*other),
+                        }
+                    }
+                    if rest.is_empty() {
+                        rest.push(Slot::Lit(if is_add { 0.0 } else { 1.0 }));
+                    }
+                    let vals: Vec<(TokenStream, Ty)> = rest.iter().map(|x| val(x, &temps)).collect::<Result<_, _>>()?;
                     let (mut s, f): (Vec<_>, Vec<_>) = vals.into_iter().partition(|(_, t)| *t == Ty::S);
                     let ty = if s.is_empty() { Ty::F } else { Ty::S };
                     s.extend(f);
+                    let single = s.len() == 1 && sub_lits.is_empty();
                     let mut toks = s.into_iter().map(|(t, _)| t);
                     let first = toks.next().ok_or("empty sum or product")?;
-                    let e = toks.fold(first, |acc, t| if is_add { quote!(#acc + #t) } else { quote!(#acc * #t) });
+                    let mut e = toks.fold(first, |acc, t| if is_add { quote!(#acc + #t) } else { quote!(#acc * #t) });
+                    for v in sub_lits {
+                        let l = Literal::f64_unsuffixed(v);
+                        e = quote!(#e - #l);
+                    }
+                    if sign_flip {
+                        e = if single { quote!(-#e) } else { quote!(-(#e)) };
+                    }
                     (e, ty)
                 }
                 Op::Powi(b, e) => {
@@ -158,6 +180,7 @@ impl Ctx<'_> {
                         (quote!(#xt.#m()), ty)
                     }
                 }
+                Op::Assign(Slot::Lit(v)) => (Literal::f64_unsuffixed(*v).into_token_stream_lit(*v), Ty::F),
                 Op::Assign(x) => val(x, &temps)?,
             };
             let (name, k) = match ins.dst {
@@ -201,6 +224,20 @@ fn slots(op: &Op) -> Vec<Slot> {
         Op::Powf(b, e) => vec![*b, *e],
         Op::Call(_, x) => vec![*x],
         Op::Assign(x) => vec![*x],
+    }
+}
+
+trait LitTs {
+    fn into_token_stream_lit(self, v: f64) -> TokenStream;
+}
+impl LitTs for Literal {
+    fn into_token_stream_lit(self, v: f64) -> TokenStream {
+        if v < 0.0 {
+            let l = Literal::f64_unsuffixed(-v);
+            quote!(-#l)
+        } else {
+            quote!(#self)
+        }
     }
 }
 
