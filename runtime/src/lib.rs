@@ -4,10 +4,12 @@
 //! runtime integrates it ([`ode`]), runs its hybrid dynamics, and analyses the gaits.
 
 pub mod error;
+pub mod gait;
 pub mod hybrid;
 pub mod linalg;
 pub mod ode;
 pub mod scalar;
+pub mod variational;
 pub mod walker;
 
 pub use scalar::{Dual, Scalar};

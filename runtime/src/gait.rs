@@ -1,0 +1,369 @@
+//! Periodic gaits: the step map on the Poincaré section, Newton iteration for fixed points of
+//! the n-step map, Floquet multipliers, period detection, and per-step gait characteristics.
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::error::{GaitError, SimError};
+use crate::hybrid::{EventRecord, HybridState, Quiet, SimOptions, Simulator};
+use crate::model::{LegAssignment, Model};
+use crate::variational::{free_state, step_with_jacobian};
+use crate::walker::Walker;
+
+/// A point of the Poincaré section: the start mode's free state and the leg assignment.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SectionPoint {
+    pub x: Vec<f64>,
+    pub legs: LegAssignment,
+}
+
+/// Builds the full hybrid state at the section from a free state; locked coordinates take the
+/// values of `template` (translation-invariant walkers do not depend on them).
+pub fn section_state<M: Model>(walker: &Walker<M>, p: &SectionPoint, template: &[f64]) -> HybridState {
+    let info = walker.info;
+    let gait = info.gait.expect("a [gait] section");
+    let free = info.modes[gait.start_mode].free;
+    let nf = free.len();
+    let mut q = template.to_vec();
+    let mut qd = vec![0.0; info.nq()];
+    for (k, &i) in free.iter().enumerate() {
+        q[i] = p.x[k];
+        qd[i] = p.x[nf + k];
+    }
+    HybridState { t: 0.0, mode: gait.start_mode, legs: p.legs, q, qd, anchors: vec![], step: 0 }
+}
+
+/// Whether both legs have the same parameter values (then the step map does not depend on
+/// which leg is in stance and period-1 gaits exist).
+pub fn legs_symmetric<M: Model>(walker: &Walker<M>) -> bool {
+    let info = walker.info;
+    let Some(legs) = info.legs else { return true };
+    legs.per_leg.iter().all(|base| {
+        let a = info.param_index(&format!("{base}_{}", legs.names[0]));
+        let b = info.param_index(&format!("{base}_{}", legs.names[1]));
+        match (a, b) {
+            (Some(a), Some(b)) => walker.params[a] == walker.params[b],
+            _ => true,
+        }
+    })
+}
+
+/// The result of iterating the step map.
+#[derive(Clone, Debug)]
+pub struct Steps {
+    pub points: Vec<SectionPoint>,
+    pub events: Vec<EventRecord>,
+    /// Time at the start of each step (and at the end of the last).
+    pub times: Vec<f64>,
+}
+
+/// Simulates `n` steps from a section point.
+pub fn simulate_steps<M: Model>(walker: &Walker<M>, start: &SectionPoint, n: usize, opts: &SimOptions) -> Result<Steps, SimError> {
+    let info = walker.info;
+    let mut sim = Simulator::new(walker, opts.clone());
+    let mut st = section_state(walker, start, info.guess_q);
+    let gait = info.gait.expect("gait");
+    let mut out = Steps { points: vec![start.clone()], events: vec![], times: vec![0.0] };
+    for _ in 0..n {
+        let ev = sim.step(&mut st, &mut Quiet)?;
+        out.events.extend(ev);
+        out.times.push(st.t);
+        out.points.push(SectionPoint { x: free_state(info, gait.start_mode, &st.q, &st.qd), legs: st.legs });
+    }
+    Ok(out)
+}
+
+/// x ↦ P^k(x) and its Jacobian, starting with `legs` in stance.
+pub fn period_map<M: Model>(
+    walker: &Walker<M>,
+    p: &SectionPoint,
+    k: usize,
+    opts: &SimOptions,
+    jacobian: bool,
+) -> Result<(SectionPoint, Option<DMatrix<f64>>, Vec<EventRecord>), SimError> {
+    let info = walker.info;
+    let gait = info.gait.expect("gait");
+    let mut st = section_state(walker, p, info.guess_q);
+    let n = p.x.len();
+    let mut jac = jacobian.then(|| DMatrix::<f64>::identity(n, n));
+    let mut events = Vec::new();
+    let mut sim = Simulator::new(walker, opts.clone());
+    for _ in 0..k {
+        if let Some(j) = jac.as_mut() {
+            let r = step_with_jacobian(walker, &st, opts)?;
+            *j = &r.jacobian * &*j;
+            st = r.state;
+            events.extend(r.events);
+        } else {
+            events.extend(sim.step(&mut st, &mut Quiet)?);
+        }
+    }
+    let out = SectionPoint { x: free_state(info, gait.start_mode, &st.q, &st.qd), legs: st.legs };
+    Ok((out, jac, events))
+}
+
+/// Finite-difference Jacobian of P^k (central differences), for checks.
+pub fn period_map_jacobian_fd<M: Model>(walker: &Walker<M>, p: &SectionPoint, k: usize, opts: &SimOptions, h: f64) -> Result<DMatrix<f64>, SimError> {
+    let n = p.x.len();
+    let mut j = DMatrix::zeros(n, n);
+    for c in 0..n {
+        let mut a = p.clone();
+        let mut b = p.clone();
+        a.x[c] += h;
+        b.x[c] -= h;
+        let (pa, _, _) = period_map(walker, &a, k, opts, false)?;
+        let (pb, _, _) = period_map(walker, &b, k, opts, false)?;
+        for r in 0..n {
+            j[(r, c)] = (pa.x[r] - pb.x[r]) / (2.0 * h);
+        }
+    }
+    Ok(j)
+}
+
+/// Settings of the fixed-point search.
+#[derive(Clone, Debug)]
+pub struct NewtonOptions {
+    pub tol: f64,
+    pub max_iter: usize,
+}
+
+impl Default for NewtonOptions {
+    fn default() -> Self {
+        NewtonOptions { tol: 1e-11, max_iter: 40 }
+    }
+}
+
+/// A converged fixed point of the k-step map.
+#[derive(Clone, Debug)]
+pub struct FixedPoint {
+    pub point: SectionPoint,
+    pub steps: usize,
+    /// Jacobian of the k-step map at the fixed point (variational equations).
+    pub monodromy: DMatrix<f64>,
+    pub residual: f64,
+    pub iterations: usize,
+}
+
+/// Total energy at a section point.
+pub fn energy_at<M: Model>(walker: &Walker<M>, p: &SectionPoint) -> f64 {
+    let st = section_state(walker, p, walker.info.guess_q);
+    let (k, v) = walker.energies(p.legs, &st.q, &st.qd);
+    k + v
+}
+
+fn energy_gradient<M: Model>(walker: &Walker<M>, p: &SectionPoint) -> DVector<f64> {
+    let n = p.x.len();
+    let mut g = DVector::zeros(n);
+    for c in 0..n {
+        let h = 1e-7 * (1.0 + p.x[c].abs());
+        let mut a = p.clone();
+        let mut b = p.clone();
+        a.x[c] += h;
+        b.x[c] -= h;
+        g[c] = (energy_at(walker, &a) - energy_at(walker, &b)) / (2.0 * h);
+    }
+    g
+}
+
+/// Target total energy, if the model fixes it by a parameter.
+pub fn target_energy<M: Model>(walker: &Walker<M>) -> Option<f64> {
+    walker.info.gait.and_then(|g| g.energy_param).map(|i| walker.params[i])
+}
+
+/// Newton iteration on P^k(x) − x = 0 (with E(x) = E* for conservative walkers, solved in the
+/// least-squares sense, which is consistent at a solution).
+pub fn find_fixed_point<M: Model>(
+    walker: &Walker<M>,
+    guess: &SectionPoint,
+    k: usize,
+    opts: &SimOptions,
+    nopts: &NewtonOptions,
+) -> Result<FixedPoint, GaitError> {
+    let n = guess.x.len();
+    let e_target = target_energy(walker);
+    let mut p = guess.clone();
+    let mut last_err = String::new();
+    for it in 0..nopts.max_iter {
+        let (px, jac, _) = match period_map(walker, &p, k, opts, true) {
+            Ok(r) => r,
+            Err(e) => return Err(GaitError::NoGait(format!("Newton iterate {it} left the gait: {e}"))),
+        };
+        let jac = jac.unwrap();
+        let mut f: Vec<f64> = (0..n).map(|i| px.x[i] - p.x[i]).collect();
+        let mut a = &jac - DMatrix::identity(n, n);
+        if let Some(e) = e_target {
+            f.push(energy_at(walker, &p) - e);
+            let g = energy_gradient(walker, &p);
+            a = a.insert_row(n, 0.0);
+            for c in 0..n {
+                a[(n, c)] = g[c] / e.abs().max(1.0);
+            }
+            f[n] /= e.abs().max(1.0);
+        }
+        let res = f.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        if res < nopts.tol {
+            return Ok(FixedPoint { point: p, steps: k, monodromy: jac, residual: res, iterations: it });
+        }
+        let rhs = DVector::from_vec(f.iter().map(|v| -v).collect());
+        let dx = match a.clone().svd(true, true).solve(&rhs, 1e-13) {
+            Ok(d) => d,
+            Err(e) => return Err(GaitError::NoGait(format!("singular Newton system: {e}"))),
+        };
+        // Backtracking: accept the first step that keeps the walker walking and does not
+        // increase the residual much.
+        let mut lambda = 1.0;
+        let mut accepted = false;
+        for _ in 0..8 {
+            let mut trial = p.clone();
+            for i in 0..n {
+                trial.x[i] += lambda * dx[i];
+            }
+            match period_map(walker, &trial, k, opts, false) {
+                Ok((tx, _, _)) => {
+                    let mut tres = (0..n).fold(0.0f64, |m, i| m.max((tx.x[i] - trial.x[i]).abs()));
+                    if let Some(e) = e_target {
+                        tres = tres.max(((energy_at(walker, &trial) - e) / e.abs().max(1.0)).abs());
+                    }
+                    if tres < 2.0 * res || lambda < 0.01 {
+                        p = trial;
+                        accepted = true;
+                        break;
+                    }
+                }
+                Err(e) => last_err = e.to_string(),
+            }
+            lambda *= 0.5;
+        }
+        if !accepted {
+            return Err(GaitError::NoGait(format!("Newton iteration stalled at residual {res:.3e} ({last_err})")));
+        }
+    }
+    Err(GaitError::NoGait(format!("Newton iteration did not converge in {} iterations", nopts.max_iter)))
+}
+
+/// Floquet multipliers: eigenvalues of the k-step map's Jacobian, sorted by decreasing
+/// modulus. For conservative walkers the trivial multiplier 1 along the energy is removed by
+/// restricting the map to the tangent space of the energy level set.
+pub fn floquet<M: Model>(walker: &Walker<M>, fp: &FixedPoint) -> Vec<(f64, f64)> {
+    let j = &fp.monodromy;
+    let n = j.nrows();
+    let m = if target_energy(walker).is_some() {
+        let g = energy_gradient(walker, &fp.point);
+        // Orthonormal basis of g⊥ from the SVD of gᵀ.
+        let gt = DMatrix::from_row_slice(1, n, g.as_slice());
+        let svd = gt.svd(false, true);
+        let vt = svd.v_t.unwrap();
+        let t = vt.rows(1, n - 1).transpose();
+        t.transpose() * j * &t
+    } else {
+        j.clone()
+    };
+    let mut ev: Vec<(f64, f64)> = m.complex_eigenvalues().iter().map(|c| (c.re, c.im)).collect();
+    ev.sort_by(|a, b| (b.0.hypot(b.1)).partial_cmp(&a.0.hypot(a.1)).unwrap().then(b.1.partial_cmp(&a.1).unwrap()));
+    ev
+}
+
+/// The smallest p in {1, 2, 4, ..., 32} (even only when the legs differ) such that the last
+/// 32 section points repeat with period p to `tol`.
+pub fn detect_period(points: &[SectionPoint], symmetric: bool, tol: f64) -> Option<usize> {
+    let window = 32.min(points.len().saturating_sub(1));
+    for p in [1usize, 2, 4, 8, 16, 32] {
+        if !symmetric && p % 2 == 1 {
+            continue;
+        }
+        if points.len() < window + p {
+            break;
+        }
+        let ok = (points.len() - window..points.len()).all(|i| {
+            let a = &points[i];
+            let b = &points[i - p];
+            a.legs == b.legs || symmetric
+        } && points[i].x.iter().zip(&points[i - p].x).all(|(u, v)| (u - v).abs() <= tol * (1.0 + v.abs())));
+        if ok {
+            return Some(p);
+        }
+    }
+    None
+}
+
+/// Per-step gait characteristics (thesis 3.3.1, 4.2.4).
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct StepCharacteristics {
+    pub stance_leg: String,
+    pub interleg_angle: f64,
+    pub step_time: f64,
+    pub stance_time: f64,
+    pub step_length: f64,
+    pub speed: f64,
+    pub energy_loss_fraction: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub double_support_time: Option<f64>,
+}
+
+/// Characteristics of `nsteps` consecutive steps starting at a section point with leg A in
+/// stance. A step runs from one touchdown to the next; its stance leg is the leg that
+/// touched down at its start.
+pub fn characteristics<M: Model>(
+    walker: &Walker<M>,
+    start: &SectionPoint,
+    nsteps: usize,
+    opts: &SimOptions,
+) -> Result<Vec<StepCharacteristics>, SimError> {
+    let info = walker.info;
+    let gait = info.gait.expect("gait");
+    let legs_names = info.legs.map(|l| l.names).unwrap_or(["A", "B"]);
+    // Simulate enough steps to see every step's touchdown, lift-off and the next touchdown.
+    let run = simulate_steps(walker, start, nsteps + 3, opts)?;
+    let b0 = walker.bound(start.legs);
+    let is_td = |e: &EventRecord| (e.mode, e.guard) == gait.touchdown;
+    let is_lo = |e: &EventRecord| gait.liftoff.is_some_and(|l| (e.mode, e.guard) == l);
+    // Touchdowns: (time, landing leg, landing contact X, event index).
+    let mut tds: Vec<(f64, usize, f64, Option<usize>)> = Vec::new();
+    if gait.section == gait.touchdown {
+        // The step map starts just after a touchdown of the stance leg.
+        let st = section_state(walker, start, info.guess_q);
+        let mut c = [0.0; 2];
+        walker.model.point(gait.stance_contact_point, b0, &st.q, &mut c);
+        tds.push((0.0, start.legs.stance_leg(), c[0], None));
+    }
+    for (i, e) in run.events.iter().enumerate() {
+        if is_td(e) {
+            let mut c = [0.0; 2];
+            walker.model.point(gait.swing_contact_point, walker.bound(e.legs), &e.q_minus, &mut c);
+            tds.push((e.t, e.legs.leg_in_role(1), c[0], Some(i)));
+        }
+    }
+    // Start the report at the first step whose stance leg is A (the leg in stance at `start`).
+    let first = tds.iter().position(|t| t.1 == start.legs.stance_leg()).unwrap_or(0);
+    let mut out = Vec::new();
+    for k in first..first + nsteps {
+        if k + 1 >= tds.len() {
+            break;
+        }
+        let (t0, leg, x0, _) = tds[k];
+        let (t1, _, x1, end_ev) = tds[k + 1];
+        let end = &run.events[end_ev.expect("a touchdown event ends each step")];
+        let b = walker.bound(end.legs);
+        let interleg = walker.model.scalar(gait.interleg_angle, b, &end.q_minus, &end.qd_minus);
+        let loss = if end.ke_minus > 0.0 { (end.ke_minus - end.ke_plus) / end.ke_minus } else { 0.0 };
+        // Stance time: touchdown of `leg` to its lift-off (for walkers with double support).
+        let (stance_time, ds) = if gait.liftoff.is_some() {
+            let lo_own = run.events.iter().find(|e| is_lo(e) && e.t > t0 && e.legs.stance_leg() == leg).map(|e| e.t);
+            let lo_other = run.events.iter().find(|e| is_lo(e) && e.t > t0).map(|e| e.t);
+            (lo_own.map(|t| t - t0).unwrap_or(f64::NAN), lo_other.map(|t| t - t0))
+        } else {
+            (t1 - t0, None)
+        };
+        let step_length = x1 - x0;
+        out.push(StepCharacteristics {
+            stance_leg: legs_names[leg].to_string(),
+            interleg_angle: interleg,
+            step_time: t1 - t0,
+            stance_time,
+            step_length,
+            speed: step_length / (t1 - t0),
+            energy_loss_fraction: loss,
+            double_support_time: ds,
+        });
+    }
+    Ok(out)
+}

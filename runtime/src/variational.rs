@@ -1,0 +1,304 @@
+//! The Jacobian of the step map from the variational equations and saltation matrices.
+//!
+//! Along a mode the sensitivity Φ = ∂y/∂x₀ obeys Φ' = (∂f/∂y) Φ, integrated together with the
+//! state; ∂f/∂y comes from evaluating the generated equations in dual numbers. At a guard
+//! h(y) = 0 with reset y⁺ = R(y⁻) the sensitivity jumps by the saltation matrix
+//!
+//! ```text
+//! S = ∂R/∂y + (f⁺ − ∂R/∂y f⁻) ∇hᵀ / (∇h · f⁻)
+//! ```
+//!
+//! and at the section event that ends the step, where time is not continued, by
+//! `∂R/∂y (I − f⁻ ∇hᵀ / (∇h · f⁻))`.
+
+use nalgebra::DMatrix;
+
+use crate::error::{DynamicsError, SimError};
+use crate::hybrid::{EventRecord, HybridState, ModeRhs, SimOptions};
+use crate::model::{Crossing, GuardAction, LegAssignment, Model};
+use crate::ode::{Direction, EventSet, IntegrateError, OdeRhs, Solver};
+use crate::scalar::{Dual, Scalar};
+use crate::walker::{Walker, Work};
+
+/// Free state of `mode` in a full state.
+pub fn free_state(info: &crate::model::ModelInfo, mode: usize, q: &[f64], qd: &[f64]) -> Vec<f64> {
+    let free = info.modes[mode].free;
+    free.iter().map(|&i| q[i]).chain(free.iter().map(|&i| qd[i])).collect()
+}
+
+/// f(y) and ∂f/∂y (row-major) of a mode, via dual numbers with K = dim.
+fn jac_k<M: Model, const K: usize>(
+    rhs: &mut ModeRhs<'_, M, Dual<K>>,
+    y: &[f64],
+    f: &mut [f64],
+    jac: &mut [f64],
+) -> Result<(), DynamicsError> {
+    let yd: Vec<Dual<K>> = y.iter().enumerate().map(|(i, &v)| Dual::var(v, i)).collect();
+    let mut dy = vec![Dual::<K>::cst(0.0); K];
+    rhs.eval(&yd, &mut dy)?;
+    for i in 0..K {
+        f[i] = dy[i].re;
+        jac[i * K..(i + 1) * K].copy_from_slice(&dy[i].eps);
+    }
+    Ok(())
+}
+
+/// Dispatches a const-generic dual computation on the free-state dimension.
+macro_rules! with_dim {
+    ($dim:expr, $k:ident => $body:expr) => {
+        match $dim {
+            2 => { const $k: usize = 2; $body }
+            4 => { const $k: usize = 4; $body }
+            6 => { const $k: usize = 6; $body }
+            8 => { const $k: usize = 8; $body }
+            10 => { const $k: usize = 10; $body }
+            12 => { const $k: usize = 12; $body }
+            14 => { const $k: usize = 14; $body }
+            16 => { const $k: usize = 16; $body }
+            d => panic!("variational equations support free states of dimension up to 16, not {d}"),
+        }
+    };
+}
+
+/// The variational system of one mode: `[y; Φ]` with Φ stored row-major `dim × ncols`.
+struct VarRhs<'w, M: Model> {
+    walker: &'w Walker<M>,
+    mode: usize,
+    legs: LegAssignment,
+    q_locked: Vec<f64>,
+    dim: usize,
+    ncols: usize,
+    f: Vec<f64>,
+    jac: Vec<f64>,
+    f64rhs: ModeRhs<'w, M, f64>,
+}
+
+impl<'w, M: Model> VarRhs<'w, M> {
+    fn jacobian(&mut self, y: &[f64]) -> Result<(), DynamicsError> {
+        let (w, mode, legs) = (self.walker, self.mode, self.legs);
+        let ql = self.q_locked.clone();
+        let (f, jac) = (&mut self.f, &mut self.jac);
+        with_dim!(self.dim, K => {
+            let mut r: ModeRhs<'_, M, Dual<K>> = ModeRhs::new(w, mode, legs, &ql);
+            jac_k::<M, K>(&mut r, y, f, jac)
+        })
+    }
+}
+
+impl<M: Model> OdeRhs for VarRhs<'_, M> {
+    type Error = DynamicsError;
+    fn dim(&self) -> usize {
+        self.dim + self.dim * self.ncols
+    }
+    fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), DynamicsError> {
+        let n = self.dim;
+        self.jacobian(&y[..n])?;
+        dy[..n].copy_from_slice(&self.f);
+        let phi = &y[n..];
+        for i in 0..n {
+            for c in 0..self.ncols {
+                let mut s = 0.0;
+                for k in 0..n {
+                    s += self.jac[i * n + k] * phi[k * self.ncols + c];
+                }
+                dy[n + i * self.ncols + c] = s;
+            }
+        }
+        Ok(())
+    }
+}
+
+struct VarGuards {
+    n: usize,
+    dirs: Vec<Direction>,
+}
+
+impl<'w, M: Model> EventSet<VarRhs<'w, M>> for VarGuards {
+    fn count(&self) -> usize {
+        self.n
+    }
+    fn direction(&self, i: usize) -> Direction {
+        self.dirs[i]
+    }
+    fn guards(&mut self, rhs: &mut VarRhs<'w, M>, _t: f64, y: &[f64], out: &mut [f64]) {
+        let r = &mut rhs.f64rhs;
+        r.load(&y[..rhs.dim]);
+        let b = r.walker.bound(r.legs);
+        for (k, g) in r.walker.info.modes[r.mode].guards.iter().enumerate() {
+            out[k] = r.walker.model.guard(g.function, b, &r.work.q, &r.work.qd);
+        }
+    }
+    fn accept(&mut self, rhs: &mut VarRhs<'w, M>, i: usize, _t: f64, y: &[f64]) -> bool {
+        let r = &mut rhs.f64rhs;
+        r.load(&y[..rhs.dim]);
+        let b = r.walker.bound(r.legs);
+        let g = &r.walker.info.modes[r.mode].guards[i];
+        g.conditions.iter().all(|&c| r.walker.model.condition(c, b, &r.work.q, &r.work.qd) > 0.0)
+    }
+}
+
+/// Pieces of a transition's linearisation at the pre-event free state.
+struct Linearised {
+    grad_h: Vec<f64>,
+    dr: Vec<f64>, // row-major n_out × n_in
+    y_plus: Vec<f64>,
+    n_out: usize,
+}
+
+fn linearise_k<M: Model, const K: usize>(
+    walker: &Walker<M>,
+    mode: usize,
+    guard: usize,
+    legs: LegAssignment,
+    q_locked: &[f64],
+    y: &[f64],
+) -> Result<(Linearised, usize, LegAssignment, Vec<f64>, Vec<f64>), String> {
+    let info = walker.info;
+    let yd: Vec<Dual<K>> = y.iter().enumerate().map(|(i, &v)| Dual::var(v, i)).collect();
+    let mut r: ModeRhs<'_, M, Dual<K>> = ModeRhs::new(walker, mode, legs, q_locked);
+    r.load(&yd);
+    let g = &info.modes[mode].guards[guard];
+    let h = walker.model.guard(g.function, walker.bound(legs), &r.work.q, &r.work.qd);
+    let mut work: Work<Dual<K>> = r.work.clone();
+    let (next, legs_after) = walker.transition(mode, guard, legs, &mut work)?;
+    let free = info.modes[next].free;
+    let nf = free.len();
+    let mut dr = vec![0.0; 2 * nf * K];
+    let mut y_plus = vec![0.0; 2 * nf];
+    for (k, &i) in free.iter().enumerate() {
+        for (row, v) in [(k, work.q[i]), (nf + k, work.qd[i])] {
+            y_plus[row] = v.re;
+            dr[row * K..(row + 1) * K].copy_from_slice(&v.eps);
+        }
+    }
+    let q_after: Vec<f64> = work.q.iter().map(|v| v.re).collect();
+    let qd_after: Vec<f64> = work.qd.iter().map(|v| v.re).collect();
+    Ok((Linearised { grad_h: h.eps.to_vec(), dr, y_plus, n_out: 2 * nf }, next, legs_after, q_after, qd_after))
+}
+
+/// The result of a step with its Jacobian.
+pub struct StepWithJacobian {
+    /// Full state after the step (just after the section event).
+    pub state: HybridState,
+    pub events: Vec<EventRecord>,
+    /// ∂x⁺/∂x₀ of the section free states, row-major `n × n`.
+    pub jacobian: DMatrix<f64>,
+}
+
+/// Runs one step from `state` (which must be at the section, in the start mode) and returns
+/// the step map's Jacobian with respect to the start mode's free state.
+pub fn step_with_jacobian<M: Model>(
+    walker: &Walker<M>,
+    start: &HybridState,
+    opts: &SimOptions,
+) -> Result<StepWithJacobian, SimError> {
+    let info = walker.info;
+    let gait = info.gait.expect("a [gait] section");
+    let max_time = opts.max_step_time.unwrap_or(gait.max_step_time);
+    let t_limit = start.t + max_time;
+    let mut st = start.clone();
+    let n0 = 2 * info.modes[st.mode].free.len();
+    // Φ as a dense matrix (rows: current free state, cols: initial free state).
+    let mut phi = DMatrix::<f64>::identity(n0, n0);
+    let mut solver = Solver::new(4);
+    let mut events = Vec::new();
+    loop {
+        let md = &info.modes[st.mode];
+        let dim = 2 * md.free.len();
+        let mut y0 = free_state(info, st.mode, &st.q, &st.qd);
+        for i in 0..dim {
+            for c in 0..n0 {
+                y0.push(phi[(i, c)]);
+            }
+        }
+        let mut rhs = VarRhs {
+            walker,
+            mode: st.mode,
+            legs: st.legs,
+            q_locked: st.q.clone(),
+            dim,
+            ncols: n0,
+            f: vec![0.0; dim],
+            jac: vec![0.0; dim * dim],
+            f64rhs: ModeRhs::new(walker, st.mode, st.legs, &st.q),
+        };
+        let dirs = md
+            .guards
+            .iter()
+            .map(|g| match g.direction {
+                Crossing::Rising => Direction::Rising,
+                Crossing::Falling => Direction::Falling,
+                Crossing::Either => Direction::Either,
+            })
+            .collect();
+        let mut guards = VarGuards { n: md.guards.len(), dirs };
+        let mut o = opts.ode.clone();
+        o.error_dims = Some(dim);
+        let out = solver.integrate(&mut rhs, &mut guards, st.t, &y0, t_limit, &o, None).map_err(|e| match e {
+            IntegrateError::Rhs { t, source } => SimError::Dynamics { t, mode: md.name.into(), source },
+            other => SimError::Integrate { t: st.t, mode: md.name.into(), message: other.to_string() },
+        })?;
+        let Some(hit) = out.event else {
+            let g = &info.modes[gait.section.0].guards[gait.section.1];
+            return Err(SimError::StepTooLong { step: st.step, max_time, guard: g.name.into() });
+        };
+        let g = &md.guards[hit.index];
+        if let GuardAction::Fail { message } = g.action {
+            return Err(SimError::Fell { step: st.step, t: hit.t, message: message.into() });
+        }
+        let y = &out.y[..dim];
+        let phi_minus = DMatrix::from_row_slice(dim, n0, &out.y[dim..]);
+        // f⁻, ∇h, ∂R/∂y and the post-event state.
+        rhs.jacobian(y).map_err(|source| SimError::Dynamics { t: hit.t, mode: md.name.into(), source })?;
+        let f_minus = nalgebra::DVector::from_column_slice(&rhs.f);
+        let (lin, next, legs_after, q_after, qd_after) = with_dim!(dim, K => linearise_k::<M, K>(walker, st.mode, hit.index, st.legs, &st.q, y))
+            .map_err(|message| SimError::Reset { reset: g.name.into(), message })?;
+        let grad = nalgebra::DVector::from_column_slice(&lin.grad_h);
+        let hdot = grad.dot(&f_minus);
+        if hdot.abs() < 1e-300 {
+            return Err(SimError::Reset { reset: g.name.into(), message: "the guard is crossed tangentially (grazing)".into() });
+        }
+        let dr = DMatrix::from_row_slice(lin.n_out, dim, &lin.dr);
+        let done = (st.mode, hit.index) == gait.section;
+        // Record the event (f64 values).
+        let mut r64: ModeRhs<'_, M, f64> = ModeRhs::new(walker, st.mode, st.legs, &st.q);
+        r64.load(y);
+        let (ke_minus, _) = walker.energies(st.legs, &r64.work.q, &r64.work.qd);
+        let (ke_plus, _) = walker.energies(legs_after, &q_after, &qd_after);
+        events.push(EventRecord {
+            t: hit.t,
+            step: st.step,
+            mode: st.mode,
+            guard: hit.index,
+            legs: st.legs,
+            q_minus: r64.work.q.clone(),
+            qd_minus: r64.work.qd.clone(),
+            q_plus: q_after.clone(),
+            qd_plus: qd_after.clone(),
+            next_mode: next,
+            legs_after,
+            ke_minus,
+            ke_plus,
+        });
+        let proj = if done {
+            // Time is not continued past the section: x⁺ = R(φ(τ(x₀), x₀)).
+            &dr * (DMatrix::identity(dim, dim) - &f_minus * grad.transpose() / hdot)
+        } else {
+            let mut r_next: ModeRhs<'_, M, f64> = ModeRhs::new(walker, next, legs_after, &q_after);
+            let mut f_plus = vec![0.0; lin.n_out];
+            r_next.eval(&lin.y_plus, &mut f_plus).map_err(|source| SimError::Dynamics { t: hit.t, mode: info.modes[next].name.into(), source })?;
+            let f_plus = nalgebra::DVector::from_column_slice(&f_plus);
+            &dr + (f_plus - &dr * &f_minus) * grad.transpose() / hdot
+        };
+        phi = proj * phi_minus;
+        st.t = hit.t;
+        st.mode = next;
+        st.legs = legs_after;
+        st.q = q_after;
+        st.qd = qd_after;
+        if done {
+            st.step += 1;
+            return Ok(StepWithJacobian { state: st, events, jacobian: phi });
+        }
+    }
+}
