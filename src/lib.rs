@@ -3,6 +3,10 @@
 //! The bundled models are derived from `specs/*.toml` at build time (or taken from the
 //! committed copies in `models/` without the `derive` feature) and live in [`models`].
 
+pub mod app;
+pub mod commands;
+pub mod units;
+
 pub mod models {
     //! The bundled walker models, one module per spec.
     use gaitlab_runtime::model::Model;

@@ -367,3 +367,70 @@ pub fn characteristics<M: Model>(
     }
     Ok(out)
 }
+
+/// The thesis's search for a first gait (section 3.1.4): random initial conditions around the
+/// guess, each simulated for `steps` steps; the first that does not fall and settles into a
+/// periodic gait is refined by Newton. Deterministic for a given `seed`.
+pub fn random_search<M: Model>(
+    walker: &Walker<M>,
+    guess: &SectionPoint,
+    seed: u64,
+    attempts: usize,
+    steps: usize,
+    opts: &SimOptions,
+) -> Result<(FixedPoint, usize), GaitError> {
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let symmetric = legs_symmetric(walker);
+    let mut last = String::from("no attempt");
+    for attempt in 0..attempts {
+        let mut p = guess.clone();
+        for v in p.x.iter_mut() {
+            let scale = 0.5 * v.abs() + 0.05;
+            *v += rng.random_range(-scale..scale);
+        }
+        if let Some(e) = target_energy(walker) {
+            match with_energy(walker, &p, e) {
+                Ok(q) => p = q,
+                Err(_) => continue,
+            }
+        }
+        let run = match simulate_steps(walker, &p, steps, opts) {
+            Ok(r) => r,
+            Err(e) => {
+                last = e.to_string();
+                continue;
+            }
+        };
+        let Some(period) = detect_period(&run.points, symmetric, 1e-6) else {
+            last = "no periodic gait after the transient".into();
+            continue;
+        };
+        // Refine from the last point with leg A in stance.
+        let start = run.points.iter().rev().find(|q| q.legs == guess.legs).unwrap_or(run.points.last().unwrap());
+        match find_fixed_point(walker, start, period, opts, &NewtonOptions::default()) {
+            Ok(fp) => return Ok((fp, attempt + 1)),
+            Err(e) => last = e.to_string(),
+        }
+    }
+    Err(GaitError::NoGait(format!("random search: no stable gait in {attempts} attempts of {steps} steps (last: {last})")))
+}
+
+/// Scales the velocities of a section point so that its total energy is `e`.
+pub fn with_energy<M: Model>(walker: &Walker<M>, p: &SectionPoint, e: f64) -> Result<SectionPoint, String> {
+    let st = section_state(walker, p, walker.info.guess_q);
+    let (k, v) = walker.energies(p.legs, &st.q, &st.qd);
+    if e <= v {
+        return Err(format!("the energy {e} is below the potential energy {v:.6} of the initial configuration"));
+    }
+    if !(k > 0.0) {
+        return Err("the initial guess has no velocity to scale".into());
+    }
+    let s = ((e - v) / k).sqrt();
+    let mut out = p.clone();
+    let nf = p.x.len() / 2;
+    for v in out.x[nf..].iter_mut() {
+        *v *= s;
+    }
+    Ok(out)
+}

@@ -1,0 +1,283 @@
+//! What the commands do, independent of argument parsing: find a bundled model, bind
+//! parameters, find and analyse its periodic gait.
+
+use std::path::Path;
+
+use gaitlab_runtime::error::{GaitError, ParamError};
+use gaitlab_runtime::gait::{
+    self, characteristics, detect_period, find_fixed_point, floquet, legs_symmetric, period_map, random_search,
+    simulate_steps, with_energy, FixedPoint, NewtonOptions, SectionPoint, StepCharacteristics,
+};
+use gaitlab_runtime::hybrid::SimOptions;
+use gaitlab_runtime::model::{LegAssignment, Model, ModelInfo};
+use gaitlab_runtime::variational::free_state;
+use gaitlab_runtime::walker::Walker;
+use serde::Serialize;
+
+use crate::models;
+
+/// Errors of the command-line tool.
+#[derive(Debug, thiserror::Error)]
+pub enum AppError {
+    #[error("{0}")]
+    Spec(String),
+    #[error(transparent)]
+    Params(#[from] ParamError),
+    #[error("{0}")]
+    Gait(#[from] GaitError),
+    #[error("{0}")]
+    Io(String),
+}
+
+impl AppError {
+    /// Process exit code: 2 for bad input, 3 when the walker fails or no gait is found.
+    pub fn exit_code(&self) -> i32 {
+        match self {
+            AppError::Spec(_) | AppError::Params(_) | AppError::Io(_) => 2,
+            AppError::Gait(GaitError::Params(_)) => 2,
+            AppError::Gait(_) => 3,
+        }
+    }
+}
+
+/// Names of the bundled models.
+pub fn bundled() -> Vec<&'static str> {
+    models::SOURCES.iter().map(|s| s.0).collect()
+}
+
+struct InfoOf;
+impl models::ModelVisitor for InfoOf {
+    type Output = &'static ModelInfo;
+    fn visit<M: Model>(self, m: M) -> &'static ModelInfo {
+        m.info()
+    }
+}
+
+/// Static information of a bundled model.
+pub fn info(name: &str) -> Option<&'static ModelInfo> {
+    models::visit(name, InfoOf)
+}
+
+/// Resolves a SPEC argument (`pw`, `specs/pw.toml`, a path) to a bundled model name. A spec
+/// file whose text differs from the one compiled in is an error: nothing is derived at run
+/// time.
+pub fn resolve_spec(arg: &str) -> Result<&'static str, AppError> {
+    let path = Path::new(arg);
+    let name = if arg.ends_with(".toml") || arg.contains('/') {
+        path.file_stem().and_then(|s| s.to_str()).unwrap_or(arg)
+    } else {
+        arg
+    };
+    let Some(info) = info(name) else {
+        return Err(AppError::Spec(format!(
+            "spec `{arg}` is not compiled into this gaitlab (bundled: {}). Specs are derived at build time: put it in specs/ and run `cargo build`",
+            bundled().join(", ")
+        )));
+    };
+    if path.exists() && (arg.ends_with(".toml") || arg.contains('/')) {
+        let text = std::fs::read_to_string(path).map_err(|e| AppError::Io(format!("cannot read {arg}: {e}")))?;
+        if gaitlab_codegen::resolve::fnv1a(&text) != info.spec_hash {
+            return Err(AppError::Spec(format!(
+                "{arg} has changed since gaitlab was built; run `cargo build` to derive its equations again (nothing is derived at run time)"
+            )));
+        }
+    }
+    Ok(info.name)
+}
+
+/// Parameter values: the defaults with `NAME=VALUE` overrides (values may carry units).
+pub fn parameters(info: &ModelInfo, sets: &[String]) -> Result<Vec<f64>, AppError> {
+    let mut p = info.default_params();
+    for s in sets {
+        let (name, value) = s
+            .split_once('=')
+            .ok_or_else(|| AppError::Spec(format!("`--set {s}`: expected NAME=VALUE, e.g. --set gamma=2deg")))?;
+        let name = name.trim();
+        let Some(i) = info.param_index(name) else {
+            let known: Vec<&str> = info.parameters.iter().map(|p| p.name).collect();
+            let hint = known
+                .iter()
+                .find(|k| k.eq_ignore_ascii_case(name))
+                .map(|k| format!(" (did you mean `{k}`?)"))
+                .unwrap_or_default();
+            return Err(ParamError::Unknown { model: info.name.into(), name: name.into(), hint, known: known.join(", ") }.into());
+        };
+        p[i] = crate::units::parse_value(value, info.parameters[i].unit)
+            .map_err(|reason| ParamError::Invalid { name: name.into(), value: value.into(), reason })?;
+    }
+    Ok(p)
+}
+
+/// How to find the first gait.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Search {
+    /// Newton from the spec's guess, then a long run from it.
+    Guess,
+    /// The thesis's random initial conditions (up to `attempts` of `steps` steps).
+    Random { seed: u64, attempts: usize, steps: usize },
+}
+
+#[derive(Clone, Debug)]
+pub struct WalkOptions {
+    pub search: Search,
+    pub sim: SimOptions,
+    /// Steps of the long run used to detect the period.
+    pub long_run: usize,
+}
+
+impl Default for WalkOptions {
+    fn default() -> Self {
+        WalkOptions { search: Search::Guess, sim: SimOptions::default(), long_run: 200 }
+    }
+}
+
+/// The result of `gaitlab walk` (its JSON form is a stable contract).
+#[derive(Clone, Debug, Serialize)]
+pub struct WalkReport {
+    pub model: String,
+    pub parameters: serde_json::Map<String, serde_json::Value>,
+    pub period: usize,
+    pub stable: bool,
+    pub floquet: Vec<[f64; 2]>,
+    pub fixed_point: serde_json::Map<String, serde_json::Value>,
+    pub steps: Vec<StepCharacteristics>,
+}
+
+/// The periodic gait found, with everything a report needs.
+pub struct Gait {
+    pub fixed_point: FixedPoint,
+    pub period: usize,
+    pub multipliers: Vec<(f64, f64)>,
+    pub stable: bool,
+    pub steps: Vec<StepCharacteristics>,
+    /// How it was found.
+    pub method: String,
+}
+
+/// The spec's initial guess at the section (leg A in stance), at the model's energy.
+pub fn guess_point<M: Model>(walker: &Walker<M>) -> Result<SectionPoint, AppError> {
+    let info = walker.info;
+    let g = info.gait.ok_or_else(|| AppError::Gait(GaitError::NoGaitSection(info.name.into())))?;
+    let p = SectionPoint { x: free_state(info, g.start_mode, info.guess_q, info.guess_qd), legs: LegAssignment::A_STANCE };
+    match gait::target_energy(walker) {
+        Some(e) => with_energy(walker, &p, e).map_err(|m| {
+            let name = info.parameters[g.energy_param.unwrap()].name;
+            AppError::Params(ParamError::Invalid { name: name.into(), value: e.to_string(), reason: m })
+        }),
+        None => Ok(p),
+    }
+}
+
+fn max_modulus(m: &[(f64, f64)]) -> f64 {
+    m.iter().map(|(a, b)| a.hypot(*b)).fold(0.0, f64::max)
+}
+
+/// Smallest period p dividing k (even when the legs differ) with P^p(x) = x.
+fn minimal_period<M: Model>(walker: &Walker<M>, fp: &FixedPoint, opts: &SimOptions) -> usize {
+    let k = fp.steps;
+    let symmetric = legs_symmetric(walker);
+    for p in 1..k {
+        if k % p != 0 || (!symmetric && p % 2 == 1) {
+            continue;
+        }
+        if let Ok((q, _, _)) = period_map(walker, &fp.point, p, opts, false) {
+            if q.x.iter().zip(&fp.point.x).all(|(a, b)| (a - b).abs() < 1e-7 * (1.0 + b.abs())) {
+                return p;
+            }
+        }
+    }
+    k
+}
+
+/// Finds the walker's periodic gait: Newton on the one-step map (two-step for unequal legs)
+/// from the guess; if that fails or is unstable, a long run from the guess detects the period
+/// of the gait it settles into and Newton refines it on that n-step map.
+pub fn find_gait<M: Model>(walker: &Walker<M>, opts: &WalkOptions) -> Result<Gait, AppError> {
+    let guess = guess_point(walker)?;
+    let symmetric = legs_symmetric(walker);
+    let k0 = if symmetric { 1 } else { 2 };
+    let nopts = NewtonOptions::default();
+    let method;
+    let fp = match opts.search {
+        Search::Random { seed, attempts, steps } => {
+            let (fp, n) = random_search(walker, &guess, seed, attempts, steps, &opts.sim)?;
+            method = format!("random search (attempt {n}, seed {seed}) and Newton on the {}-step map", fp.steps);
+            fp
+        }
+        Search::Guess => {
+            let newton = find_fixed_point(walker, &guess, k0, &opts.sim, &nopts);
+            let stable_newton = newton.as_ref().ok().filter(|fp| max_modulus(&floquet(walker, fp)) < 1.0).cloned();
+            match stable_newton {
+                Some(fp) => {
+                    method = format!("Newton on the {k0}-step map from the spec's guess");
+                    fp
+                }
+                None => {
+                    // Long run: the gait the walker settles into.
+                    let long = simulate_steps(walker, &guess, opts.long_run, &opts.sim);
+                    let from_long = long.as_ref().ok().and_then(|run| {
+                        let p = detect_period(&run.points, symmetric, 1e-6)?;
+                        let start = run.points.iter().rev().find(|q| q.legs == LegAssignment::A_STANCE)?;
+                        find_fixed_point(walker, start, p, &opts.sim, &nopts).ok()
+                    });
+                    match (from_long, newton) {
+                        (Some(fp), _) => {
+                            method = format!("a {}-step run from the guess, then Newton on the {}-step map", opts.long_run, fp.steps);
+                            fp
+                        }
+                        (None, Ok(fp)) => {
+                            method = format!("Newton on the {k0}-step map from the spec's guess (unstable gait)");
+                            fp
+                        }
+                        (None, Err(e)) => {
+                            let why = match long {
+                                Err(sim) => format!("{e}; a run from the guess: {sim}"),
+                                Ok(_) => format!("{e}; a {}-step run from the guess does not settle into a gait of period up to 32", opts.long_run),
+                            };
+                            return Err(AppError::Gait(GaitError::NoGait(format!("{why}. Try `--search random`"))));
+                        }
+                    }
+                }
+            }
+        }
+    };
+    let period = minimal_period(walker, &fp, &opts.sim);
+    let fp = if period != fp.steps {
+        find_fixed_point(walker, &fp.point, period, &opts.sim, &nopts)?
+    } else {
+        fp
+    };
+    let multipliers = floquet(walker, &fp);
+    let stable = max_modulus(&multipliers) < 1.0;
+    let nsteps = if period % 2 == 1 { 2 * period } else { period };
+    let steps = characteristics(walker, &fp.point, nsteps, &opts.sim).map_err(GaitError::from)?;
+    Ok(Gait { fixed_point: fp, period, multipliers, stable, steps, method })
+}
+
+/// The JSON report of a gait.
+pub fn report<M: Model>(walker: &Walker<M>, g: &Gait) -> WalkReport {
+    let info = walker.info;
+    let mut parameters = serde_json::Map::new();
+    for (p, v) in info.parameters.iter().zip(&walker.params) {
+        parameters.insert(p.name.into(), (*v).into());
+    }
+    let mut fixed_point = serde_json::Map::new();
+    let gi = info.gait.unwrap();
+    let free = info.modes[gi.start_mode].free;
+    let nf = free.len();
+    for (k, &i) in free.iter().enumerate() {
+        fixed_point.insert(info.coordinates[i].name.into(), g.fixed_point.point.x[k].into());
+    }
+    for (k, &i) in free.iter().enumerate() {
+        fixed_point.insert(format!("{}_dot", info.coordinates[i].name), g.fixed_point.point.x[nf + k].into());
+    }
+    WalkReport {
+        model: info.name.into(),
+        parameters,
+        period: g.period,
+        stable: g.stable,
+        floquet: g.multipliers.iter().map(|&(a, b)| [a, b]).collect(),
+        fixed_point,
+        steps: g.steps.clone(),
+    }
+}

@@ -1,0 +1,139 @@
+//! The `gaitlab` command-line tool.
+
+use std::io::Write;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+use gaitlab::app::{self, AppError, Search, WalkOptions};
+use gaitlab::commands;
+
+#[derive(Parser)]
+#[command(name = "gaitlab", version, about = "Walking models from TOML specs: derived equations, periodic gaits, gait characteristics")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(clap::Args, Clone, Debug)]
+pub struct ModelArgs {
+    /// A bundled spec: its name (`pw`) or its file (`specs/pw.toml`).
+    pub spec: String,
+    /// Override a parameter: NAME=VALUE, with an optional unit (`gamma=2deg`, `k_B=20kN/m`).
+    #[arg(long = "set", value_name = "NAME=VALUE")]
+    pub set: Vec<String>,
+    /// Integration tolerance (relative and absolute).
+    #[arg(long, default_value_t = 1e-10)]
+    pub tol: f64,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// List the bundled models.
+    List,
+    /// Print the derived equations of a bundled spec (the document in models/).
+    Equations {
+        spec: String,
+    },
+    /// Validate a spec file (any path): names, expressions, units of the schema. Derives nothing.
+    Check {
+        file: String,
+    },
+    /// Find the periodic gait, its stability and per-step gait characteristics.
+    Walk {
+        #[command(flatten)]
+        model: ModelArgs,
+        /// Print one JSON object on stdout and nothing else.
+        #[arg(long)]
+        json: bool,
+        /// How to find the first gait: `guess` (Newton from the spec's guess, then a long run)
+        /// or `random` (the thesis's random initial conditions).
+        #[arg(long, default_value = "guess")]
+        search: String,
+        /// Seed of `--search random`.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Attempts of `--search random`.
+        #[arg(long, default_value_t = 500)]
+        attempts: usize,
+    },
+    /// Simulate N steps from the spec's initial state.
+    Simulate {
+        #[command(flatten)]
+        model: ModelArgs,
+        /// Number of steps.
+        #[arg(long)]
+        steps: usize,
+        /// Write the time series to this CSV file.
+        #[arg(long)]
+        csv: Option<String>,
+        /// Sampling interval of the CSV time series [s].
+        #[arg(long, default_value_t = 0.01)]
+        dt: f64,
+        /// Print only the final state.
+        #[arg(long)]
+        quiet: bool,
+    },
+}
+
+fn walk_options(m: &ModelArgs, search: &str, seed: u64, attempts: usize) -> Result<WalkOptions, AppError> {
+    let mut o = WalkOptions::default();
+    o.sim.ode.rtol = m.tol;
+    o.sim.ode.atol = m.tol;
+    o.search = match search {
+        "guess" => Search::Guess,
+        "random" => Search::Random { seed, attempts, steps: 200 },
+        other => return Err(AppError::Spec(format!("unknown --search `{other}` (expected `guess` or `random`)"))),
+    };
+    Ok(o)
+}
+
+fn run(cli: Cli) -> Result<(), AppError> {
+    let mut out = std::io::stdout().lock();
+    match cli.command {
+        Command::List => {
+            for name in app::bundled() {
+                let info = app::info(name).unwrap();
+                let _ = writeln!(out, "{name:12} {}  ({})", info.title, info.spec_file);
+            }
+        }
+        Command::Equations { spec } => {
+            let name = app::resolve_spec(&spec)?;
+            let doc = gaitlab::models::SOURCES.iter().find(|s| s.0 == name).unwrap().2;
+            let _ = out.write_all(doc.as_bytes());
+        }
+        Command::Check { file } => {
+            let m = gaitlab_codegen::load(std::path::Path::new(&file)).map_err(|e| AppError::Spec(e.to_string()))?;
+            let _ = writeln!(
+                out,
+                "{file}: ok — model `{}`: {} parameters, {} coordinates, {} bodies, {} modes",
+                m.name,
+                m.params.len(),
+                m.coords.len(),
+                m.bodies.len(),
+                m.modes.len()
+            );
+        }
+        Command::Walk { model, json, search, seed, attempts } => {
+            let name = app::resolve_spec(&model.spec)?;
+            let opts = walk_options(&model, &search, seed, attempts)?;
+            commands::walk(name, &model.set, &opts, json, &mut out)?;
+        }
+        Command::Simulate { model, steps, csv, dt, quiet } => {
+            let name = app::resolve_spec(&model.spec)?;
+            let opts = walk_options(&model, "guess", 0, 0)?;
+            commands::simulate(name, &model.set, &opts.sim, steps, csv.as_deref(), dt, quiet, &mut out)?;
+        }
+    }
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match run(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("gaitlab: error: {e}");
+            ExitCode::from(e.exit_code() as u8)
+        }
+    }
+}
