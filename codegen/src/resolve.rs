@@ -18,9 +18,12 @@ use crate::spec::{self, Spec, Str};
 /// Built-in functions of the expression language (all of one argument).
 pub const BUILTIN_FUNCTIONS: &[&str] = &["sin", "cos", "tan", "exp", "log", "sqrt"];
 
-/// Names the generated code uses itself.
-const RESERVED: &[&str] =
-    &["q", "qd", "b", "out", "m_out", "h_out", "S", "pi", "t", "ground", "self", "Self", "crate", "super"];
+/// Names reserved everywhere.
+const RESERVED: &[&str] = &["pi", "t", "ground", "self", "Self", "crate", "super"];
+/// Names the generated functions use for their own locals (coordinates become locals there).
+const RESERVED_LOCALS: &[&str] = &["q", "qd", "b", "out", "m_out", "h_out", "S"];
+/// Names of the arguments of the generated parameter binding (parameters become locals there).
+const RESERVED_PARAMS: &[&str] = &["p", "legs"];
 
 const RUST_KEYWORDS: &[&str] = &[
     "as", "async", "await", "break", "const", "continue", "crate", "dyn", "else", "enum", "extern", "false", "fn",
@@ -384,9 +387,27 @@ impl<'a> Resolver<'a> {
         if RESERVED.contains(&name.as_str()) || BUILTIN_FUNCTIONS.contains(&name.as_str()) {
             return Err(self.err(s, key, format!("`{name}` is reserved by gaitlab")));
         }
+        Ok(())
+    }
+
+    /// Names that become locals of the generated functions (coordinates).
+    fn check_local(&self, s: &Str, key: &str) -> Result<(), SpecError> {
+        let name = s.get_ref();
+        if RESERVED_LOCALS.contains(&name.as_str()) {
+            return Err(self.err(s, key, format!("`{name}` is reserved by the generated code and cannot name a coordinate")));
+        }
         let temp_like = |p: char| name.len() > 1 && name.starts_with(p) && name[1..].chars().all(|c| c.is_ascii_digit());
         if temp_like('t') || temp_like('o') {
-            return Err(self.err(s, key, format!("`{name}` is reserved for generated temporaries")));
+            return Err(self.err(s, key, format!("`{name}` is reserved for generated temporaries and cannot name a coordinate")));
+        }
+        Ok(())
+    }
+
+    /// Names that become locals of the generated parameter binding (parameters, derived).
+    fn check_param_name(&self, s: &Str, key: &str) -> Result<(), SpecError> {
+        let name = s.get_ref();
+        if RESERVED_PARAMS.contains(&name.as_str()) {
+            return Err(self.err(s, key, format!("`{name}` is reserved by the generated code and cannot name a parameter")));
         }
         Ok(())
     }
@@ -660,6 +681,7 @@ impl<'a> Resolver<'a> {
         let mut params = Vec::new();
         for (name, decl) in &spec.parameters {
             let key = format!("parameters.{}", name.get_ref());
+            self.check_param_name(name, &key)?;
             self.declare(name, &key, "a parameter")?;
             let d = decl.get_ref();
             let v = *d.value.get_ref();
@@ -712,6 +734,7 @@ impl<'a> Resolver<'a> {
         let mut derived = Vec::new();
         for (name, decl) in &spec.derived {
             let key = format!("derived.{}", name.get_ref());
+            self.check_param_name(name, &key)?;
             self.declare(name, &key, "a derived parameter")?;
             let d = decl.get_ref();
             let e = self.expr(&d.expr, &format!("{key}.expr"), CONSTS)?;
@@ -729,6 +752,7 @@ impl<'a> Resolver<'a> {
         let mut coords = Vec::new();
         for (name, decl) in &spec.coordinates {
             let key = format!("coordinates.{}", name.get_ref());
+            self.check_local(name, &key)?;
             self.declare(name, &key, "a coordinate")?;
             let i = coords.len();
             let vel = format!("{}_dot", name.get_ref());
