@@ -172,6 +172,15 @@ fn max_modulus(m: &[(f64, f64)]) -> f64 {
     m.iter().map(|(a, b)| a.hypot(*b)).fold(0.0, f64::max)
 }
 
+/// Simulates `steps` steps from `start` and refines the gait it settles into by Newton.
+fn settle<M: Model>(walker: &Walker<M>, start: &SectionPoint, steps: usize, opts: &SimOptions) -> Result<FixedPoint, String> {
+    let run = simulate_steps(walker, start, steps, opts).map_err(|e| e.to_string())?;
+    let p = detect_period(&run.points, legs_symmetric(walker), 1e-6).ok_or("no periodic gait of period up to 32 after the transient")?;
+    let from = run.points.iter().rev().find(|q| q.legs == LegAssignment::A_STANCE).ok_or("no step with leg A in stance")?;
+    let fp = find_fixed_point(walker, from, p, opts, &NewtonOptions::default()).map_err(|e| e.to_string())?;
+    if max_modulus(&floquet(walker, &fp)) < 1.0 { Ok(fp) } else { Err("the gait it settles into is unstable".into()) }
+}
+
 /// Smallest period p dividing k (even when the legs differ) with P^p(x) = x.
 fn minimal_period<M: Model>(walker: &Walker<M>, fp: &FixedPoint, opts: &SimOptions) -> usize {
     let k = fp.steps;
@@ -207,35 +216,42 @@ pub fn find_gait<M: Model>(walker: &Walker<M>, opts: &WalkOptions) -> Result<Gai
         Search::Guess => {
             let newton = find_fixed_point(walker, &guess, k0, &opts.sim, &nopts);
             let stable_newton = newton.as_ref().ok().filter(|fp| max_modulus(&floquet(walker, fp)) < 1.0).cloned();
-            match stable_newton {
-                Some(fp) => {
-                    method = format!("Newton on the {k0}-step map from the spec's guess");
-                    fp
+            if let Some(fp) = stable_newton {
+                method = format!("Newton on the {k0}-step map from the spec's guess");
+                fp
+            } else {
+                // The gait the walker settles into from the guess; or, when Newton found an
+                // unstable gait (e.g. past a period doubling), from a point next to it.
+                let mut tries = vec![("the guess".to_string(), guess.clone())];
+                if let Ok(fp) = &newton {
+                    let mut near = fp.point.clone();
+                    for v in near.x.iter_mut() {
+                        *v *= 1.0 + 1e-4;
+                    }
+                    tries.push(("next to the unstable gait".to_string(), near));
                 }
-                None => {
-                    // Long run: the gait the walker settles into.
-                    let long = simulate_steps(walker, &guess, opts.long_run, &opts.sim);
-                    let from_long = long.as_ref().ok().and_then(|run| {
-                        let p = detect_period(&run.points, symmetric, 1e-6)?;
-                        let start = run.points.iter().rev().find(|q| q.legs == LegAssignment::A_STANCE)?;
-                        find_fixed_point(walker, start, p, &opts.sim, &nopts).ok()
-                    });
-                    match (from_long, newton) {
-                        (Some(fp), _) => {
-                            method = format!("a {}-step run from the guess, then Newton on the {}-step map", opts.long_run, fp.steps);
-                            fp
+                let mut found = None;
+                let mut why = Vec::new();
+                for (what, start) in &tries {
+                    match settle(walker, start, opts.long_run, &opts.sim) {
+                        Ok(fp) => {
+                            found = Some((what.clone(), fp));
+                            break;
                         }
-                        (None, Ok(fp)) => {
-                            method = format!("Newton on the {k0}-step map from the spec's guess (unstable gait)");
-                            fp
-                        }
-                        (None, Err(e)) => {
-                            let why = match long {
-                                Err(sim) => format!("{e}; a run from the guess: {sim}"),
-                                Ok(_) => format!("{e}; a {}-step run from the guess does not settle into a gait of period up to 32", opts.long_run),
-                            };
-                            return Err(AppError::Gait(GaitError::NoGait(format!("{why}. Try `--search random`"))));
-                        }
+                        Err(e) => why.push(format!("a {}-step run from {what}: {e}", opts.long_run)),
+                    }
+                }
+                match (found, newton) {
+                    (Some((what, fp)), _) => {
+                        method = format!("a {}-step run from {what}, then Newton on the {}-step map", opts.long_run, fp.steps);
+                        fp
+                    }
+                    (None, Ok(fp)) => {
+                        method = format!("Newton on the {k0}-step map from the spec's guess (unstable gait; {})", why.join("; "));
+                        fp
+                    }
+                    (None, Err(e)) => {
+                        return Err(AppError::Gait(GaitError::NoGait(format!("{e}; {}. Try `--search random`", why.join("; ")))));
                     }
                 }
             }

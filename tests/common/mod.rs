@@ -1,0 +1,39 @@
+//! Shared helpers of the integration tests.
+#![allow(dead_code)]
+
+use gaitlab_runtime::model::Model;
+use gaitlab_runtime::walker::Walker;
+
+/// Parameters of a model with overrides by name.
+pub fn params<M: Model>(m: &M, sets: &[(&str, f64)]) -> Vec<f64> {
+    let info = m.info();
+    let mut p = info.default_params();
+    for (n, v) in sets {
+        p[info.param_index(n).unwrap_or_else(|| panic!("no parameter {n}"))] = *v;
+    }
+    p
+}
+
+pub fn walker<M: Model>(m: M, sets: &[(&str, f64)]) -> Walker<M> {
+    let p = params(&m, sets);
+    Walker::new(m, p).unwrap()
+}
+
+/// A small deterministic generator of test states (splitmix64).
+pub struct Rng(pub u64);
+impl Rng {
+    pub fn next(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E3779B97F4A7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58476D1CE4E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D049BB133111EB);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+    pub fn range(&mut self, a: f64, b: f64) -> f64 {
+        a + (b - a) * self.next()
+    }
+}
+
+pub fn assert_close(a: f64, b: f64, tol: f64, what: &str) {
+    assert!((a - b).abs() <= tol * (1.0 + b.abs()), "{what}: {a} vs {b} (tol {tol:e})");
+}
