@@ -19,7 +19,10 @@ fn main() {
     for s in &specs {
         println!("cargo:rerun-if-changed={}", s.display());
     }
-    let names: Vec<String> = specs.iter().map(|p| p.file_stem().unwrap().to_string_lossy().into_owned()).collect();
+    let names: Vec<String> = specs
+        .iter()
+        .map(|p| p.file_stem().unwrap().to_string_lossy().into_owned())
+        .collect();
 
     #[cfg(feature = "derive")]
     let dir = derive_all(&specs, &names, &out);
@@ -31,7 +34,10 @@ fn main() {
 
 fn list(dir: &Path, ext: &str) -> Vec<PathBuf> {
     let mut v: Vec<PathBuf> = match std::fs::read_dir(dir) {
-        Ok(rd) => rd.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| p.extension().is_some_and(|e| e == ext)).collect(),
+        Ok(rd) => rd
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.extension().is_some_and(|e| e == ext))
+            .collect(),
         Err(_) => vec![],
     };
     v.sort();
@@ -42,7 +48,8 @@ fn list(dir: &Path, ext: &str) -> Vec<PathBuf> {
 #[allow(dead_code)]
 fn write_if_changed(path: &Path, content: &str) {
     if std::fs::read_to_string(path).ok().as_deref() != Some(content) {
-        std::fs::write(path, content).unwrap_or_else(|e| panic!("cannot write {}: {e}", path.display()));
+        std::fs::write(path, content)
+            .unwrap_or_else(|e| panic!("cannot write {}: {e}", path.display()));
     }
 }
 
@@ -57,8 +64,14 @@ fn derive_all(specs: &[PathBuf], names: &[String], out: &Path) -> PathBuf {
         let text = std::fs::read_to_string(spec).unwrap_or_default();
         let key = format!("{stamp} {:016x}\n", fnv1a(text.as_bytes()));
         let key_path = out.join(format!("{name}.key"));
-        let (rs, md) = (out.join(format!("{name}.rs")), out.join(format!("{name}.md")));
-        if std::fs::read_to_string(&key_path).ok().as_deref() == Some(key.as_str()) && rs.exists() && md.exists() {
+        let (rs, md) = (
+            out.join(format!("{name}.rs")),
+            out.join(format!("{name}.md")),
+        );
+        if std::fs::read_to_string(&key_path).ok().as_deref() == Some(key.as_str())
+            && rs.exists()
+            && md.exists()
+        {
             let _ = writeln!(timings, "{name}: cached");
             continue;
         }
@@ -83,7 +96,10 @@ fn derive_all(specs: &[PathBuf], names: &[String], out: &Path) -> PathBuf {
         for f in &failed {
             eprintln!("error: {f}");
         }
-        eprintln!("gaitlab: {} spec(s) in specs/ failed to derive", failed.len());
+        eprintln!(
+            "gaitlab: {} spec(s) in specs/ failed to derive",
+            failed.len()
+        );
         std::process::exit(1);
     }
     out.to_path_buf()
@@ -117,7 +133,11 @@ fn committed(root: &Path, specs: &[PathBuf], names: &[String]) -> PathBuf {
 fn write_registry(names: &[String], dir: &Path, path: &Path) {
     let mut s = String::from("// Registry of the bundled walker models (written by build.rs).\n\n");
     for n in names {
-        let _ = writeln!(s, "include!({:?});", dir.join(format!("{n}.rs")).display().to_string());
+        let _ = writeln!(
+            s,
+            "include!({:?});",
+            dir.join(format!("{n}.rs")).display().to_string()
+        );
     }
     s.push_str("\n/// Every bundled model: (name, generated Rust, equations document).\n");
     s.push_str("pub const SOURCES: &[(&str, &str, &str)] = &[\n");
@@ -131,10 +151,16 @@ fn write_registry(names: &[String], dir: &Path, path: &Path) {
     }
     s.push_str("];\n\n/// Calls `v` with the model named `name`.\npub fn visit<V: ModelVisitor>(name: &str, v: V) -> Option<V::Output> {\n    match name {\n");
     for n in names {
-        let ty: String = n.split('_').filter(|p| !p.is_empty()).map(|p| {
-            let mut c = p.chars();
-            c.next().map(|f| f.to_ascii_uppercase().to_string() + c.as_str()).unwrap_or_default()
-        }).collect();
+        let ty: String = n
+            .split('_')
+            .filter(|p| !p.is_empty())
+            .map(|p| {
+                let mut c = p.chars();
+                c.next()
+                    .map(|f| f.to_ascii_uppercase().to_string() + c.as_str())
+                    .unwrap_or_default()
+            })
+            .collect();
         let _ = writeln!(s, "        {n:?} => Some(v.visit({n}::{ty})),");
     }
     s.push_str("        _ => None,\n    }\n}\n");

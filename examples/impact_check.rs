@@ -12,9 +12,16 @@ fn main() {
         let th = -0.2003109;
         work.q.copy_from_slice(&[th, 2.0 * th, 0.0, 0.0]);
         work.qd.copy_from_slice(&[-0.2, -0.3, 0.0, 0.0]);
-        let (_, _) = w.transition(0, 0, LegAssignment::A_STANCE, &mut work).unwrap();
+        let (_, _) = w
+            .transition(0, 0, LegAssignment::A_STANCE, &mut work)
+            .unwrap();
         let c = (2.0 * th).cos();
         println!("beta {beta:e}: q+ {:?} qd+ {:?}", work.q, work.qd);
-        println!("   theta_dot+ / garcia - 1 = {:e}, phi_dot+ garcia {:e} got {:e}", work.qd[0] / (c * -0.2) - 1.0, c * (1.0 - c) * -0.2, work.qd[1]);
+        println!(
+            "   theta_dot+ / garcia - 1 = {:e}, phi_dot+ garcia {:e} got {:e}",
+            work.qd[0] / (c * -0.2) - 1.0,
+            c * (1.0 - c) * -0.2,
+            work.qd[1]
+        );
     }
 }

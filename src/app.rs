@@ -5,8 +5,9 @@ use std::path::Path;
 
 use gaitlab_runtime::error::{GaitError, ParamError};
 use gaitlab_runtime::gait::{
-    self, characteristics, detect_period, find_fixed_point, floquet, legs_symmetric, period_map, random_search,
-    simulate_steps, with_energy, FixedPoint, NewtonOptions, SectionPoint, StepCharacteristics,
+    self, FixedPoint, NewtonOptions, SectionPoint, StepCharacteristics, characteristics,
+    detect_period, find_fixed_point, floquet, legs_symmetric, period_map, random_search,
+    simulate_steps, with_energy,
 };
 use gaitlab_runtime::hybrid::SimOptions;
 use gaitlab_runtime::model::{LegAssignment, Model, ModelInfo};
@@ -75,7 +76,8 @@ pub fn resolve_spec(arg: &str) -> Result<&'static str, AppError> {
         )));
     };
     if path.exists() && (arg.ends_with(".toml") || arg.contains('/')) {
-        let text = std::fs::read_to_string(path).map_err(|e| AppError::Io(format!("cannot read {arg}: {e}")))?;
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| AppError::Io(format!("cannot read {arg}: {e}")))?;
         if gaitlab_codegen::resolve::fnv1a(&text) != info.spec_hash {
             return Err(AppError::Spec(format!(
                 "{arg} has changed since gaitlab was built; run `cargo build` to derive its equations again (nothing is derived at run time)"
@@ -89,9 +91,11 @@ pub fn resolve_spec(arg: &str) -> Result<&'static str, AppError> {
 pub fn parameters(info: &ModelInfo, sets: &[String]) -> Result<Vec<f64>, AppError> {
     let mut p = info.default_params();
     for s in sets {
-        let (name, value) = s
-            .split_once('=')
-            .ok_or_else(|| AppError::Spec(format!("`--set {s}`: expected NAME=VALUE, e.g. --set gamma=2deg")))?;
+        let (name, value) = s.split_once('=').ok_or_else(|| {
+            AppError::Spec(format!(
+                "`--set {s}`: expected NAME=VALUE, e.g. --set gamma=2deg"
+            ))
+        })?;
         let name = name.trim();
         let Some(i) = info.param_index(name) else {
             let known: Vec<&str> = info.parameters.iter().map(|p| p.name).collect();
@@ -100,10 +104,21 @@ pub fn parameters(info: &ModelInfo, sets: &[String]) -> Result<Vec<f64>, AppErro
                 .find(|k| k.eq_ignore_ascii_case(name))
                 .map(|k| format!(" (did you mean `{k}`?)"))
                 .unwrap_or_default();
-            return Err(ParamError::Unknown { model: info.name.into(), name: name.into(), hint, known: known.join(", ") }.into());
+            return Err(ParamError::Unknown {
+                model: info.name.into(),
+                name: name.into(),
+                hint,
+                known: known.join(", "),
+            }
+            .into());
         };
-        p[i] = crate::units::parse_value(value, info.parameters[i].unit)
-            .map_err(|reason| ParamError::Invalid { name: name.into(), value: value.into(), reason })?;
+        p[i] = crate::units::parse_value(value, info.parameters[i].unit).map_err(|reason| {
+            ParamError::Invalid {
+                name: name.into(),
+                value: value.into(),
+                reason,
+            }
+        })?;
     }
     Ok(p)
 }
@@ -114,7 +129,11 @@ pub enum Search {
     /// Newton from the spec's guess, then a long run from it.
     Guess,
     /// The thesis's random initial conditions (up to `attempts` of `steps` steps).
-    Random { seed: u64, attempts: usize, steps: usize },
+    Random {
+        seed: u64,
+        attempts: usize,
+        steps: usize,
+    },
 }
 
 #[derive(Clone, Debug)]
@@ -127,7 +146,11 @@ pub struct WalkOptions {
 
 impl Default for WalkOptions {
     fn default() -> Self {
-        WalkOptions { search: Search::Guess, sim: SimOptions::default(), long_run: 200 }
+        WalkOptions {
+            search: Search::Guess,
+            sim: SimOptions::default(),
+            long_run: 200,
+        }
     }
 }
 
@@ -157,12 +180,21 @@ pub struct Gait {
 /// The spec's initial guess at the section (leg A in stance), at the model's energy.
 pub fn guess_point<M: Model>(walker: &Walker<M>) -> Result<SectionPoint, AppError> {
     let info = walker.info;
-    let g = info.gait.ok_or_else(|| AppError::Gait(GaitError::NoGaitSection(info.name.into())))?;
-    let p = SectionPoint { x: free_state(info, g.start_mode, info.guess_q, info.guess_qd), legs: LegAssignment::A_STANCE };
+    let g = info
+        .gait
+        .ok_or_else(|| AppError::Gait(GaitError::NoGaitSection(info.name.into())))?;
+    let p = SectionPoint {
+        x: free_state(info, g.start_mode, info.guess_q, info.guess_qd),
+        legs: LegAssignment::A_STANCE,
+    };
     match gait::target_energy(walker) {
         Some(e) => with_energy(walker, &p, e).map_err(|m| {
             let name = info.parameters[g.energy_param.unwrap()].name;
-            AppError::Params(ParamError::Invalid { name: name.into(), value: e.to_string(), reason: m })
+            AppError::Params(ParamError::Invalid {
+                name: name.into(),
+                value: e.to_string(),
+                reason: m,
+            })
         }),
         None => Ok(p),
     }
@@ -173,12 +205,28 @@ fn max_modulus(m: &[(f64, f64)]) -> f64 {
 }
 
 /// Simulates `steps` steps from `start` and refines the gait it settles into by Newton.
-fn settle<M: Model>(walker: &Walker<M>, start: &SectionPoint, steps: usize, opts: &SimOptions) -> Result<FixedPoint, String> {
+fn settle<M: Model>(
+    walker: &Walker<M>,
+    start: &SectionPoint,
+    steps: usize,
+    opts: &SimOptions,
+) -> Result<FixedPoint, String> {
     let run = simulate_steps(walker, start, steps, opts).map_err(|e| e.to_string())?;
-    let p = detect_period(&run.points, legs_symmetric(walker), 1e-6).ok_or("no periodic gait of period up to 32 after the transient")?;
-    let from = run.points.iter().rev().find(|q| q.legs == LegAssignment::A_STANCE).ok_or("no step with leg A in stance")?;
-    let fp = find_fixed_point(walker, from, p, opts, &NewtonOptions::default()).map_err(|e| e.to_string())?;
-    if max_modulus(&floquet(walker, &fp)) < 1.0 { Ok(fp) } else { Err("the gait it settles into is unstable".into()) }
+    let p = detect_period(&run.points, legs_symmetric(walker), 1e-6)
+        .ok_or("no periodic gait of period up to 32 after the transient")?;
+    let from = run
+        .points
+        .iter()
+        .rev()
+        .find(|q| q.legs == LegAssignment::A_STANCE)
+        .ok_or("no step with leg A in stance")?;
+    let fp = find_fixed_point(walker, from, p, opts, &NewtonOptions::default())
+        .map_err(|e| e.to_string())?;
+    if max_modulus(&floquet(walker, &fp)) < 1.0 {
+        Ok(fp)
+    } else {
+        Err("the gait it settles into is unstable".into())
+    }
 }
 
 /// Smallest period p dividing k (even when the legs differ) with P^p(x) = x.
@@ -190,7 +238,11 @@ fn minimal_period<M: Model>(walker: &Walker<M>, fp: &FixedPoint, opts: &SimOptio
             continue;
         }
         if let Ok((q, _, _)) = period_map(walker, &fp.point, p, opts, false) {
-            if q.x.iter().zip(&fp.point.x).all(|(a, b)| (a - b).abs() < 1e-7 * (1.0 + b.abs())) {
+            if q.x
+                .iter()
+                .zip(&fp.point.x)
+                .all(|(a, b)| (a - b).abs() < 1e-7 * (1.0 + b.abs()))
+            {
                 return p;
             }
         }
@@ -208,14 +260,25 @@ pub fn find_gait<M: Model>(walker: &Walker<M>, opts: &WalkOptions) -> Result<Gai
     let nopts = NewtonOptions::default();
     let method;
     let fp = match opts.search {
-        Search::Random { seed, attempts, steps } => {
+        Search::Random {
+            seed,
+            attempts,
+            steps,
+        } => {
             let (fp, n) = random_search(walker, &guess, seed, attempts, steps, &opts.sim)?;
-            method = format!("random search (attempt {n}, seed {seed}) and Newton on the {}-step map", fp.steps);
+            method = format!(
+                "random search (attempt {n}, seed {seed}) and Newton on the {}-step map",
+                fp.steps
+            );
             fp
         }
         Search::Guess => {
             let newton = find_fixed_point(walker, &guess, k0, &opts.sim, &nopts);
-            let stable_newton = newton.as_ref().ok().filter(|fp| max_modulus(&floquet(walker, fp)) < 1.0).cloned();
+            let stable_newton = newton
+                .as_ref()
+                .ok()
+                .filter(|fp| max_modulus(&floquet(walker, fp)) < 1.0)
+                .cloned();
             if let Some(fp) = stable_newton {
                 method = format!("Newton on the {k0}-step map from the spec's guess");
                 fp
@@ -238,20 +301,31 @@ pub fn find_gait<M: Model>(walker: &Walker<M>, opts: &WalkOptions) -> Result<Gai
                             found = Some((what.clone(), fp));
                             break;
                         }
-                        Err(e) => why.push(format!("a {}-step run from {what}: {e}", opts.long_run)),
+                        Err(e) => {
+                            why.push(format!("a {}-step run from {what}: {e}", opts.long_run))
+                        }
                     }
                 }
                 match (found, newton) {
                     (Some((what, fp)), _) => {
-                        method = format!("a {}-step run from {what}, then Newton on the {}-step map", opts.long_run, fp.steps);
+                        method = format!(
+                            "a {}-step run from {what}, then Newton on the {}-step map",
+                            opts.long_run, fp.steps
+                        );
                         fp
                     }
                     (None, Ok(fp)) => {
-                        method = format!("Newton on the {k0}-step map from the spec's guess (unstable gait; {})", why.join("; "));
+                        method = format!(
+                            "Newton on the {k0}-step map from the spec's guess (unstable gait; {})",
+                            why.join("; ")
+                        );
                         fp
                     }
                     (None, Err(e)) => {
-                        return Err(AppError::Gait(GaitError::NoGait(format!("{e}; {}. Try `--search random`", why.join("; ")))));
+                        return Err(AppError::Gait(GaitError::NoGait(format!(
+                            "{e}; {}. Try `--search random`",
+                            why.join("; ")
+                        ))));
                     }
                 }
             }
@@ -267,7 +341,14 @@ pub fn find_gait<M: Model>(walker: &Walker<M>, opts: &WalkOptions) -> Result<Gai
     let stable = max_modulus(&multipliers) < 1.0;
     let nsteps = if period % 2 == 1 { 2 * period } else { period };
     let steps = characteristics(walker, &fp.point, nsteps, &opts.sim).map_err(GaitError::from)?;
-    Ok(Gait { fixed_point: fp, period, multipliers, stable, steps, method })
+    Ok(Gait {
+        fixed_point: fp,
+        period,
+        multipliers,
+        stable,
+        steps,
+        method,
+    })
 }
 
 /// The JSON report of a gait.
@@ -282,10 +363,16 @@ pub fn report<M: Model>(walker: &Walker<M>, g: &Gait) -> WalkReport {
     let free = info.modes[gi.start_mode].free;
     let nf = free.len();
     for (k, &i) in free.iter().enumerate() {
-        fixed_point.insert(info.coordinates[i].name.into(), g.fixed_point.point.x[k].into());
+        fixed_point.insert(
+            info.coordinates[i].name.into(),
+            g.fixed_point.point.x[k].into(),
+        );
     }
     for (k, &i) in free.iter().enumerate() {
-        fixed_point.insert(format!("{}_dot", info.coordinates[i].name), g.fixed_point.point.x[nf + k].into());
+        fixed_point.insert(
+            format!("{}_dot", info.coordinates[i].name),
+            g.fixed_point.point.x[nf + k].into(),
+        );
     }
     WalkReport {
         model: info.name.into(),

@@ -2,7 +2,7 @@
 
 use std::io::Write;
 
-use gaitlab_runtime::gait::{section_state, SectionPoint};
+use gaitlab_runtime::gait::{SectionPoint, section_state};
 use gaitlab_runtime::hybrid::{EventRecord, HybridState, Observer, Segment, SimOptions, Simulator};
 use gaitlab_runtime::model::Model;
 use gaitlab_runtime::ode::DenseStep;
@@ -32,7 +32,8 @@ impl ModelVisitor for Walk<'_> {
         let report = app::report(&walker, &gait);
         let out = self.out;
         if self.json {
-            let s = serde_json::to_string_pretty(&report).map_err(|e| AppError::Io(e.to_string()))?;
+            let s =
+                serde_json::to_string_pretty(&report).map_err(|e| AppError::Io(e.to_string()))?;
             let _ = writeln!(out, "{s}");
             return Ok(());
         }
@@ -41,10 +42,25 @@ impl ModelVisitor for Walk<'_> {
             .parameters
             .iter()
             .zip(&walker.params)
-            .map(|(p, v)| format!("{} = {}{}", p.name, v, if p.unit == "1" || p.unit.is_empty() { String::new() } else { format!(" {}", p.unit) }))
+            .map(|(p, v)| {
+                format!(
+                    "{} = {}{}",
+                    p.name,
+                    v,
+                    if p.unit == "1" || p.unit.is_empty() {
+                        String::new()
+                    } else {
+                        format!(" {}", p.unit)
+                    }
+                )
+            })
             .collect();
         let _ = writeln!(out, "parameters: {}", ps.join(", "));
-        let maxm = gait.multipliers.iter().map(|(a, b)| a.hypot(*b)).fold(0.0, f64::max);
+        let maxm = gait
+            .multipliers
+            .iter()
+            .map(|(a, b)| a.hypot(*b))
+            .fold(0.0, f64::max);
         let _ = writeln!(
             out,
             "periodic gait: period {}, {} (largest Floquet multiplier modulus {:.6}); found by {}",
@@ -55,20 +71,38 @@ impl ModelVisitor for Walk<'_> {
         );
         let g = info.gait.unwrap();
         let section = &info.modes[g.section.0].guards[g.section.1];
-        let _ = writeln!(out, "fixed point (just after `{}`, leg {} in stance):", section.name, leg_name(info, 0));
+        let _ = writeln!(
+            out,
+            "fixed point (just after `{}`, leg {} in stance):",
+            section.name,
+            leg_name(info, 0)
+        );
         for (k, v) in &report.fixed_point {
             let _ = writeln!(out, "  {k:>14} = {:>14.9}", v.as_f64().unwrap());
         }
         let fl: Vec<String> = gait
             .multipliers
             .iter()
-            .map(|(a, b)| if b.abs() > 1e-12 { format!("{a:.6}{b:+.6}i") } else { format!("{a:.6}") })
+            .map(|(a, b)| {
+                if b.abs() > 1e-12 {
+                    format!("{a:.6}{b:+.6}i")
+                } else {
+                    format!("{a:.6}")
+                }
+            })
             .collect();
         let _ = writeln!(out, "Floquet multipliers: {}", fl.join(", "));
         let _ = writeln!(
             out,
             "\n{:>4} {:>4} {:>15} {:>13} {:>15} {:>15} {:>11} {:>15}",
-            "step", "leg", "interleg [deg]", "step time [s]", "stance time [s]", "step length [m]", "speed [m/s]", "energy lost [%]"
+            "step",
+            "leg",
+            "interleg [deg]",
+            "step time [s]",
+            "stance time [s]",
+            "step length [m]",
+            "speed [m/s]",
+            "energy lost [%]"
         );
         for (i, s) in gait.steps.iter().enumerate() {
             let _ = writeln!(
@@ -89,8 +123,23 @@ impl ModelVisitor for Walk<'_> {
 }
 
 /// `gaitlab walk`.
-pub fn walk(name: &str, sets: &[String], opts: &WalkOptions, json: bool, out: &mut dyn Write) -> Result<(), AppError> {
-    models::visit(name, Walk { sets, opts, json, out }).expect("resolved model")
+pub fn walk(
+    name: &str,
+    sets: &[String],
+    opts: &WalkOptions,
+    json: bool,
+    out: &mut dyn Write,
+) -> Result<(), AppError> {
+    models::visit(
+        name,
+        Walk {
+            sets,
+            opts,
+            json,
+            out,
+        },
+    )
+    .expect("resolved model")
 }
 
 /// CSV sampling of the trajectory at a fixed interval.
@@ -161,7 +210,8 @@ impl ModelVisitor for Simulate<'_> {
         }
         let mut file = match self.csv {
             Some(path) => {
-                let f = std::fs::File::create(path).map_err(|e| AppError::Io(format!("cannot create {path}: {e}")))?;
+                let f = std::fs::File::create(path)
+                    .map_err(|e| AppError::Io(format!("cannot create {path}: {e}")))?;
                 let mut w = std::io::BufWriter::new(f);
                 let mut header = String::from("time");
                 for c in info.coordinates {
@@ -171,14 +221,21 @@ impl ModelVisitor for Simulate<'_> {
                 for c in info.coordinates {
                     header.push_str(&format!(",{}_dot", c.name));
                 }
-                header.push_str(",kinetic_energy,potential_energy,total_energy,stance_leg,step,mode\n");
-                w.write_all(header.as_bytes()).map_err(|e| AppError::Io(e.to_string()))?;
+                header.push_str(
+                    ",kinetic_energy,potential_energy,total_energy,stance_leg,step,mode\n",
+                );
+                w.write_all(header.as_bytes())
+                    .map_err(|e| AppError::Io(e.to_string()))?;
                 Some(w)
             }
             None => None,
         };
         if !self.quiet {
-            let _ = writeln!(out, "{:>5} {:>4} {:>11} {:>11} {:>15} {:>13}", "step", "leg", "t [s]", "step [s]", "interleg [deg]", "energy [J]");
+            let _ = writeln!(
+                out,
+                "{:>5} {:>4} {:>11} {:>11} {:>15} {:>13}",
+                "step", "leg", "t [s]", "step [s]", "interleg [deg]", "energy [J]"
+            );
         }
         let gait = info.gait.unwrap();
         let mut t_prev = 0.0;
@@ -186,7 +243,15 @@ impl ModelVisitor for Simulate<'_> {
             let leg = st.legs.stance_leg();
             let result = match file.as_mut() {
                 Some(w) => {
-                    let mut s = Sampler { dt: self.dt, next: st.t, rows: w, err: None, y: vec![], q: vec![], qd: vec![] };
+                    let mut s = Sampler {
+                        dt: self.dt,
+                        next: st.t,
+                        rows: w,
+                        err: None,
+                        y: vec![],
+                        q: vec![],
+                        qd: vec![],
+                    };
                     // Continue the sampling grid across steps.
                     s.next = (st.t / self.dt).ceil() * self.dt;
                     let r = sim.step(&mut st, &mut s);
@@ -208,7 +273,10 @@ impl ModelVisitor for Simulate<'_> {
             };
             let last = events.last().unwrap();
             let b = walker.bound(last.legs);
-            let interleg = walker.model.scalar(gait.interleg_angle, b, &last.q_minus, &last.qd_minus);
+            let interleg =
+                walker
+                    .model
+                    .scalar(gait.interleg_angle, b, &last.q_minus, &last.qd_minus);
             let (k, v) = walker.energies(st.legs, &st.q, &st.qd);
             if !self.quiet {
                 let _ = writeln!(
@@ -227,9 +295,22 @@ impl ModelVisitor for Simulate<'_> {
         if let Some(mut w) = file {
             w.flush().map_err(|e| AppError::Io(e.to_string()))?;
         }
-        let _ = writeln!(out, "final state after {} steps (t = {:.6} s, leg {} in stance):", self.steps, st.t, leg_name(info, st.legs.stance_leg()));
+        let _ = writeln!(
+            out,
+            "final state after {} steps (t = {:.6} s, leg {} in stance):",
+            self.steps,
+            st.t,
+            leg_name(info, st.legs.stance_leg())
+        );
         for (i, c) in info.coordinates.iter().enumerate() {
-            let _ = writeln!(out, "  {:>14} = {:>16.10}   {:>14} = {:>16.10}", c.name, st.q[i], format!("{}_dot", c.name), st.qd[i]);
+            let _ = writeln!(
+                out,
+                "  {:>14} = {:>16.10}   {:>14} = {:>16.10}",
+                c.name,
+                st.q[i],
+                format!("{}_dot", c.name),
+                st.qd[i]
+            );
         }
         Ok(())
     }
@@ -247,5 +328,17 @@ pub fn simulate(
     quiet: bool,
     out: &mut dyn Write,
 ) -> Result<(), AppError> {
-    models::visit(name, Simulate { sets, opts, steps, csv, dt, quiet, out }).expect("resolved model")
+    models::visit(
+        name,
+        Simulate {
+            sets,
+            opts,
+            steps,
+            csv,
+            dt,
+            quiet,
+            out,
+        },
+    )
+    .expect("resolved model")
 }

@@ -8,7 +8,11 @@ use gaitlab::app::{self, AppError, Search, WalkOptions};
 use gaitlab::commands;
 
 #[derive(Parser)]
-#[command(name = "gaitlab", version, about = "Walking models from TOML specs: derived equations, periodic gaits, gait characteristics")]
+#[command(
+    name = "gaitlab",
+    version,
+    about = "Walking models from TOML specs: derived equations, periodic gaits, gait characteristics"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -31,13 +35,9 @@ enum Command {
     /// List the bundled models.
     List,
     /// Print the derived equations of a bundled spec (the document in models/).
-    Equations {
-        spec: String,
-    },
-    /// Validate a spec file (any path): names, expressions, units of the schema. Derives nothing.
-    Check {
-        file: String,
-    },
+    Equations { spec: String },
+    /// Validate a spec file (any path): schema, names, expressions, references, masses. Derives nothing.
+    Check { file: String },
     /// Find the periodic gait, its stability and per-step gait characteristics.
     Walk {
         #[command(flatten)]
@@ -75,14 +75,27 @@ enum Command {
     },
 }
 
-fn walk_options(m: &ModelArgs, search: &str, seed: u64, attempts: usize) -> Result<WalkOptions, AppError> {
+fn walk_options(
+    m: &ModelArgs,
+    search: &str,
+    seed: u64,
+    attempts: usize,
+) -> Result<WalkOptions, AppError> {
     let mut o = WalkOptions::default();
     o.sim.ode.rtol = m.tol;
     o.sim.ode.atol = m.tol;
     o.search = match search {
         "guess" => Search::Guess,
-        "random" => Search::Random { seed, attempts, steps: 200 },
-        other => return Err(AppError::Spec(format!("unknown --search `{other}` (expected `guess` or `random`)"))),
+        "random" => Search::Random {
+            seed,
+            attempts,
+            steps: 200,
+        },
+        other => {
+            return Err(AppError::Spec(format!(
+                "unknown --search `{other}` (expected `guess` or `random`)"
+            )));
+        }
     };
     Ok(o)
 }
@@ -98,11 +111,16 @@ fn run(cli: Cli) -> Result<(), AppError> {
         }
         Command::Equations { spec } => {
             let name = app::resolve_spec(&spec)?;
-            let doc = gaitlab::models::SOURCES.iter().find(|s| s.0 == name).unwrap().2;
+            let doc = gaitlab::models::SOURCES
+                .iter()
+                .find(|s| s.0 == name)
+                .unwrap()
+                .2;
             let _ = out.write_all(doc.as_bytes());
         }
         Command::Check { file } => {
-            let m = gaitlab_codegen::load(std::path::Path::new(&file)).map_err(|e| AppError::Spec(e.to_string()))?;
+            let m = gaitlab_codegen::load(std::path::Path::new(&file))
+                .map_err(|e| AppError::Spec(e.to_string()))?;
             let _ = writeln!(
                 out,
                 "{file}: ok — model `{}`: {} parameters, {} coordinates, {} bodies, {} modes",
@@ -113,15 +131,36 @@ fn run(cli: Cli) -> Result<(), AppError> {
                 m.modes.len()
             );
         }
-        Command::Walk { model, json, search, seed, attempts } => {
+        Command::Walk {
+            model,
+            json,
+            search,
+            seed,
+            attempts,
+        } => {
             let name = app::resolve_spec(&model.spec)?;
             let opts = walk_options(&model, &search, seed, attempts)?;
             commands::walk(name, &model.set, &opts, json, &mut out)?;
         }
-        Command::Simulate { model, steps, csv, dt, quiet } => {
+        Command::Simulate {
+            model,
+            steps,
+            csv,
+            dt,
+            quiet,
+        } => {
             let name = app::resolve_spec(&model.spec)?;
             let opts = walk_options(&model, "guess", 0, 0)?;
-            commands::simulate(name, &model.set, &opts.sim, steps, csv.as_deref(), dt, quiet, &mut out)?;
+            commands::simulate(
+                name,
+                &model.set,
+                &opts.sim,
+                steps,
+                csv.as_deref(),
+                dt,
+                quiet,
+                &mut out,
+            )?;
         }
     }
     Ok(())

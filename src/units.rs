@@ -29,7 +29,10 @@ fn dimension(unit: &str) -> Option<(&'static str, f64)> {
     if u.is_empty() {
         return Some(("ratio", 1.0));
     }
-    UNITS.iter().find(|(s, _, _)| *s == u).map(|(_, d, f)| (*d, *f))
+    UNITS
+        .iter()
+        .find(|(s, _, _)| *s == u)
+        .map(|(_, d, f)| (*d, *f))
 }
 
 /// Parses `text` (a number with an optional unit suffix) as a value in `unit`, the unit the
@@ -39,12 +42,18 @@ pub fn parse_value(text: &str, unit: &str) -> Result<f64, String> {
     let split = t
         .char_indices()
         .find(|&(i, c)| {
-            !(c.is_ascii_digit() || c == '.' || c == '+' || c == '-' || ((c == 'e' || c == 'E') && is_exponent(t, i)))
+            !(c.is_ascii_digit()
+                || c == '.'
+                || c == '+'
+                || c == '-'
+                || ((c == 'e' || c == 'E') && is_exponent(t, i)))
         })
         .map(|(i, _)| i)
         .unwrap_or(t.len());
     let (num, suffix) = (t[..split].trim(), t[split..].trim());
-    let v: f64 = num.parse().map_err(|_| format!("`{text}` is not a number (optionally with a unit, e.g. 2deg)"))?;
+    let v: f64 = num
+        .parse()
+        .map_err(|_| format!("`{text}` is not a number (optionally with a unit, e.g. 2deg)"))?;
     if !v.is_finite() {
         return Err(format!("`{text}` is not a finite number"));
     }
@@ -54,17 +63,27 @@ pub fn parse_value(text: &str, unit: &str) -> Result<f64, String> {
     if suffix == unit.trim() {
         return Ok(v);
     }
-    let (sd, sf) = dimension(suffix).ok_or_else(|| format!("unknown unit `{suffix}` in `{text}`"))?;
-    let (pd, pf) = dimension(unit).ok_or_else(|| format!("`{suffix}` cannot be converted to `{unit}`"))?;
+    let (sd, sf) =
+        dimension(suffix).ok_or_else(|| format!("unknown unit `{suffix}` in `{text}`"))?;
+    let (pd, pf) =
+        dimension(unit).ok_or_else(|| format!("`{suffix}` cannot be converted to `{unit}`"))?;
     if sd != pd {
-        return Err(format!("`{suffix}` is not a unit of {pd} (the parameter is in `{unit}`)"));
+        return Err(format!(
+            "`{suffix}` is not a unit of {pd} (the parameter is in `{unit}`)"
+        ));
     }
     Ok(v * sf / pf)
 }
 
 fn is_exponent(t: &str, i: usize) -> bool {
-    let before = t[..i].chars().last().is_some_and(|c| c.is_ascii_digit() || c == '.');
-    let after = t[i + 1..].chars().next().is_some_and(|c| c.is_ascii_digit() || c == '-' || c == '+');
+    let before = t[..i]
+        .chars()
+        .last()
+        .is_some_and(|c| c.is_ascii_digit() || c == '.');
+    let after = t[i + 1..]
+        .chars()
+        .next()
+        .is_some_and(|c| c.is_ascii_digit() || c == '-' || c == '+');
     before && after
 }
 
@@ -85,9 +104,17 @@ mod tests {
 
     #[test]
     fn wrong_units_are_errors() {
-        assert!(parse_value("2kg", "rad").unwrap_err().contains("not a unit of angle"));
+        assert!(
+            parse_value("2kg", "rad")
+                .unwrap_err()
+                .contains("not a unit of angle")
+        );
         assert!(parse_value("abc", "m").is_err());
-        assert!(parse_value("2furlongs", "m").unwrap_err().contains("unknown unit"));
+        assert!(
+            parse_value("2furlongs", "m")
+                .unwrap_err()
+                .contains("unknown unit")
+        );
         assert!(parse_value("inf", "m").is_err());
     }
 }

@@ -30,7 +30,12 @@ impl ModelVisitor for Conserves {
                 }
                 let nf = md.free.len();
                 let mut rhs: ModeRhs<'_, M, f64> = ModeRhs::new(&w, mode, legs, &q);
-                let y0: Vec<f64> = md.free.iter().map(|&i| q[i]).chain(md.free.iter().map(|&i| qd[i])).collect();
+                let y0: Vec<f64> = md
+                    .free
+                    .iter()
+                    .map(|&i| q[i])
+                    .chain(md.free.iter().map(|&i| qd[i]))
+                    .collect();
                 let (k0, v0) = w.energies(legs, &q, &qd);
                 let e0 = k0 + v0;
                 let mut worst = 0.0f64;
@@ -49,8 +54,23 @@ impl ModelVisitor for Conserves {
                         worst = worst.max(((k + v) - e0).abs() / e0.abs().max(k0));
                     }
                 };
-                let opts = Options { rtol: 1e-12, atol: 1e-12, max_steps: 1_000_000, ..Options::default() };
-                let out = Solver::new(2 * nf).integrate(&mut rhs, &mut NoEvents, 0.0, &y0, 10.0, &opts, Some(&mut obs)).unwrap();
+                let opts = Options {
+                    rtol: 1e-12,
+                    atol: 1e-12,
+                    max_steps: 1_000_000,
+                    ..Options::default()
+                };
+                let out = Solver::new(2 * nf)
+                    .integrate(
+                        &mut rhs,
+                        &mut NoEvents,
+                        0.0,
+                        &y0,
+                        10.0,
+                        &opts,
+                        Some(&mut obs),
+                    )
+                    .unwrap();
                 assert_eq!(out.t, 10.0);
                 assert!(
                     worst < 1e-9,
@@ -59,7 +79,10 @@ impl ModelVisitor for Conserves {
                     md.name,
                     legs
                 );
-                report.push(format!("{} {} {:?}: {worst:.2e} in {} steps", info.name, md.name, legs, out.stats.steps));
+                report.push(format!(
+                    "{} {} {:?}: {worst:.2e} in {} steps",
+                    info.name, md.name, legs, out.stats.steps
+                ));
             }
         }
         report

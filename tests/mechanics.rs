@@ -3,8 +3,8 @@
 
 mod common;
 
-use common::{assert_close, walker, Rng};
-use gaitlab::models::{compass::Compass, pw::Pw, simplest::Simplest, ModelVisitor};
+use common::{Rng, assert_close, walker};
+use gaitlab::models::{ModelVisitor, compass::Compass, pw::Pw, simplest::Simplest};
 use gaitlab_runtime::model::{LegAssignment, Model};
 use gaitlab_runtime::scalar::{Dual, Scalar};
 use gaitlab_runtime::walker::Walker;
@@ -12,7 +12,10 @@ use gaitlab_runtime::walker::Walker;
 const K: usize = 8;
 
 fn random_state(rng: &mut Rng, n: usize) -> (Vec<f64>, Vec<f64>) {
-    ((0..n).map(|_| rng.range(-0.6, 0.6)).collect(), (0..n).map(|_| rng.range(-2.0, 2.0)).collect())
+    (
+        (0..n).map(|_| rng.range(-0.6, 0.6)).collect(),
+        (0..n).map(|_| rng.range(-2.0, 2.0)).collect(),
+    )
 }
 
 /// M symmetric; Ṁ − 2N skew-symmetric; N q̇ equals the product of the thesis form (3.22)
@@ -28,7 +31,11 @@ fn check_structure<M: Model>(w: &Walker<M>, seed: u64) {
             let mut m = vec![0.0; n * n];
             w.model.mass_matrix(b, &q, &mut m);
             // dM/dq_k via duals: qd[k] along the k-th infinitesimal.
-            let qk: Vec<Dual<K>> = q.iter().enumerate().map(|(i, &v)| Dual::var(v, i)).collect();
+            let qk: Vec<Dual<K>> = q
+                .iter()
+                .enumerate()
+                .map(|(i, &v)| Dual::var(v, i))
+                .collect();
             let mut md = vec![Dual::<K>::cst(0.0); n * n];
             w.model.mass_matrix(b, &qk, &mut md);
             let mut nmat = vec![0.0; n * n];
@@ -41,7 +48,11 @@ fn check_structure<M: Model>(w: &Walker<M>, seed: u64) {
                     let mdot_ji: f64 = (0..n).map(|k| md[j * n + i].eps[k] * qd[k]).sum();
                     let s_ij = mdot_ij - 2.0 * nmat[i * n + j];
                     let s_ji = mdot_ji - 2.0 * nmat[j * n + i];
-                    assert!((s_ij + s_ji).abs() < 1e-11 * scale.max(1.0), "{}: (Mdot - 2N) not skew at ({i},{j}): {s_ij} vs {s_ji}", w.info.name);
+                    assert!(
+                        (s_ij + s_ji).abs() < 1e-11 * scale.max(1.0),
+                        "{}: (Mdot - 2N) not skew at ({i},{j}): {s_ij} vs {s_ji}",
+                        w.info.name
+                    );
                 }
             }
             for i in 0..n {
@@ -54,7 +65,11 @@ fn check_structure<M: Model>(w: &Walker<M>, seed: u64) {
                     }
                     thesis += nij * qd[j];
                 }
-                assert!((nqd - thesis).abs() < 1e-11 * scale.max(1.0), "{}: N q̇ {nqd} vs thesis (3.22) {thesis}", w.info.name);
+                assert!(
+                    (nqd - thesis).abs() < 1e-11 * scale.max(1.0),
+                    "{}: N q̇ {nqd} vs thesis (3.22) {thesis}",
+                    w.info.name
+                );
             }
         }
     }
@@ -62,7 +77,10 @@ fn check_structure<M: Model>(w: &Walker<M>, seed: u64) {
 
 #[test]
 fn mass_matrix_symmetric_and_coriolis_in_christoffel_form() {
-    check_structure(&walker(Pw, &[("mu_B", 4.5), ("beta_B", 0.8), ("R_B", 0.2)]), 1);
+    check_structure(
+        &walker(Pw, &[("mu_B", 4.5), ("beta_B", 0.8), ("R_B", 0.2)]),
+        1,
+    );
     check_structure(&walker(Compass, &[]), 2);
     check_structure(&walker(Simplest, &[("beta", 0.3)]), 3);
 }
@@ -73,7 +91,16 @@ fn mass_matrix_symmetric_and_coriolis_in_christoffel_form() {
 /// φ = θ1 + θ2 (T = [[1,0],[1,1]], M = Tᵀ M_abs T), V = g (mH L + m a + m L) cos(θ1 + γ)
 /// − g m b cos(θ1 + θ2 + γ), and Christoffel N = [[s θ̇2, s (θ̇1 + θ̇2)], [−s θ̇1, 0]] with
 /// s = m L b sin θ2.
-fn closed_form(mh: f64, m: f64, a: f64, b: f64, g: f64, gamma: f64, q: &[f64], qd: &[f64]) -> ([f64; 4], [f64; 4], [f64; 2]) {
+fn closed_form(
+    mh: f64,
+    m: f64,
+    a: f64,
+    b: f64,
+    g: f64,
+    gamma: f64,
+    q: &[f64],
+    qd: &[f64],
+) -> ([f64; 4], [f64; 4], [f64; 2]) {
     let l = a + b;
     let (t1, t2) = (q[0], q[1]);
     let c2 = t2.cos();
@@ -82,7 +109,8 @@ fn closed_form(mh: f64, m: f64, a: f64, b: f64, g: f64, gamma: f64, q: &[f64], q
     let m22 = m * b * b;
     let s = m * l * b * t2.sin();
     let n = [s * qd[1], s * (qd[0] + qd[1]), -s * qd[0], 0.0];
-    let v1 = -g * (mh * l + m * a + m * l) * (t1 + gamma).sin() + m * g * b * (t1 + t2 + gamma).sin();
+    let v1 =
+        -g * (mh * l + m * a + m * l) * (t1 + gamma).sin() + m * g * b * (t1 + t2 + gamma).sin();
     let v2 = m * g * b * (t1 + t2 + gamma).sin();
     ([m11, m12, m12, m22], n, [v1, v2])
 }
@@ -102,10 +130,28 @@ fn check_closed_form<M: Model>(w: &Walker<M>, mh: f64, m: f64, a: f64, b: f64, g
         w.model.potential_gradient(bd, &q, &mut vv);
         for i in 0..2 {
             for j in 0..2 {
-                assert!((mm[i * n + j] - mc[i * 2 + j]).abs() < 1e-12, "{} M[{i}{j}] {} vs {}", w.info.name, mm[i * n + j], mc[i * 2 + j]);
-                assert!((nn[i * n + j] - nc[i * 2 + j]).abs() < 1e-12, "{} N[{i}{j}] {} vs {}", w.info.name, nn[i * n + j], nc[i * 2 + j]);
+                assert!(
+                    (mm[i * n + j] - mc[i * 2 + j]).abs() < 1e-12,
+                    "{} M[{i}{j}] {} vs {}",
+                    w.info.name,
+                    mm[i * n + j],
+                    mc[i * 2 + j]
+                );
+                assert!(
+                    (nn[i * n + j] - nc[i * 2 + j]).abs() < 1e-12,
+                    "{} N[{i}{j}] {} vs {}",
+                    w.info.name,
+                    nn[i * n + j],
+                    nc[i * 2 + j]
+                );
             }
-            assert!((vv[i] - vc[i]).abs() < 1e-12, "{} V'[{i}] {} vs {}", w.info.name, vv[i], vc[i]);
+            assert!(
+                (vv[i] - vc[i]).abs() < 1e-12,
+                "{} V'[{i}] {} vs {}",
+                w.info.name,
+                vv[i],
+                vc[i]
+            );
         }
     }
 }
@@ -116,10 +162,33 @@ fn compass_gait_matches_the_goswami_closed_form() {
     let gamma = 3f64.to_radians();
     check_closed_form(&walker(Compass, &[]), 10.0, 5.0, 0.5, 0.5, 9.8, gamma);
     // The same walker through the thesis parametrisation with point feet.
-    let pw = walker(Pw, &[("M", 20.0), ("mu_A", 2.0), ("mu_B", 2.0), ("beta_A", 1.0), ("beta_B", 1.0), ("R_A", 0.0), ("R_B", 0.0), ("g", 9.8), ("gamma", gamma)]);
+    let pw = walker(
+        Pw,
+        &[
+            ("M", 20.0),
+            ("mu_A", 2.0),
+            ("mu_B", 2.0),
+            ("beta_A", 1.0),
+            ("beta_B", 1.0),
+            ("R_A", 0.0),
+            ("R_B", 0.0),
+            ("g", 9.8),
+            ("gamma", gamma),
+        ],
+    );
     check_closed_form(&pw, 10.0, 5.0, 0.5, 0.5, 9.8, gamma);
     // An unequal walker exercises a ≠ b.
-    let c = walker(Compass, &[("mH", 7.0), ("m", 2.0), ("a", 0.3), ("b", 0.6), ("g", 9.81), ("gamma", 0.01)]);
+    let c = walker(
+        Compass,
+        &[
+            ("mH", 7.0),
+            ("m", 2.0),
+            ("a", 0.3),
+            ("b", 0.6),
+            ("g", 9.81),
+            ("gamma", 0.01),
+        ],
+    );
     check_closed_form(&c, 7.0, 2.0, 0.3, 0.6, 9.81, 0.01);
 }
 
@@ -127,9 +196,25 @@ fn compass_gait_matches_the_goswami_closed_form() {
 #[test]
 fn rolling_foot_with_zero_radius_is_the_point_foot() {
     let gamma = 0.02;
-    let pw = walker(Pw, &[("M", 20.0), ("mu_A", 2.0), ("mu_B", 2.0), ("beta_A", 1.0), ("beta_B", 1.0), ("R_A", 0.0), ("R_B", 0.0), ("g", 9.81), ("gamma", gamma)]);
+    let pw = walker(
+        Pw,
+        &[
+            ("M", 20.0),
+            ("mu_A", 2.0),
+            ("mu_B", 2.0),
+            ("beta_A", 1.0),
+            ("beta_B", 1.0),
+            ("R_A", 0.0),
+            ("R_B", 0.0),
+            ("g", 9.81),
+            ("gamma", gamma),
+        ],
+    );
     let cg = walker(Compass, &[("g", 9.81), ("gamma", gamma)]);
-    let (bp, bc) = (pw.bound(LegAssignment::A_STANCE), cg.bound(LegAssignment::A_STANCE));
+    let (bp, bc) = (
+        pw.bound(LegAssignment::A_STANCE),
+        cg.bound(LegAssignment::A_STANCE),
+    );
     let mut rng = Rng(11);
     let n = 4;
     for _ in 0..50 {
@@ -144,13 +229,21 @@ fn rolling_foot_with_zero_radius_is_the_point_foot() {
         pw.model.potential_gradient(bp, &q, &mut v1);
         cg.model.potential_gradient(bc, &q, &mut v2);
         for i in 0..16 {
-            assert!((m1[i] - m2[i]).abs() < 1e-12 && (n1[i] - n2[i]).abs() < 1e-12, "entry {i}");
+            assert!(
+                (m1[i] - m2[i]).abs() < 1e-12 && (n1[i] - n2[i]).abs() < 1e-12,
+                "entry {i}"
+            );
         }
         for i in 0..4 {
             assert!((v1[i] - v2[i]).abs() < 1e-12, "V' {i}");
         }
-        assert!((pw.model.kinetic_energy(bp, &q, &qd) - cg.model.kinetic_energy(bc, &q, &qd)).abs() < 1e-12);
-        assert!((pw.model.potential_energy(bp, &q) - cg.model.potential_energy(bc, &q)).abs() < 1e-12);
+        assert!(
+            (pw.model.kinetic_energy(bp, &q, &qd) - cg.model.kinetic_energy(bc, &q, &qd)).abs()
+                < 1e-12
+        );
+        assert!(
+            (pw.model.potential_energy(bp, &q) - cg.model.potential_energy(bc, &q)).abs() < 1e-12
+        );
     }
 }
 

@@ -126,7 +126,11 @@ pub fn derive(m: &Model, br: &Bridge) -> Equations {
 
     // dM[k][i][j] = ∂M_ij/∂q_k.
     let dm: Vec<Vec<Vec<Atom>>> = (0..n)
-        .map(|k| (0..n).map(|i| (0..n).map(|j| br.d(&mass[i][j], k)).collect()).collect())
+        .map(|k| {
+            (0..n)
+                .map(|i| (0..n).map(|j| br.d(&mass[i][j], k)).collect())
+                .collect()
+        })
         .collect();
     let gamma = |i: usize, j: usize, k: usize| -> Atom {
         let s = &dm[k][i][j] + &dm[j][i][k] - &dm[i][j][k];
@@ -159,7 +163,10 @@ pub fn derive(m: &Model, br: &Bridge) -> Equations {
         .iter()
         .map(|md| {
             let free = md.free(n);
-            let mm = free.iter().map(|&i| free.iter().map(|&j| mass[i][j].clone()).collect()).collect();
+            let mm = free
+                .iter()
+                .map(|&i| free.iter().map(|&j| mass[i][j].clone()).collect())
+                .collect();
             let h = free
                 .iter()
                 .map(|&i| {
@@ -179,7 +186,11 @@ pub fn derive(m: &Model, br: &Bridge) -> Equations {
         let jx: Vec<Atom> = (0..n).map(|k| br.d(&x, k)).collect();
         let jy: Vec<Atom> = (0..n).map(|k| br.d(&y, k)).collect();
         let bias = [bias(br, &jx), bias(br, &jy)];
-        PointEq { value: [x, y], jac: [jx, jy], bias }
+        PointEq {
+            value: [x, y],
+            jac: [jx, jy],
+            bias,
+        }
     };
 
     let constraints = m
@@ -187,12 +198,19 @@ pub fn derive(m: &Model, br: &Bridge) -> Equations {
         .iter()
         .map(|c| {
             let value: Vec<Atom> = c.equations.iter().map(|e| br.atom(e)).collect();
-            let jac: Vec<Vec<Atom>> = value.iter().map(|v| (0..n).map(|k| br.d(v, k)).collect()).collect();
+            let jac: Vec<Vec<Atom>> = value
+                .iter()
+                .map(|v| (0..n).map(|k| br.d(v, k)).collect())
+                .collect();
             let bias = jac.iter().map(|row| bias(br, row)).collect();
             ConstraintEq { value, jac, bias }
         })
         .collect();
-    let points = m.points.iter().map(|p| point_eq(br.atom(&p.x), br.atom(&p.y))).collect();
+    let points = m
+        .points
+        .iter()
+        .map(|p| point_eq(br.atom(&p.x), br.atom(&p.y)))
+        .collect();
     let com = point_eq(&com_num[0] / &total_mass, &com_num[1] / &total_mass);
     let scalars = m.scalars.iter().map(|s| br.atom(&s.expr)).collect();
     let mut guards = Vec::new();
@@ -206,9 +224,23 @@ pub fn derive(m: &Model, br: &Bridge) -> Equations {
         }
     }
     let reset_eq = |r: &Reset| {
-        let map: Option<Vec<Atom>> = r.map.as_ref().map(|v| v.iter().map(|e| br.atom(e)).collect());
-        let map_jac = map.as_ref().map(|v| v.iter().flat_map(|a| (0..n).map(|k| br.d(a, k)).collect::<Vec<_>>()).collect());
-        ResetEq { set: r.set.as_ref().map(|v| v.iter().map(|e| br.atom(e)).collect()), map, map_jac }
+        let map: Option<Vec<Atom>> = r
+            .map
+            .as_ref()
+            .map(|v| v.iter().map(|e| br.atom(e)).collect());
+        let map_jac = map.as_ref().map(|v| {
+            v.iter()
+                .flat_map(|a| (0..n).map(|k| br.d(a, k)).collect::<Vec<_>>())
+                .collect()
+        });
+        ResetEq {
+            set: r
+                .set
+                .as_ref()
+                .map(|v| v.iter().map(|e| br.atom(e)).collect()),
+            map,
+            map_jac,
+        }
     };
     let resets = m.resets.iter().map(reset_eq).collect();
     let gravity = [&g * &sin_slope, -(&g * &cos_slope)];
@@ -247,5 +279,7 @@ fn bias(br: &Bridge, row: &[Atom]) -> Atom {
 
 fn trig(a: &Atom, sin: bool) -> Atom {
     use symbolica::atom::{FunctionBuilder, Symbol};
-    FunctionBuilder::new(if sin { Symbol::SIN } else { Symbol::COS }).add_arg(a).finish()
+    FunctionBuilder::new(if sin { Symbol::SIN } else { Symbol::COS })
+        .add_arg(a)
+        .finish()
 }

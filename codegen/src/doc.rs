@@ -14,7 +14,14 @@ fn tex(br: &Bridge, a: &Atom) -> String {
 }
 
 fn row(cells: &[String]) -> String {
-    format!("| {} |\n", cells.iter().map(|c| c.replace('|', "\\|")).collect::<Vec<_>>().join(" | "))
+    format!(
+        "| {} |\n",
+        cells
+            .iter()
+            .map(|c| c.replace('|', "\\|"))
+            .collect::<Vec<_>>()
+            .join(" | ")
+    )
 }
 
 /// Renders the equations document.
@@ -35,28 +42,56 @@ pub fn document(m: &Model, eq: &Equations, br: &Bridge, source_name: &str) -> St
     }
 
     let _ = writeln!(d, "## Parameters\n");
-    d.push_str(&row(&["name".into(), "default".into(), "unit".into(), "description".into()]));
+    d.push_str(&row(&[
+        "name".into(),
+        "default".into(),
+        "unit".into(),
+        "description".into(),
+    ]));
     d.push_str("|---|---|---|---|\n");
     for p in &m.params {
-        d.push_str(&row(&[format!("`{}`", p.name), format!("{}", p.default), p.unit.clone(), p.doc.clone()]));
+        d.push_str(&row(&[
+            format!("`{}`", p.name),
+            format!("{}", p.default),
+            p.unit.clone(),
+            p.doc.clone(),
+        ]));
     }
     if let Some(l) = &m.legs {
+        let per = if l.per_leg.is_empty() {
+            "both legs share every parameter".to_string()
+        } else {
+            format!(
+                "per-leg parameters: {}",
+                l.per_leg
+                    .iter()
+                    .map(|s| format!("`{s}`"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )
+        };
         let _ = writeln!(
             d,
-            "\nLegs {} and {} alternate roles; in the equations the suffix `_{}` denotes the stance leg at the start of a step and `_{}` the swing leg (per-leg parameters: {}).\n",
-            l.names[0],
-            l.names[1],
-            l.roles[0],
-            l.roles[1],
-            l.per_leg.iter().map(|s| format!("`{s}`")).collect::<Vec<_>>().join(", ")
+            "\nLegs {} and {} alternate roles; in the equations the suffix `_{}` denotes the stance leg at the start of a step and `_{}` the swing leg ({per}).\n",
+            l.names[0], l.names[1], l.roles[0], l.roles[1]
         );
     }
     if !m.derived.is_empty() {
         let _ = writeln!(d, "\n## Derived parameters\n");
-        d.push_str(&row(&["name".into(), "definition".into(), "unit".into(), "description".into()]));
+        d.push_str(&row(&[
+            "name".into(),
+            "definition".into(),
+            "unit".into(),
+            "description".into(),
+        ]));
         d.push_str("|---|---|---|---|\n");
         for p in &m.derived {
-            d.push_str(&row(&[format!("${}$", symbol(&p.name)), format!("${}$", latex(&p.expr)), p.unit.clone(), p.doc.clone()]));
+            d.push_str(&row(&[
+                format!("${}$", symbol(&p.name)),
+                format!("${}$", latex(&p.expr)),
+                p.unit.clone(),
+                p.doc.clone(),
+            ]));
         }
     }
 
@@ -66,25 +101,52 @@ pub fn document(m: &Model, eq: &Equations, br: &Bridge, source_name: &str) -> St
         let _ = writeln!(d, "- ${}$ [{}]: {}", symbol(&c.name), c.unit, c.doc);
     }
 
-    let _ = writeln!(d, "\n## Bodies (positions in the slope frame, $x$ downhill along the slope)\n");
+    let _ = writeln!(
+        d,
+        "\n## Bodies (positions in the slope frame, $x$ downhill along the slope)\n"
+    );
     for b in &m.bodies {
-        let _ = writeln!(d, "- **{}** (mass ${}${}): ", b.name, latex(&b.mass), b.inertia.as_ref().map(|i| format!(", inertia ${}$", latex(i))).unwrap_or_default());
+        let _ = writeln!(
+            d,
+            "- **{}** (mass ${}${}): ",
+            b.name,
+            latex(&b.mass),
+            b.inertia
+                .as_ref()
+                .map(|i| format!(", inertia ${}$", latex(i)))
+                .unwrap_or_default()
+        );
         let _ = writeln!(d, "  $$X = {}$$", tex(br, &br.atom(&b.x)));
         let _ = writeln!(d, "  $$Y = {}$$", tex(br, &br.atom(&b.y)));
     }
 
     let _ = writeln!(d, "\n## Energies\n");
-    let _ = writeln!(d, "Kinetic energy $K = \\tfrac12 \\dot q^T M(q) \\dot q$ (thesis 3.15):\n");
+    let _ = writeln!(
+        d,
+        "Kinetic energy $K = \\tfrac12 \\dot q^T M(q) \\dot q$ (thesis 3.15):\n"
+    );
     let _ = writeln!(d, "$$K = {}$$\n", tex(br, &eq.kinetic));
-    let _ = writeln!(d, "Potential energy (gravity along the true vertical on a slope $\\gamma$, plus the declared potentials; thesis 3.6):\n");
+    let _ = writeln!(
+        d,
+        "Potential energy (gravity along the true vertical on a slope $\\gamma$, plus the declared potentials; thesis 3.6):\n"
+    );
     let _ = writeln!(d, "$$V = {}$$\n", tex(br, &eq.potential));
 
     let _ = writeln!(d, "## Mass matrix $M(q)$ (thesis 3.17)\n");
-    let _ = writeln!(d, "$M_{{jk}} = \\sum_i m_i (\\partial_j X_i \\partial_k X_i + \\partial_j Y_i \\partial_k Y_i) + I_i \\partial_j \\varphi_i \\partial_k \\varphi_i$; symmetric, upper triangle shown (zero entries omitted).\n");
+    let _ = writeln!(
+        d,
+        "$M_{{jk}} = \\sum_i m_i (\\partial_j X_i \\partial_k X_i + \\partial_j Y_i \\partial_k Y_i) + I_i \\partial_j \\varphi_i \\partial_k \\varphi_i$; symmetric, upper triangle shown (zero entries omitted).\n"
+    );
     for i in 0..n {
         for j in i..n {
             if !eq.mass[i][j].is_zero() {
-                let _ = writeln!(d, "$$M_{{{},{}}} = {}$$", q[i], q[j], tex(br, &eq.mass[i][j]));
+                let _ = writeln!(
+                    d,
+                    "$$M_{{{},{}}} = {}$$",
+                    q[i],
+                    q[j],
+                    tex(br, &eq.mass[i][j])
+                );
             }
         }
     }
@@ -101,12 +163,21 @@ pub fn document(m: &Model, eq: &Equations, br: &Bridge, source_name: &str) -> St
     for i in 0..n {
         for j in 0..n {
             if !eq.coriolis[i][j].is_zero() {
-                let _ = writeln!(d, "$$N_{{{},{}}} = {}$$", q[i], q[j], tex(br, &eq.coriolis[i][j]));
+                let _ = writeln!(
+                    d,
+                    "$$N_{{{},{}}} = {}$$",
+                    q[i],
+                    q[j],
+                    tex(br, &eq.coriolis[i][j])
+                );
             }
         }
     }
 
-    let _ = writeln!(d, "\n## Potential gradient $V'(q) = \\partial V / \\partial q$ (thesis 3.21)\n");
+    let _ = writeln!(
+        d,
+        "\n## Potential gradient $V'(q) = \\partial V / \\partial q$ (thesis 3.21)\n"
+    );
     for i in 0..n {
         if !eq.grad_v[i].is_zero() {
             let _ = writeln!(d, "$$V'_{{{}}} = {}$$", q[i], tex(br, &eq.grad_v[i]));
@@ -132,8 +203,20 @@ pub fn document(m: &Model, eq: &Equations, br: &Bridge, source_name: &str) -> St
             d,
             "Free: {}. Locked: {}. Constraints: {}.\n",
             free.join(", "),
-            if locked.is_empty() { "none".into() } else { locked.join(", ") },
-            if md.constraints.is_empty() { "none".to_string() } else { md.constraints.iter().map(|&c| format!("`{}`", m.constraints[c].name)).collect::<Vec<_>>().join(", ") }
+            if locked.is_empty() {
+                "none".into()
+            } else {
+                locked.join(", ")
+            },
+            if md.constraints.is_empty() {
+                "none".to_string()
+            } else {
+                md.constraints
+                    .iter()
+                    .map(|&c| format!("`{}`", m.constraints[c].name))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            }
         );
         for (k, &i) in me.free.iter().enumerate() {
             let _ = writeln!(d, "$$h_{{{}}} = {}$$", q[i], tex(br, &me.h[k]));
@@ -149,17 +232,27 @@ pub fn document(m: &Model, eq: &Equations, br: &Bridge, source_name: &str) -> St
                 Action::Transition { next, reset } => format!(
                     "→ mode `{}`{}",
                     m.modes[*next].name,
-                    reset.map(|r| format!(" via reset `{}`", m.resets[r].name)).unwrap_or_default()
+                    reset
+                        .map(|r| format!(" via reset `{}`", m.resets[r].name))
+                        .unwrap_or_default()
                 ),
                 Action::Fail { message } => format!("**fails**: {message}"),
             };
-            let conds: Vec<String> = g.conditions.iter().map(|c| format!("${} > 0$", latex(c))).collect();
+            let conds: Vec<String> = g
+                .conditions
+                .iter()
+                .map(|c| format!("${} > 0$", tex(br, &br.atom(c))))
+                .collect();
             let _ = writeln!(
                 d,
                 "- `{}`: ${}$ crosses zero ({dir}){}; {what}",
                 g.name,
-                latex(&g.function),
-                if conds.is_empty() { String::new() } else { format!(" while {}", conds.join(" and ")) }
+                tex(br, &br.atom(&g.function)),
+                if conds.is_empty() {
+                    String::new()
+                } else {
+                    format!(" while {}", conds.join(" and "))
+                }
             );
         }
         d.push('\n');
@@ -167,7 +260,10 @@ pub fn document(m: &Model, eq: &Equations, br: &Bridge, source_name: &str) -> St
 
     if !m.constraints.is_empty() {
         let _ = writeln!(d, "## Holonomic constraints\n");
-        let _ = writeln!(d, "Each constraint $g(q)$ is held at its value when it becomes active; $G = \\partial g/\\partial q$ and the velocity-product term $\\dot G \\dot q$ enter the multiplier solve (thesis 5.20–5.24).\n");
+        let _ = writeln!(
+            d,
+            "Each constraint $g(q)$ is held at its value when it becomes active; $G = \\partial g/\\partial q$ and the velocity-product term $\\dot G \\dot q$ enter the multiplier solve (thesis 5.20–5.24).\n"
+        );
         for (ci, c) in m.constraints.iter().enumerate() {
             let ce = &eq.constraints[ci];
             let _ = writeln!(d, "### `{}`\n", c.name);
@@ -178,10 +274,21 @@ pub fn document(m: &Model, eq: &Equations, br: &Bridge, source_name: &str) -> St
                 let _ = writeln!(d, "$$g_{{{}}} = {}$$", r + 1, tex(br, v));
                 for (k, j) in ce.jac[r].iter().enumerate() {
                     if !j.is_zero() {
-                        let _ = writeln!(d, "$$\\partial g_{{{}}}/\\partial {} = {}$$", r + 1, q[k], tex(br, j));
+                        let _ = writeln!(
+                            d,
+                            "$$\\partial g_{{{}}}/\\partial {} = {}$$",
+                            r + 1,
+                            q[k],
+                            tex(br, j)
+                        );
                     }
                 }
-                let _ = writeln!(d, "$$(\\dot G \\dot q)_{{{}}} = {}$$", r + 1, tex(br, &ce.bias[r]));
+                let _ = writeln!(
+                    d,
+                    "$$(\\dot G \\dot q)_{{{}}} = {}$$",
+                    r + 1,
+                    tex(br, &ce.bias[r])
+                );
             }
             d.push('\n');
         }
@@ -198,9 +305,27 @@ pub fn document(m: &Model, eq: &Equations, br: &Bridge, source_name: &str) -> St
                     q[*push_off]
                 ),
             };
-            let _ = writeln!(d, "### `{}`\n\n{}{}\n", r.name, if r.doc.is_empty() { String::new() } else { format!("{}\n\n", r.doc) }, law);
+            let _ = writeln!(
+                d,
+                "### `{}`\n\n{}{}\n",
+                r.name,
+                if r.doc.is_empty() {
+                    String::new()
+                } else {
+                    format!("{}\n\n", r.doc)
+                },
+                law
+            );
             if !r.contact.is_empty() {
-                let _ = writeln!(d, "Impulse carried by: {}.", r.contact.iter().map(|&c| format!("`{}`", m.constraints[c].name)).collect::<Vec<_>>().join(", "));
+                let _ = writeln!(
+                    d,
+                    "Impulse carried by: {}.",
+                    r.contact
+                        .iter()
+                        .map(|&c| format!("`{}`", m.constraints[c].name))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                );
             }
             if r.swap_legs {
                 let _ = writeln!(d, "The legs exchange roles after the impact.");
@@ -215,10 +340,32 @@ pub fn document(m: &Model, eq: &Equations, br: &Bridge, source_name: &str) -> St
     let _ = writeln!(d, "## Outputs\n");
     for (pi, p) in m.points.iter().enumerate() {
         let pe = &eq.points[pi];
-        let _ = writeln!(d, "- point **{}**{}: $X = {}$, $Y = {}$", p.name, if p.doc.is_empty() { String::new() } else { format!(" ({})", p.doc) }, tex(br, &pe.value[0]), tex(br, &pe.value[1]));
+        let _ = writeln!(
+            d,
+            "- point **{}**{}: $X = {}$, $Y = {}$",
+            p.name,
+            if p.doc.is_empty() {
+                String::new()
+            } else {
+                format!(" ({})", p.doc)
+            },
+            tex(br, &pe.value[0]),
+            tex(br, &pe.value[1])
+        );
     }
     for s in &m.scalars {
-        let _ = writeln!(d, "- scalar **{}** [{}]{}: ${}$", s.name, s.unit, if s.doc.is_empty() { String::new() } else { format!(" ({})", s.doc) }, latex(&s.expr));
+        let _ = writeln!(
+            d,
+            "- scalar **{}** [{}]{}: ${}$",
+            s.name,
+            s.unit,
+            if s.doc.is_empty() {
+                String::new()
+            } else {
+                format!(" ({})", s.doc)
+            },
+            latex(&s.expr)
+        );
     }
     if !m.checks.is_empty() {
         let _ = writeln!(d, "\n## Parameter checks\n");

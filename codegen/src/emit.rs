@@ -8,11 +8,11 @@ use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::{format_ident, quote};
 use symbolica::atom::Atom;
 
+use crate::CodegenError;
 use crate::derive::{Equations, PointEq};
 use crate::expr::Expr;
 use crate::resolve::{Action, Direction, ImpactLaw, Model};
 use crate::symbolic::{Bridge, Func, Input, Op, Program, Slot};
-use crate::CodegenError;
 
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
 enum Ty {
@@ -84,12 +84,22 @@ impl Ctx<'_> {
             }
         }
         let mut temps: std::collections::HashMap<(bool, usize), Ty> = Default::default();
-        let val = |s: &Slot, temps: &std::collections::HashMap<(bool, usize), Ty>| -> Result<(TokenStream, Ty), String> {
+        let val = |s: &Slot,
+                   temps: &std::collections::HashMap<(bool, usize), Ty>|
+         -> Result<(TokenStream, Ty), String> {
             Ok(match s {
                 Slot::Input(i) => self.input(*i),
                 Slot::Lit(v) => (lit(*v), Ty::F),
-                Slot::Temp(t) => (format_ident!("t{}", t).into_token_stream(), *temps.get(&(false, *t)).ok_or("temporary read before write")?),
-                Slot::Out(t) => (format_ident!("o{}", t).into_token_stream(), *temps.get(&(true, *t)).ok_or("output read before write")?),
+                Slot::Temp(t) => (
+                    format_ident!("t{}", t).into_token_stream(),
+                    *temps
+                        .get(&(false, *t))
+                        .ok_or("temporary read before write")?,
+                ),
+                Slot::Out(t) => (
+                    format_ident!("o{}", t).into_token_stream(),
+                    *temps.get(&(true, *t)).ok_or("output read before write")?,
+                ),
             })
         };
         for ins in &p.instrs {
@@ -110,14 +120,24 @@ impl Ctx<'_> {
                     if rest.is_empty() {
                         rest.push(Slot::Lit(if is_add { 0.0 } else { 1.0 }));
                     }
-                    let vals: Vec<(TokenStream, Ty)> = rest.iter().map(|x| val(x, &temps)).collect::<Result<_, _>>()?;
-                    let (mut s, f): (Vec<_>, Vec<_>) = vals.into_iter().partition(|(_, t)| *t == Ty::S);
+                    let vals: Vec<(TokenStream, Ty)> = rest
+                        .iter()
+                        .map(|x| val(x, &temps))
+                        .collect::<Result<_, _>>()?;
+                    let (mut s, f): (Vec<_>, Vec<_>) =
+                        vals.into_iter().partition(|(_, t)| *t == Ty::S);
                     let ty = if s.is_empty() { Ty::F } else { Ty::S };
                     s.extend(f);
                     let single = s.len() == 1 && sub_lits.is_empty();
                     let mut toks = s.into_iter().map(|(t, _)| t);
                     let first = toks.next().ok_or("empty sum or product")?;
-                    let mut e = toks.fold(first, |acc, t| if is_add { quote!(#acc + #t) } else { quote!(#acc * #t) });
+                    let mut e = toks.fold(first, |acc, t| {
+                        if is_add {
+                            quote!(#acc + #t)
+                        } else {
+                            quote!(#acc * #t)
+                        }
+                    });
                     for v in sub_lits {
                         let l = Literal::f64_unsuffixed(v);
                         e = quote!(#e - #l);
@@ -151,7 +171,11 @@ impl Ctx<'_> {
                     let x = if ev == 0.5 {
                         quote!(#bt.sqrt())
                     } else if ev == -0.5 {
-                        if ty == Ty::F { quote!(1.0 / #bt.sqrt()) } else { quote!(#bt.sqrt().recip()) }
+                        if ty == Ty::F {
+                            quote!(1.0 / #bt.sqrt())
+                        } else {
+                            quote!(#bt.sqrt().recip())
+                        }
                     } else {
                         let l = lit(ev);
                         quote!(#bt.powf(#l))
@@ -180,7 +204,9 @@ impl Ctx<'_> {
                         (quote!(#xt.#m()), ty)
                     }
                 }
-                Op::Assign(Slot::Lit(v)) => (Literal::f64_unsuffixed(*v).into_token_stream_lit(*v), Ty::F),
+                Op::Assign(Slot::Lit(v)) => {
+                    (Literal::f64_unsuffixed(*v).into_token_stream_lit(*v), Ty::F)
+                }
                 Op::Assign(x) => val(x, &temps)?,
             };
             let (name, k) = match ins.dst {
@@ -197,7 +223,9 @@ impl Ctx<'_> {
         }
         let mut outs = Vec::new();
         for i in 0..p.n_out {
-            let ty = *temps.get(&(true, i)).ok_or_else(|| format!("output {i} never written"))?;
+            let ty = *temps
+                .get(&(true, i))
+                .ok_or_else(|| format!("output {i} never written"))?;
             outs.push((format_ident!("o{}", i).into_token_stream(), ty));
         }
         Ok((body, outs))
@@ -206,7 +234,13 @@ impl Ctx<'_> {
 
 /// `type S = f64;` if an f64-only body still names `S` (state bindings).
 fn s_alias(body: &TokenStream) -> TokenStream {
-    if body.to_string().contains(": S =") { quote!(type S = f64;) } else { TokenStream::new() }
+    if body.to_string().contains(": S =") {
+        quote!(
+            type S = f64;
+        )
+    } else {
+        TokenStream::new()
+    }
 }
 
 fn key(i: Input) -> (u8, usize) {
@@ -279,7 +313,11 @@ fn const_expr_p(e: &Expr, name: &dyn Fn(&str) -> TokenStream) -> (TokenStream, u
         Expr::Num(v) => {
             let x = v.to_f64();
             let l = Literal::f64_unsuffixed(x.abs());
-            if x < 0.0 { (quote!(-#l), 3) } else { (quote!(#l), 4) }
+            if x < 0.0 {
+                (quote!(-#l), 3)
+            } else {
+                (quote!(#l), 4)
+            }
         }
         Expr::Sym { name: n, .. } if n == "pi" => (quote!(::core::f64::consts::PI), 4),
         Expr::Sym { name: n, .. } => (name(n), 4),
@@ -336,10 +374,15 @@ fn const_expr_p(e: &Expr, name: &dyn Fn(&str) -> TokenStream) -> (TokenStream, u
 }
 
 fn camel(s: &str) -> String {
-    s.split('_').filter(|p| !p.is_empty()).map(|p| {
-        let mut c = p.chars();
-        c.next().map(|f| f.to_ascii_uppercase().to_string() + c.as_str()).unwrap_or_default()
-    }).collect()
+    s.split('_')
+        .filter(|p| !p.is_empty())
+        .map(|p| {
+            let mut c = p.chars();
+            c.next()
+                .map(|f| f.to_ascii_uppercase().to_string() + c.as_str())
+                .unwrap_or_default()
+        })
+        .collect()
 }
 
 fn strs(v: &[String]) -> TokenStream {
@@ -361,11 +404,22 @@ pub struct Emitted {
 }
 
 /// Emits the generated module for a model.
-pub fn emit(m: &Model, eq: &Equations, br: &Bridge, source_name: &str) -> Result<Emitted, CodegenError> {
+pub fn emit(
+    m: &Model,
+    eq: &Equations,
+    br: &Bridge,
+    source_name: &str,
+) -> Result<Emitted, CodegenError> {
     let ctx = Ctx { m };
     let n = m.nq();
-    let err = |what: &str, e: String| CodegenError::Derivation { spec: m.name.clone(), what: what.to_string(), message: e };
-    let compile = |what: &str, atoms: &[Atom]| -> Result<(TokenStream, Vec<(TokenStream, Ty)>), CodegenError> {
+    let err = |what: &str, e: String| CodegenError::Derivation {
+        spec: m.name.clone(),
+        what: what.to_string(),
+        message: e,
+    };
+    let compile = |what: &str,
+                   atoms: &[Atom]|
+     -> Result<(TokenStream, Vec<(TokenStream, Ty)>), CodegenError> {
         let p = br.compile(atoms).map_err(|e| err(what, e))?;
         ctx.program(&p).map_err(|e| err(what, e))
     };
@@ -395,7 +449,11 @@ pub fn emit(m: &Model, eq: &Equations, br: &Bridge, source_name: &str) -> Result
     let (body, outs) = compile("M", &upper)?;
     let w = write(&outs, &|k| {
         let (i, j) = upper_idx[k];
-        if i == j { vec![i * n + j] } else { vec![i * n + j, j * n + i] }
+        if i == j {
+            vec![i * n + j]
+        } else {
+            vec![i * n + j, j * n + i]
+        }
     });
     let nq_lit = Literal::usize_unsuffixed(n);
     fns.extend(quote! {
@@ -485,7 +543,10 @@ pub fn emit(m: &Model, eq: &Equations, br: &Bridge, source_name: &str) -> Result
         let doc = format!(
             "Mode `{}`: free coordinates {:?}; writes the free-free block of M and the free part of N q̇ + V′ (locked velocities zero).",
             m.modes[mi].name,
-            me.free.iter().map(|&i| m.coords[i].name.as_str()).collect::<Vec<_>>()
+            me.free
+                .iter()
+                .map(|&i| m.coords[i].name.as_str())
+                .collect::<Vec<_>>()
         );
         fns.extend(quote! {
             #[doc = #doc]
@@ -556,12 +617,18 @@ pub fn emit(m: &Model, eq: &Equations, br: &Bridge, source_name: &str) -> Result
     let mut mapj_arms = TokenStream::new();
     for (ri, re) in eq.resets.iter().enumerate() {
         let l = Literal::usize_unsuffixed(ri);
-        for (which, v, arms) in [("set", &re.set, &mut set_arms), ("map", &re.map, &mut map_arms), ("map_jacobian", &re.map_jac, &mut mapj_arms)] {
+        for (which, v, arms) in [
+            ("set", &re.set, &mut set_arms),
+            ("map", &re.map, &mut map_arms),
+            ("map_jacobian", &re.map_jac, &mut mapj_arms),
+        ] {
             if let Some(atoms) = v {
                 let (body, outs) = compile(&format!("reset {} {which}", m.resets[ri].name), atoms)?;
                 let w = write(&outs, &|k| vec![k]);
                 let f = format_ident!("reset_{}_{}", m.resets[ri].name, which);
-                fns.extend(quote! { pub fn #f<S: Scalar>(b: &Bound, q: &[S], out: &mut [S]) { #body #w } });
+                fns.extend(
+                    quote! { pub fn #f<S: Scalar>(b: &Bound, q: &[S], out: &mut [S]) { #body #w } },
+                );
                 arms.extend(quote!(#l => #f(b, q, out),));
             }
         }
@@ -571,16 +638,23 @@ pub fn emit(m: &Model, eq: &Equations, br: &Bridge, source_name: &str) -> Result
     let mut p_val = TokenStream::new();
     let mut p_jac = TokenStream::new();
     let mut p_bias = TokenStream::new();
-    let point_fns = |name: &str, pe: &PointEq, fns: &mut TokenStream| -> Result<(Ident, Ident, Ident), CodegenError> {
+    let point_fns = |name: &str,
+                     pe: &PointEq,
+                     fns: &mut TokenStream|
+     -> Result<(Ident, Ident, Ident), CodegenError> {
         let (body, outs) = compile(&format!("point {name}"), &pe.value)?;
         let w = write(&outs, &|k| vec![k]);
         let f1 = format_ident!("point_{}", name);
-        fns.extend(quote! { pub fn #f1<S: Scalar>(b: &Bound, q: &[S], out: &mut [S; 2]) { #body #w } });
+        fns.extend(
+            quote! { pub fn #f1<S: Scalar>(b: &Bound, q: &[S], out: &mut [S; 2]) { #body #w } },
+        );
         let jac: Vec<Atom> = pe.jac.iter().flatten().cloned().collect();
         let (body, outs) = compile(&format!("point {name} Jacobian"), &jac)?;
         let w = write(&outs, &|k| vec![k]);
         let f2 = format_ident!("point_{}_jacobian", name);
-        fns.extend(quote! { pub fn #f2<S: Scalar>(b: &Bound, q: &[S], out: &mut [S]) { #body #w } });
+        fns.extend(
+            quote! { pub fn #f2<S: Scalar>(b: &Bound, q: &[S], out: &mut [S]) { #body #w } },
+        );
         let (body, outs) = compile(&format!("point {name} bias"), &pe.bias)?;
         let w = write(&outs, &|k| vec![k]);
         let f3 = format_ident!("point_{}_bias", name);
@@ -598,7 +672,10 @@ pub fn emit(m: &Model, eq: &Equations, br: &Bridge, source_name: &str) -> Result
 
     let mut s_arms = TokenStream::new();
     for (si, sa) in eq.scalars.iter().enumerate() {
-        let (body, outs) = compile(&format!("scalar {}", m.scalars[si].name), std::slice::from_ref(sa))?;
+        let (body, outs) = compile(
+            &format!("scalar {}", m.scalars[si].name),
+            std::slice::from_ref(sa),
+        )?;
         let v = as_s(&outs[0]);
         let f = format_ident!("scalar_{}", m.scalars[si].name);
         fns.extend(quote! { pub fn #f<S: Scalar>(b: &Bound, q: &[S], qd: &[S]) -> S { #body #v } });
@@ -607,10 +684,11 @@ pub fn emit(m: &Model, eq: &Equations, br: &Bridge, source_name: &str) -> Result
     }
 
     // Parameter-only functions: masses, total mass, gravity, checks.
-    let cfun = |what: &str, atoms: &[Atom]| -> Result<(TokenStream, Vec<TokenStream>), CodegenError> {
-        let (body, outs) = compile(what, atoms)?;
-        Ok((body, outs.iter().map(as_f).collect()))
-    };
+    let cfun =
+        |what: &str, atoms: &[Atom]| -> Result<(TokenStream, Vec<TokenStream>), CodegenError> {
+            let (body, outs) = compile(what, atoms)?;
+            Ok((body, outs.iter().map(as_f).collect()))
+        };
     let (mbody, mouts) = cfun("masses", &eq.masses)?;
     let midx = (0..mouts.len()).map(Literal::usize_unsuffixed);
     let (tbody, touts) = cfun("total mass", std::slice::from_ref(&eq.total_mass))?;
@@ -782,7 +860,10 @@ pub fn emit(m: &Model, eq: &Equations, br: &Bridge, source_name: &str) -> Result
     let file: syn::File = syn::parse2(tokens).map_err(|e| {
         let dump = std::env::temp_dir().join(format!("gaitlab-emit-failed-{}.rs", m.name));
         let _ = std::fs::write(&dump, &text);
-        CodegenError::Emit { spec: m.name.clone(), message: format!("{e}; tokens written to {}", dump.display()) }
+        CodegenError::Emit {
+            spec: m.name.clone(),
+            message: format!("{e}; tokens written to {}", dump.display()),
+        }
     })?;
     let body = prettyplease::unparse(&file);
     let header = format!(
@@ -793,7 +874,9 @@ pub fn emit(m: &Model, eq: &Equations, br: &Bridge, source_name: &str) -> Result
         source_name,
         m.spec_hash
     );
-    Ok(Emitted { rust: header + body.as_str() })
+    Ok(Emitted {
+        rust: header + body.as_str(),
+    })
 }
 
 fn info_tokens(m: &Model) -> TokenStream {
@@ -918,7 +1001,13 @@ fn info_tokens(m: &Model) -> TokenStream {
     let (gait, gq, gqd) = match &m.gait {
         Some(g) => {
             let u = |x: usize| Literal::usize_unsuffixed(x);
-            let (sm, s0, s1, t0, t1) = (u(g.start_mode), u(g.section.0), u(g.section.1), u(g.touchdown.0), u(g.touchdown.1));
+            let (sm, s0, s1, t0, t1) = (
+                u(g.start_mode),
+                u(g.section.0),
+                u(g.section.1),
+                u(g.touchdown.0),
+                u(g.touchdown.1),
+            );
             let lo = match g.liftoff {
                 Some((a, b)) => {
                     let (a, b) = (u(a), u(b));
@@ -934,7 +1023,12 @@ fn info_tokens(m: &Model) -> TokenStream {
                 None => quote!(None),
             };
             let mst = lit(g.max_step_time);
-            let (hp, sc, wc, il) = (u(g.hip_point), u(g.stance_contact_point), u(g.swing_contact_point), u(g.interleg_angle));
+            let (hp, sc, wc, il) = (
+                u(g.hip_point),
+                u(g.stance_contact_point),
+                u(g.swing_contact_point),
+                u(g.interleg_angle),
+            );
             (
                 quote!(Some(GaitInfo {
                     start_mode: #sm, section: (#s0, #s1), touchdown: (#t0, #t1), liftoff: #lo, energy_param: #ep,

@@ -28,7 +28,11 @@ impl fmt::Display for SpecError {
             self.file.display(),
             self.location.line,
             self.location.column,
-            if self.key.is_empty() { String::new() } else { format!("key `{}`: ", self.key) },
+            if self.key.is_empty() {
+                String::new()
+            } else {
+                format!("key `{}`: ", self.key)
+            },
             self.message
         )
     }
@@ -42,9 +46,16 @@ pub enum CodegenError {
     #[error("{0}")]
     Spec(#[from] SpecError),
     #[error("cannot read spec {path}: {source}")]
-    Io { path: PathBuf, source: std::io::Error },
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
     #[error("{spec}: symbolic derivation failed for {what}: {message}")]
-    Derivation { spec: String, what: String, message: String },
+    Derivation {
+        spec: String,
+        what: String,
+        message: String,
+    },
     #[error("{spec}: generated Rust does not parse ({message}); this is a bug in gaitlab-codegen")]
     Emit { spec: String, message: String },
 }
@@ -71,6 +82,9 @@ impl LineIndex {
             Ok(i) => i,
             Err(i) => i - 1,
         };
-        Location { line: line + 1, column: offset - self.starts[line] + 1 }
+        Location {
+            line: line + 1,
+            column: offset - self.starts[line] + 1,
+        }
     }
 }

@@ -31,7 +31,10 @@ impl Rational {
         assert!(den != 0, "zero denominator");
         let g = gcd(num, den).max(1);
         let s = if den < 0 { -1 } else { 1 };
-        Rational { num: s * num / g, den: s * den / g }
+        Rational {
+            num: s * num / g,
+            den: s * den / g,
+        }
     }
     pub fn int(n: i128) -> Rational {
         Rational { num: n, den: 1 }
@@ -49,6 +52,9 @@ impl Rational {
             Some(i) => (&s[..i], s[i + 1..].parse::<i32>().ok()?),
             None => (s, 0),
         };
+        if exp.abs() > 60 {
+            return None;
+        }
         let (int_part, frac_part) = match mantissa.find('.') {
             Some(i) => (&mantissa[..i], &mantissa[i + 1..]),
             None => (mantissa, ""),
@@ -78,7 +84,11 @@ impl Rational {
 
 impl fmt::Display for Rational {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        if self.den == 1 { write!(f, "{}", self.num) } else { write!(f, "{}/{}", self.num, self.den) }
+        if self.den == 1 {
+            write!(f, "{}", self.num)
+        } else {
+            write!(f, "{}/{}", self.num, self.den)
+        }
     }
 }
 
@@ -109,14 +119,21 @@ impl Cmp {
 #[derive(Clone, Debug, PartialEq)]
 pub enum Expr {
     Num(Rational),
-    Sym { name: String, span: Span },
+    Sym {
+        name: String,
+        span: Span,
+    },
     Neg(Box<Expr>),
     Add(Box<Expr>, Box<Expr>),
     Sub(Box<Expr>, Box<Expr>),
     Mul(Box<Expr>, Box<Expr>),
     Div(Box<Expr>, Box<Expr>),
     Pow(Box<Expr>, Box<Expr>),
-    Call { name: String, args: Vec<Expr>, span: Span },
+    Call {
+        name: String,
+        args: Vec<Expr>,
+        span: Span,
+    },
 }
 
 /// A parse error with its byte offset in the expression string.
@@ -153,7 +170,9 @@ impl<'a> Lexer<'a> {
             return Ok((Tok::End, (start, start)));
         }
         let c = bytes[self.pos];
-        let tok = if c.is_ascii_digit() || (c == b'.' && bytes.get(self.pos + 1).is_some_and(|d| d.is_ascii_digit())) {
+        let tok = if c.is_ascii_digit()
+            || (c == b'.' && bytes.get(self.pos + 1).is_some_and(|d| d.is_ascii_digit()))
+        {
             let mut end = self.pos;
             while end < bytes.len() && (bytes[end].is_ascii_digit() || bytes[end] == b'.') {
                 end += 1;
@@ -171,9 +190,11 @@ impl<'a> Lexer<'a> {
                 }
             }
             let text = &self.src[self.pos..end];
-            let r = Rational::parse_decimal(text.trim_start_matches('+')).ok_or_else(|| ParseError {
-                offset: start,
-                message: format!("malformed or out-of-range number `{text}`"),
+            let r = Rational::parse_decimal(text.trim_start_matches('+')).ok_or_else(|| {
+                ParseError {
+                    offset: start,
+                    message: format!("malformed or out-of-range number `{text}`"),
+                }
             })?;
             self.pos = end;
             Tok::Num(r)
@@ -212,7 +233,10 @@ impl<'a> Lexer<'a> {
                 }
                 _ => {
                     let ch = self.src[self.pos..].chars().next().unwrap();
-                    return Err(ParseError { offset: start, message: format!("unexpected character `{ch}`") });
+                    return Err(ParseError {
+                        offset: start,
+                        message: format!("unexpected character `{ch}`"),
+                    });
                 }
             };
             self.pos += len;
@@ -226,13 +250,22 @@ struct Parser<'a> {
     lex: Lexer<'a>,
     tok: Tok,
     span: Span,
+    depth: usize,
 }
+
+/// Deepest nesting of parentheses, calls and unary operators accepted.
+const MAX_DEPTH: usize = 200;
 
 impl<'a> Parser<'a> {
     fn new(src: &'a str) -> Result<Self, ParseError> {
         let mut lex = Lexer { src, pos: 0 };
         let (tok, span) = lex.next()?;
-        Ok(Parser { lex, tok, span })
+        Ok(Parser {
+            lex,
+            tok,
+            span,
+            depth: 0,
+        })
     }
     fn bump(&mut self) -> Result<(), ParseError> {
         let (t, s) = self.lex.next()?;
@@ -241,7 +274,10 @@ impl<'a> Parser<'a> {
         Ok(())
     }
     fn err<T>(&self, message: impl Into<String>) -> Result<T, ParseError> {
-        Err(ParseError { offset: self.span.0, message: message.into() })
+        Err(ParseError {
+            offset: self.span.0,
+            message: message.into(),
+        })
     }
     fn describe(&self) -> String {
         match &self.tok {
@@ -290,6 +326,18 @@ impl<'a> Parser<'a> {
     }
 
     fn unary(&mut self) -> Result<Expr, ParseError> {
+        self.depth += 1;
+        if self.depth > MAX_DEPTH {
+            return self.err(format!(
+                "expression nested more than {MAX_DEPTH} levels deep"
+            ));
+        }
+        let r = self.unary_inner();
+        self.depth -= 1;
+        r
+    }
+
+    fn unary_inner(&mut self) -> Result<Expr, ParseError> {
         match self.tok {
             Tok::Op("-") => {
                 self.bump()?;
@@ -331,7 +379,10 @@ impl<'a> Parser<'a> {
                             match self.tok {
                                 Tok::Comma => self.bump()?,
                                 Tok::RParen => break,
-                                _ => return self.err(format!("expected `,` or `)` in the arguments of `{name}`, found {}", self.describe())),
+                                _ => return self.err(format!(
+                                    "expected `,` or `)` in the arguments of `{name}`, found {}",
+                                    self.describe()
+                                )),
                             }
                         }
                     }
@@ -350,7 +401,10 @@ impl<'a> Parser<'a> {
                 self.bump()?;
                 Ok(e)
             }
-            _ => self.err(format!("expected a number, a name or `(`, found {}", self.describe())),
+            _ => self.err(format!(
+                "expected a number, a name or `(`, found {}",
+                self.describe()
+            )),
         }
     }
 }
@@ -374,7 +428,12 @@ pub fn parse_comparison(src: &str) -> Result<(Expr, Cmp, Expr), ParseError> {
         Tok::Op("<=") => Cmp::Le,
         Tok::Op(">") => Cmp::Gt,
         Tok::Op(">=") => Cmp::Ge,
-        _ => return p.err(format!("expected a comparison `<`, `<=`, `>` or `>=`, found {}", p.describe())),
+        _ => {
+            return p.err(format!(
+                "expected a comparison `<`, `<=`, `>` or `>=`, found {}",
+                p.describe()
+            ));
+        }
     };
     p.bump()?;
     let rhs = p.sum()?;
@@ -389,10 +448,17 @@ impl Expr {
         Expr::Num(Rational::int(n))
     }
     pub fn sym(name: &str) -> Expr {
-        Expr::Sym { name: name.to_string(), span: (0, 0) }
+        Expr::Sym {
+            name: name.to_string(),
+            span: (0, 0),
+        }
     }
     pub fn call(name: &str, args: Vec<Expr>) -> Expr {
-        Expr::Call { name: name.to_string(), args, span: (0, 0) }
+        Expr::Call {
+            name: name.to_string(),
+            args,
+            span: (0, 0),
+        }
     }
     #[allow(clippy::should_implement_trait)]
     pub fn add(a: Expr, b: Expr) -> Expr {
@@ -424,7 +490,11 @@ impl Expr {
             Expr::Num(_) => {}
             Expr::Sym { name, span } => f(name, *span),
             Expr::Neg(a) => a.visit_symbols(f),
-            Expr::Add(a, b) | Expr::Sub(a, b) | Expr::Mul(a, b) | Expr::Div(a, b) | Expr::Pow(a, b) => {
+            Expr::Add(a, b)
+            | Expr::Sub(a, b)
+            | Expr::Mul(a, b)
+            | Expr::Div(a, b)
+            | Expr::Pow(a, b) => {
                 a.visit_symbols(f);
                 b.visit_symbols(f);
             }
@@ -444,9 +514,11 @@ impl Expr {
             Expr::Mul(a, b) => Expr::Mul(s(a), s(b)),
             Expr::Div(a, b) => Expr::Div(s(a), s(b)),
             Expr::Pow(a, b) => Expr::Pow(s(a), s(b)),
-            Expr::Call { name, args, span } => {
-                Expr::Call { name: name.clone(), args: args.iter().map(|a| a.substitute(map)).collect(), span: *span }
-            }
+            Expr::Call { name, args, span } => Expr::Call {
+                name: name.clone(),
+                args: args.iter().map(|a| a.substitute(map)).collect(),
+                span: *span,
+            },
         }
     }
 
@@ -454,7 +526,9 @@ impl Expr {
     pub fn eval(&self, value: &dyn Fn(&str) -> Option<f64>) -> Result<f64, String> {
         Ok(match self {
             Expr::Num(r) => r.to_f64(),
-            Expr::Sym { name, .. } => value(name).ok_or_else(|| format!("no value for `{name}`"))?,
+            Expr::Sym { name, .. } => {
+                value(name).ok_or_else(|| format!("no value for `{name}`"))?
+            }
             Expr::Neg(a) => -a.eval(value)?,
             Expr::Add(a, b) => a.eval(value)? + b.eval(value)?,
             Expr::Sub(a, b) => a.eval(value)? - b.eval(value)?,
@@ -462,10 +536,17 @@ impl Expr {
             Expr::Div(a, b) => a.eval(value)? / b.eval(value)?,
             Expr::Pow(a, b) => {
                 let (x, e) = (a.eval(value)?, b.eval(value)?);
-                if e.fract() == 0.0 && e.abs() < 1e9 { x.powi(e as i32) } else { x.powf(e) }
+                if e.fract() == 0.0 && e.abs() < 1e9 {
+                    x.powi(e as i32)
+                } else {
+                    x.powf(e)
+                }
             }
             Expr::Call { name, args, .. } => {
-                let v: Vec<f64> = args.iter().map(|a| a.eval(value)).collect::<Result<_, _>>()?;
+                let v: Vec<f64> = args
+                    .iter()
+                    .map(|a| a.eval(value))
+                    .collect::<Result<_, _>>()?;
                 match (name.as_str(), v.as_slice()) {
                     ("sin", [x]) => x.sin(),
                     ("cos", [x]) => x.cos(),
@@ -495,15 +576,22 @@ fn prec(e: &Expr) -> u8 {
 impl fmt::Display for Expr {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         fn wrap(f: &mut fmt::Formatter<'_>, e: &Expr, min: u8) -> fmt::Result {
-            if prec(e) < min { write!(f, "({e})") } else { write!(f, "{e}") }
+            if prec(e) < min {
+                write!(f, "({e})")
+            } else {
+                write!(f, "{e}")
+            }
         }
         match self {
             Expr::Num(r) => write!(f, "{r}"),
             Expr::Sym { name, .. } => write!(f, "{name}"),
-            Expr::Neg(a) => {
-                write!(f, "-")?;
-                wrap(f, a, 3)
-            }
+            Expr::Neg(a) => match &**a {
+                Expr::Num(r) => write!(f, "-{r}"),
+                _ => {
+                    write!(f, "-")?;
+                    wrap(f, a, 3)
+                }
+            },
             Expr::Add(a, b) => {
                 wrap(f, a, 1)?;
                 write!(f, " + ")?;
@@ -551,20 +639,39 @@ mod tests {
     fn precedence_and_associativity() {
         assert_eq!(parse("1 - 2 - 3").unwrap().to_string(), "1 - 2 - 3");
         assert_eq!(parse("1 - (2 - 3)").unwrap().to_string(), "1 - (2 - 3)");
-        assert_eq!(parse("-x^2").unwrap(), Expr::neg(Expr::pow(Expr::sym("x"), Expr::num(2))));
-        assert_eq!(parse("x^-1").unwrap(), Expr::pow(Expr::sym("x"), Expr::neg(Expr::num(1))));
+        assert_eq!(
+            parse("-x^2").unwrap().to_string(),
+            Expr::neg(Expr::pow(Expr::sym("x"), Expr::num(2))).to_string()
+        );
+        assert_eq!(parse("-x^2").unwrap().eval(&|_| Some(3.0)).unwrap(), -9.0);
+        assert_eq!(
+            parse("x^-1").unwrap().to_string(),
+            Expr::pow(Expr::sym("x"), Expr::neg(Expr::num(1))).to_string()
+        );
         assert_eq!(parse("2^3^2").unwrap().eval(&|_| None).unwrap(), 512.0);
         assert_eq!(parse("a/b*c").unwrap().to_string(), "a/b*c");
         assert_eq!(parse("a/(b*c)").unwrap().to_string(), "a/(b*c)");
-        assert_eq!(parse("x**2").unwrap(), parse("x^2").unwrap());
+        assert_eq!(
+            parse("x**2").unwrap().to_string(),
+            parse("x^2").unwrap().to_string()
+        );
     }
 
     #[test]
     fn decimals_are_exact() {
         assert_eq!(Rational::parse_decimal("0.6").unwrap(), Rational::new(3, 5));
-        assert_eq!(Rational::parse_decimal("9.81").unwrap(), Rational::new(981, 100));
-        assert_eq!(Rational::parse_decimal("1e-10").unwrap(), Rational::new(1, 10_000_000_000));
-        assert_eq!(Rational::parse_decimal("2.5E3").unwrap(), Rational::int(2500));
+        assert_eq!(
+            Rational::parse_decimal("9.81").unwrap(),
+            Rational::new(981, 100)
+        );
+        assert_eq!(
+            Rational::parse_decimal("1e-10").unwrap(),
+            Rational::new(1, 10_000_000_000)
+        );
+        assert_eq!(
+            Rational::parse_decimal("2.5E3").unwrap(),
+            Rational::int(2500)
+        );
         assert!(Rational::parse_decimal("1e60").is_none());
     }
 
@@ -573,7 +680,10 @@ mod tests {
         let e = parse("m_H*cos(thta1)").unwrap();
         let mut seen = vec![];
         e.visit_symbols(&mut |n, s| seen.push((n.to_string(), s)));
-        assert_eq!(seen, vec![("m_H".to_string(), (0, 3)), ("thta1".to_string(), (8, 13))]);
+        assert_eq!(
+            seen,
+            vec![("m_H".to_string(), (0, 3)), ("thta1".to_string(), (8, 13))]
+        );
     }
 
     #[test]
@@ -583,7 +693,10 @@ mod tests {
         assert_eq!(parse("a $ b").unwrap_err().offset, 2);
         assert!(parse_comparison("a + b").is_err());
         let (l, c, r) = parse_comparison("theta2 < -0.1").unwrap();
-        assert_eq!((l.to_string(), c, r.to_string()), ("theta2".into(), Cmp::Lt, "-1/10".into()));
+        assert_eq!(
+            (l.to_string(), c, r.to_string()),
+            ("theta2".into(), Cmp::Lt, "-1/10".into())
+        );
     }
 
     proptest::proptest! {

@@ -3,9 +3,9 @@
 use crate::expr::{Expr, Rational};
 
 const GREEK: &[&str] = &[
-    "alpha", "beta", "gamma", "delta", "epsilon", "zeta", "eta", "theta", "iota", "kappa", "lambda", "mu", "nu", "xi",
-    "pi", "rho", "sigma", "tau", "upsilon", "phi", "chi", "psi", "omega", "Gamma", "Delta", "Theta", "Lambda", "Xi",
-    "Pi", "Sigma", "Phi", "Psi", "Omega",
+    "alpha", "beta", "gamma", "delta", "epsilon", "zeta", "eta", "theta", "iota", "kappa",
+    "lambda", "mu", "nu", "xi", "pi", "rho", "sigma", "tau", "upsilon", "phi", "chi", "psi",
+    "omega", "Gamma", "Delta", "Theta", "Lambda", "Xi", "Pi", "Sigma", "Phi", "Psi", "Omega",
 ];
 
 fn base_name(b: &str) -> String {
@@ -50,7 +50,11 @@ pub fn symbol(name: &str) -> String {
 }
 
 fn rational(r: Rational) -> String {
-    if r.is_int() { r.num.abs().to_string() } else { format!("\\frac{{{}}}{{{}}}", r.num.abs(), r.den) }
+    if r.is_int() {
+        r.num.abs().to_string()
+    } else {
+        format!("\\frac{{{}}}{{{}}}", r.num.abs(), r.den)
+    }
 }
 
 /// A signed term: (negative?, factors as numerator/denominator LaTeX).
@@ -95,7 +99,10 @@ fn flatten_prod(e: &Expr, num: &mut Vec<Expr>, den: &mut Vec<Expr>, coeff: &mut 
                     den.push(Expr::pow((**b).clone(), Expr::Num(p)));
                 }
             }
-            Expr::Neg(inner) => den.push(Expr::pow((**b).clone(), (**inner).clone())),
+            Expr::Neg(inner) => match &**inner {
+                Expr::Num(r) if *r == Rational::int(1) => den.push((**b).clone()),
+                other => den.push(Expr::pow((**b).clone(), other.clone())),
+            },
             _ => num.push(e.clone()),
         },
         other => num.push(other.clone()),
@@ -146,12 +153,25 @@ fn term(e: &Expr) -> (bool, String) {
             flatten_prod(e, &mut num, &mut den, &mut c);
             let neg = c.num < 0;
             let c = Rational::new(c.num.abs(), c.den);
-            if den.is_empty() && num.len() == 1 && c == Rational::int(1) && !matches!(e, Expr::Mul(..) | Expr::Div(..)) {
+            if den.is_empty()
+                && num.len() == 1
+                && c == Rational::int(1)
+                && !matches!(e, Expr::Mul(..) | Expr::Div(..))
+            {
                 if let Expr::Pow(b, x) = &num[0] {
                     let base = match &**b {
                         Expr::Sym { .. } | Expr::Num(_) => latex(b),
-                        Expr::Call { name, args, .. } if matches!(name.as_str(), "sin" | "cos" | "tan") => {
-                            return (neg, format!("\\{name}^{{{}}}\\left({}\\right)", latex(x), latex(&args[0])));
+                        Expr::Call { name, args, .. }
+                            if matches!(name.as_str(), "sin" | "cos" | "tan") =>
+                        {
+                            return (
+                                neg,
+                                format!(
+                                    "\\{name}^{{{}}}\\left({}\\right)",
+                                    latex(x),
+                                    latex(&args[0])
+                                ),
+                            );
                         }
                         _ => format!("\\left({}\\right)", latex(b)),
                     };
@@ -164,7 +184,11 @@ fn term(e: &Expr) -> (bool, String) {
                 }
             }
             let numer = product(&num);
-            let coeff = if c == Rational::int(1) { String::new() } else { rational(c) };
+            let coeff = if c == Rational::int(1) {
+                String::new()
+            } else {
+                rational(c)
+            };
             if den.is_empty() {
                 let s = match (coeff.is_empty(), numer.is_empty()) {
                     (true, true) => "1".into(),
@@ -174,9 +198,28 @@ fn term(e: &Expr) -> (bool, String) {
                 };
                 (neg, s)
             } else {
-                let numer = if numer.is_empty() { "1".into() } else { numer };
-                let f = format!("\\frac{{{numer}}}{{{}}}", product(&den));
-                (neg, if coeff.is_empty() { f } else { format!("{coeff} {f}") })
+                // Fold the rational coefficient into the fraction: 3/5 · b/c = (3 b)/(5 c).
+                let mut top = if c.num == 1 {
+                    String::new()
+                } else {
+                    c.num.to_string()
+                };
+                if !numer.is_empty() {
+                    if !top.is_empty() {
+                        top.push(' ');
+                    }
+                    top.push_str(&numer);
+                }
+                if top.is_empty() {
+                    top = "1".into();
+                }
+                let mut bottom = if c.den == 1 {
+                    String::new()
+                } else {
+                    format!("{} ", c.den)
+                };
+                bottom.push_str(&product(&den));
+                (neg, format!("\\frac{{{top}}}{{{bottom}}}"))
             }
         }
         Expr::Sym { name, .. } => (false, symbol(name)),
@@ -210,7 +253,13 @@ mod tests {
     #[test]
     fn expressions() {
         assert_eq!(latex(&parse("a - 2*b*c^-1").unwrap()), "a - \\frac{2 b}{c}");
-        assert_eq!(latex(&parse("-x^2 + sin(y)^2").unwrap()), "-x^{2} + \\sin^{2}\\left(y\\right)");
-        assert_eq!(latex(&parse("1/2*m*(a+b)").unwrap()), "\\frac{1}{2} m \\left(a + b\\right)");
+        assert_eq!(
+            latex(&parse("-x^2 + sin(y)^2").unwrap()),
+            "-x^{2} + \\sin^{2}\\left(y\\right)"
+        );
+        assert_eq!(
+            latex(&parse("1/2*m*(a+b)").unwrap()),
+            "\\frac{1}{2} m \\left(a + b\\right)"
+        );
     }
 }

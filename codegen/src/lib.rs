@@ -23,7 +23,7 @@ pub mod emit;
 pub mod symbolic;
 
 pub use error::{CodegenError, Location, SpecError};
-pub use resolve::{load, resolve_text, Model};
+pub use resolve::{Model, load, resolve_text};
 
 /// Version of the generator, written into every generated file.
 pub const GENERATOR_VERSION: &str = env!("CARGO_PKG_VERSION");
@@ -51,5 +51,10 @@ pub fn generate(path: &std::path::Path, source_name: &str) -> Result<Generated, 
     let eq = derive::derive(&model, &br);
     let rust = emit::emit(&model, &eq, &br, source_name)?.rust;
     let doc = doc::document(&model, &eq, &br, source_name);
-    Ok(Generated { name: model.name.clone(), rust, doc, seconds: start.elapsed().as_secs_f64() })
+    Ok(Generated {
+        name: model.name.clone(),
+        rust,
+        doc,
+        seconds: start.elapsed().as_secs_f64(),
+    })
 }

@@ -18,18 +18,38 @@ use crate::spec::{self, Spec, Str};
 /// Built-in functions of the expression language (all of one argument).
 pub const BUILTIN_FUNCTIONS: &[&str] = &["sin", "cos", "tan", "exp", "log", "sqrt"];
 
-/// Names reserved everywhere.
-const RESERVED: &[&str] = &["pi", "t", "ground", "self", "Self", "crate", "super"];
+/// Names reserved everywhere: the expression language's own, and items in scope of the
+/// generated module (a local binding with one of these names would be a pattern, not a name).
+const RESERVED: &[&str] = &[
+    "pi",
+    "t",
+    "ground",
+    "self",
+    "Self",
+    "crate",
+    "super",
+    "NQ",
+    "NP",
+    "INFO",
+    "Bound",
+    "Scalar",
+    "LegAssignment",
+    "None",
+    "Some",
+    "Ok",
+    "Err",
+];
 /// Names the generated functions use for their own locals (coordinates become locals there).
 const RESERVED_LOCALS: &[&str] = &["q", "qd", "b", "out", "m_out", "h_out", "S"];
 /// Names of the arguments of the generated parameter binding (parameters become locals there).
 const RESERVED_PARAMS: &[&str] = &["p", "legs"];
 
 const RUST_KEYWORDS: &[&str] = &[
-    "as", "async", "await", "break", "const", "continue", "crate", "dyn", "else", "enum", "extern", "false", "fn",
-    "for", "if", "impl", "in", "let", "loop", "match", "mod", "move", "mut", "pub", "ref", "return", "self", "Self",
-    "static", "struct", "super", "trait", "true", "type", "unsafe", "use", "where", "while", "abstract", "become",
-    "box", "do", "final", "gen", "macro", "override", "priv", "try", "typeof", "unsized", "virtual", "yield",
+    "as", "async", "await", "break", "const", "continue", "crate", "dyn", "else", "enum", "extern",
+    "false", "fn", "for", "if", "impl", "in", "let", "loop", "match", "mod", "move", "mut", "pub",
+    "ref", "return", "self", "Self", "static", "struct", "super", "trait", "true", "type",
+    "unsafe", "use", "where", "while", "abstract", "become", "box", "do", "final", "gen", "macro",
+    "override", "priv", "try", "typeof", "unsized", "virtual", "yield",
 ];
 
 #[derive(Clone, Debug)]
@@ -262,8 +282,10 @@ pub fn fnv1a(text: &str) -> u64 {
 
 /// Loads and resolves a spec file.
 pub fn load(path: &Path) -> Result<Model, crate::CodegenError> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|source| crate::CodegenError::Io { path: path.to_path_buf(), source })?;
+    let text = std::fs::read_to_string(path).map_err(|source| crate::CodegenError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
     Ok(resolve_text(path, &text)?)
 }
 
@@ -271,12 +293,21 @@ pub fn load(path: &Path) -> Result<Model, crate::CodegenError> {
 pub fn resolve_text(path: &Path, text: &str) -> Result<Model, SpecError> {
     let lines = LineIndex::new(text);
     let spec: Spec = toml::from_str(text).map_err(|e| {
-        let location = e.span().map(|s| lines.locate(s.start)).unwrap_or_default();
         let msg = e.message().to_string();
-        let key = key_from_toml_message(text, e.span());
-        SpecError { file: path.to_path_buf(), location, key, message: format!("TOML: {msg}") }
+        let (key, entry_start) = key_from_toml_message(text, e.span());
+        let location = entry_start
+            .or(e.span().map(|s| s.start))
+            .map(|o| lines.locate(o))
+            .unwrap_or_default();
+        SpecError {
+            file: path.to_path_buf(),
+            location,
+            key,
+            message: format!("TOML: {msg}"),
+        }
     })?;
     let mut r = Resolver {
+        model_type: String::new(),
         file: path.to_path_buf(),
         text,
         lines,
@@ -290,15 +321,74 @@ pub fn resolve_text(path: &Path, text: &str) -> Result<Model, SpecError> {
     r.run(&spec)
 }
 
-/// Best-effort key name for a TOML error: the `key =` at the start of the error's line.
-fn key_from_toml_message(text: &str, span: Option<std::ops::Range<usize>>) -> String {
-    let Some(span) = span else { return String::new() };
-    let start = text[..span.start.min(text.len())].rfind('\n').map(|i| i + 1).unwrap_or(0);
-    let line = text[start..].lines().next().unwrap_or("");
-    match line.split_once('=') {
-        Some((k, _)) if !k.trim().starts_with('[') => k.trim().to_string(),
-        _ => line.trim().trim_start_matches('[').trim_end_matches(']').to_string(),
+/// Best-effort dotted key for a TOML error: the `key =` of the entry the error is in, prefixed
+/// by the table header above it; and, when that entry's brackets were still open on an
+/// earlier line, the offset of the entry (the error is then really about it).
+fn key_from_toml_message(
+    text: &str,
+    span: Option<std::ops::Range<usize>>,
+) -> (String, Option<usize>) {
+    let Some(span) = span else {
+        return (String::new(), None);
+    };
+    let at = span.start.min(text.len());
+    let mut header = String::new();
+    let mut entry_key = String::new();
+    let mut entry_offset = 0;
+    let mut depth: i32 = 0;
+    let mut offset = 0;
+    let mut open_entry = None;
+    for line in text.split_inclusive('\n') {
+        if offset + line.len() <= at || offset == at {
+            // lines up to (and including) the error line
+        }
+        if offset > at {
+            break;
+        }
+        let error_line = at < offset + line.len();
+        if error_line && depth > 0 {
+            open_entry = Some(entry_offset);
+        }
+        let trimmed = line.trim();
+        if depth == 0 {
+            if trimmed.starts_with('[') {
+                header = trimmed
+                    .trim_start_matches('[')
+                    .split(']')
+                    .next()
+                    .unwrap_or("")
+                    .trim()
+                    .to_string();
+                entry_key.clear();
+            } else if let Some((k, _)) = trimmed.split_once('=') {
+                entry_key = k.trim().trim_matches('"').to_string();
+                entry_offset = offset + (line.len() - line.trim_start().len());
+            }
+        }
+        // Track brackets outside strings to see whether the entry continues on later lines.
+        let is_header = depth == 0 && trimmed.starts_with('[') && !trimmed.contains('=');
+        let mut in_str: Option<char> = None;
+        for c in line.chars() {
+            match (in_str, c) {
+                (None, '"' | '\'') => in_str = Some(c),
+                (Some(q), c) if c == q => in_str = None,
+                (None, '#') => break,
+                (None, '[' | '{') if !is_header => depth += 1,
+                (None, ']' | '}') if depth > 0 => depth -= 1,
+                _ => {}
+            }
+        }
+        if in_str.is_some() {
+            depth = 0; // an unterminated basic string ends the entry at the line end
+        }
+        offset += line.len();
     }
+    let key = match (header.is_empty(), entry_key.is_empty()) {
+        (true, _) => entry_key,
+        (false, true) => header,
+        (false, false) => format!("{header}.{entry_key}"),
+    };
+    (key, open_entry)
 }
 
 struct Frame {
@@ -308,8 +398,14 @@ struct Frame {
 }
 
 enum FrameKind {
-    Rolling { origin: (Expr, Expr) },
-    Joint { parent: String, pivot: (Expr, Expr), child_pivot: (Expr, Expr) },
+    Rolling {
+        origin: (Expr, Expr),
+    },
+    Joint {
+        parent: String,
+        pivot: (Expr, Expr),
+        child_pivot: (Expr, Expr),
+    },
 }
 
 struct Foot {
@@ -325,6 +421,8 @@ struct UserFn {
 }
 
 struct Resolver<'a> {
+    /// The generated model type name (CamelCase of the model name), also reserved.
+    model_type: String,
     file: PathBuf,
     text: &'a str,
     lines: LineIndex,
@@ -343,9 +441,18 @@ struct Allow {
     coords: bool,
     vels: bool,
 }
-const CONSTS: Allow = Allow { coords: false, vels: false };
-const CONFIG: Allow = Allow { coords: true, vels: false };
-const STATE: Allow = Allow { coords: true, vels: true };
+const CONSTS: Allow = Allow {
+    coords: false,
+    vels: false,
+};
+const CONFIG: Allow = Allow {
+    coords: true,
+    vels: false,
+};
+const STATE: Allow = Allow {
+    coords: true,
+    vels: true,
+};
 
 impl<'a> Resolver<'a> {
     fn loc(&self, offset: usize) -> Location {
@@ -353,7 +460,12 @@ impl<'a> Resolver<'a> {
     }
 
     fn err_at(&self, offset: usize, key: &str, message: impl Into<String>) -> SpecError {
-        SpecError { file: self.file.clone(), location: self.loc(offset), key: key.to_string(), message: message.into() }
+        SpecError {
+            file: self.file.clone(),
+            location: self.loc(offset),
+            key: key.to_string(),
+            message: message.into(),
+        }
     }
 
     fn err<T>(&self, s: &Spanned<T>, key: &str, message: impl Into<String>) -> SpecError {
@@ -365,7 +477,15 @@ impl<'a> Resolver<'a> {
         let start = s.span().start;
         let rest = &self.text[start..];
         if rest.starts_with("\"\"\"") || rest.starts_with("'''") {
-            start + 3
+            // TOML drops a newline right after the opening delimiter.
+            let after = &rest[3..];
+            if after.starts_with("\r\n") {
+                start + 5
+            } else if after.starts_with('\n') {
+                start + 4
+            } else {
+                start + 3
+            }
         } else if rest.starts_with('"') || rest.starts_with('\'') {
             start + 1
         } else {
@@ -379,13 +499,30 @@ impl<'a> Resolver<'a> {
             && name.chars().next().is_some_and(|c| c.is_ascii_alphabetic())
             && name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_');
         if !valid {
-            return Err(self.err(s, key, format!("`{name}` is not a valid name (letters, digits and `_`, starting with a letter)")));
+            return Err(self.err(
+                s,
+                key,
+                format!(
+                    "`{name}` is not a valid name (letters, digits and `_`, starting with a letter)"
+                ),
+            ));
         }
         if RUST_KEYWORDS.contains(&name.as_str()) {
-            return Err(self.err(s, key, format!("`{name}` is a Rust keyword and cannot be used as a name")));
+            return Err(self.err(
+                s,
+                key,
+                format!("`{name}` is a Rust keyword and cannot be used as a name"),
+            ));
         }
         if RESERVED.contains(&name.as_str()) || BUILTIN_FUNCTIONS.contains(&name.as_str()) {
             return Err(self.err(s, key, format!("`{name}` is reserved by gaitlab")));
+        }
+        if !self.model_type.is_empty() && *name == self.model_type {
+            return Err(self.err(
+                s,
+                key,
+                format!("`{name}` is the name of the generated model type and cannot be used"),
+            ));
         }
         Ok(())
     }
@@ -394,11 +531,23 @@ impl<'a> Resolver<'a> {
     fn check_local(&self, s: &Str, key: &str) -> Result<(), SpecError> {
         let name = s.get_ref();
         if RESERVED_LOCALS.contains(&name.as_str()) {
-            return Err(self.err(s, key, format!("`{name}` is reserved by the generated code and cannot name a coordinate")));
+            return Err(self.err(
+                s,
+                key,
+                format!("`{name}` is reserved by the generated code and cannot name a coordinate"),
+            ));
         }
-        let temp_like = |p: char| name.len() > 1 && name.starts_with(p) && name[1..].chars().all(|c| c.is_ascii_digit());
+        let temp_like = |p: char| {
+            name.len() > 1 && name.starts_with(p) && name[1..].chars().all(|c| c.is_ascii_digit())
+        };
         if temp_like('t') || temp_like('o') {
-            return Err(self.err(s, key, format!("`{name}` is reserved for generated temporaries and cannot name a coordinate")));
+            return Err(self.err(
+                s,
+                key,
+                format!(
+                    "`{name}` is reserved for generated temporaries and cannot name a coordinate"
+                ),
+            ));
         }
         Ok(())
     }
@@ -407,7 +556,11 @@ impl<'a> Resolver<'a> {
     fn check_param_name(&self, s: &Str, key: &str) -> Result<(), SpecError> {
         let name = s.get_ref();
         if RESERVED_PARAMS.contains(&name.as_str()) {
-            return Err(self.err(s, key, format!("`{name}` is reserved by the generated code and cannot name a parameter")));
+            return Err(self.err(
+                s,
+                key,
+                format!("`{name}` is reserved by the generated code and cannot name a parameter"),
+            ));
         }
         Ok(())
     }
@@ -417,15 +570,26 @@ impl<'a> Resolver<'a> {
         self.declare_generated(s.get_ref(), s, key, what)
     }
 
-    fn declare_generated(&mut self, name: &str, at: &Str, key: &str, what: &str) -> Result<(), SpecError> {
+    fn declare_generated(
+        &mut self,
+        name: &str,
+        at: &Str,
+        key: &str,
+        what: &str,
+    ) -> Result<(), SpecError> {
         if let Some(prev) = self.names.get(name) {
-            return Err(self.err(at, key, format!("duplicate name `{name}`: already declared as {prev}")));
+            return Err(self.err(
+                at,
+                key,
+                format!("duplicate name `{name}`: already declared as {prev}"),
+            ));
         }
         let (l, c) = {
             let loc = self.loc(at.span().start);
             (loc.line, loc.column)
         };
-        self.names.insert(name.to_string(), format!("{what} (line {l}, column {c})"));
+        self.names
+            .insert(name.to_string(), format!("{what} (line {l}, column {c})"));
         let _ = c;
         Ok(())
     }
@@ -433,14 +597,15 @@ impl<'a> Resolver<'a> {
     /// Parses and resolves the expression in `s`.
     fn expr(&self, s: &Str, key: &str, allow: Allow) -> Result<Expr, SpecError> {
         let base = self.content_start(s);
-        let e = expr::parse(s.get_ref()).map_err(|pe| self.err_at(base + pe.offset, key, pe.message))?;
+        let e = expr::parse(s.get_ref())
+            .map_err(|pe| self.err_at(base + pe.offset, key, pe.message))?;
         self.resolve(&e, base, key, allow, &HashMap::new())
     }
 
     fn comparison(&self, s: &Str, key: &str, allow: Allow) -> Result<(Expr, String), SpecError> {
         let base = self.content_start(s);
-        let (l, cmp, r) =
-            expr::parse_comparison(s.get_ref()).map_err(|pe| self.err_at(base + pe.offset, key, pe.message))?;
+        let (l, cmp, r) = expr::parse_comparison(s.get_ref())
+            .map_err(|pe| self.err_at(base + pe.offset, key, pe.message))?;
         let l = self.resolve(&l, base, key, allow, &HashMap::new())?;
         let r = self.resolve(&r, base, key, allow, &HashMap::new())?;
         // Positive when the comparison holds.
@@ -470,23 +635,40 @@ impl<'a> Resolver<'a> {
                     return Ok(Expr::sym("pi"));
                 }
                 if let Some(d) = self.defs.get(name) {
-                    return self.check_allowed(d, base + span.0, key, allow, name).map(|_| d.clone());
+                    return self
+                        .check_allowed(d, base + span.0, key, allow, name)
+                        .map(|_| d.clone());
                 }
                 match self.symbols.get(name) {
                     Some(SymKind::Const) => Expr::sym(name),
                     Some(SymKind::Coord(_)) if allow.coords => Expr::sym(name),
                     Some(SymKind::Vel(_)) if allow.vels => Expr::sym(name),
                     Some(SymKind::Coord(_)) => {
-                        return Err(self.err_at(base + span.0, key, format!("coordinate `{name}` is not allowed here (only parameters)")));
+                        return Err(self.err_at(
+                            base + span.0,
+                            key,
+                            format!("coordinate `{name}` is not allowed here (only parameters)"),
+                        ));
                     }
                     Some(SymKind::Vel(_)) => {
-                        return Err(self.err_at(base + span.0, key, format!("velocity `{name}` is not allowed here (only positions)")));
+                        return Err(self.err_at(
+                            base + span.0,
+                            key,
+                            format!("velocity `{name}` is not allowed here (only positions)"),
+                        ));
                     }
                     None => {
-                        let what = if self.functions.contains_key(name) || BUILTIN_FUNCTIONS.contains(&name.as_str()) {
+                        let what = if self.functions.contains_key(name)
+                            || BUILTIN_FUNCTIONS.contains(&name.as_str())
+                        {
                             format!("`{name}` is a function; call it with arguments")
+                        } else if let Some(decl) = self.names.get(name) {
+                            format!("`{name}` is {decl} and cannot be used in an expression")
                         } else {
-                            let hint = self.suggest(name).map(|s| format!(" (did you mean `{s}`?)")).unwrap_or_default();
+                            let hint = self
+                                .suggest(name)
+                                .map(|s| format!(" (did you mean `{s}`?)"))
+                                .unwrap_or_default();
                             format!("unknown symbol `{name}`{hint}")
                         };
                         return Err(self.err_at(base + span.0, key, what));
@@ -501,10 +683,21 @@ impl<'a> Resolver<'a> {
             Expr::Pow(a, b) => Expr::Pow(rec(a)?, rec(b)?),
             Expr::Call { name, args, span } => {
                 let at = base + span.0;
-                let args: Vec<Expr> = args.iter().map(|a| self.resolve(a, base, key, allow, locals)).collect::<Result<_, _>>()?;
+                let args: Vec<Expr> = args
+                    .iter()
+                    .map(|a| self.resolve(a, base, key, allow, locals))
+                    .collect::<Result<_, _>>()?;
                 let arity = |n: usize| -> Result<(), SpecError> {
                     if args.len() != n {
-                        Err(self.err_at(at, key, format!("`{name}` takes {n} argument{}, {} given", if n == 1 { "" } else { "s" }, args.len())))
+                        Err(self.err_at(
+                            at,
+                            key,
+                            format!(
+                                "`{name}` takes {n} argument{}, {} given",
+                                if n == 1 { "" } else { "s" },
+                                args.len()
+                            ),
+                        ))
                     } else {
                         Ok(())
                     }
@@ -514,8 +707,11 @@ impl<'a> Resolver<'a> {
                     Expr::call(name, args)
                 } else if let Some(f) = self.functions.get(name) {
                     arity(f.args.len())?;
-                    let map: HashMap<&str, &Expr> = f.args.iter().map(|s| s.as_str()).zip(args.iter()).collect();
-                    f.body.substitute(&|s| map.get(s).map(|e| (*e).clone()))
+                    let map: HashMap<&str, &Expr> =
+                        f.args.iter().map(|s| s.as_str()).zip(args.iter()).collect();
+                    let body = f.body.substitute(&|s| map.get(s).map(|e| (*e).clone()));
+                    self.check_allowed(&body, at, key, allow, name)?;
+                    body
                 } else if let Some((foot, part)) = self.foot_function(name) {
                     arity(1)?;
                     let f = &self.feet[foot];
@@ -527,22 +723,50 @@ impl<'a> Resolver<'a> {
                     let t = args[0].clone();
                     body.substitute(&|s| (s == "t").then(|| t.clone()))
                 } else {
-                    let hint = self.suggest(name).map(|s| format!(" (did you mean `{s}`?)")).unwrap_or_default();
+                    let hint = self
+                        .suggest_function(name)
+                        .map(|s| format!(" (did you mean `{s}`?)"))
+                        .unwrap_or_default();
                     return Err(self.err_at(at, key, format!("undefined function `{name}`{hint}")));
                 }
             }
         })
     }
 
-    fn check_allowed(&self, d: &Expr, at: usize, key: &str, allow: Allow, name: &str) -> Result<(), SpecError> {
-        let mut bad = None;
-        d.visit_symbols(&mut |s, _| match self.symbols.get(s) {
-            Some(SymKind::Coord(_)) if !allow.coords => bad = Some("coordinates"),
-            Some(SymKind::Vel(_)) if !allow.vels => bad = Some("velocities"),
-            _ => {}
+    fn check_allowed(
+        &self,
+        d: &Expr,
+        at: usize,
+        key: &str,
+        allow: Allow,
+        name: &str,
+    ) -> Result<(), SpecError> {
+        let mut bad: Option<(&str, String)> = None;
+        d.visit_symbols(&mut |s, _| {
+            if bad.is_some() {
+                return;
+            }
+            match self.symbols.get(s) {
+                Some(SymKind::Coord(_)) if !allow.coords => {
+                    bad = Some(("coordinate", s.to_string()))
+                }
+                Some(SymKind::Vel(_)) if !allow.vels => bad = Some(("velocity", s.to_string())),
+                _ => {}
+            }
         });
         match bad {
-            Some(what) => Err(self.err_at(at, key, format!("`{name}` depends on {what}, which are not allowed here"))),
+            Some((what, sym)) => Err(self.err_at(
+                at,
+                key,
+                format!(
+                    "`{name}` depends on {what} `{sym}`, which is not allowed here{}",
+                    if what == "coordinate" {
+                        " (only parameters)"
+                    } else {
+                        " (only positions)"
+                    }
+                ),
+            )),
             None => Ok(()),
         }
     }
@@ -558,35 +782,76 @@ impl<'a> Resolver<'a> {
         None
     }
 
+    /// A close name among those an expression may use (symbols and definitions).
     fn suggest(&self, name: &str) -> Option<String> {
-        let candidates = self.names.keys().chain(self.defs.keys()).chain(self.symbols.keys());
-        let mut best: Option<(usize, &String)> = None;
-        for c in candidates {
-            let d = edit_distance(name, c);
-            if d <= 2 && d < name.len() && best.is_none_or(|(bd, _)| d < bd) {
-                best = Some((d, c));
-            }
-        }
-        best.map(|(_, c)| c.clone())
+        let mut candidates: Vec<&str> = self
+            .defs
+            .keys()
+            .chain(self.symbols.keys())
+            .map(|s| s.as_str())
+            .collect();
+        candidates.push("pi");
+        best_match(name, candidates.into_iter())
     }
 
-    fn pair(&self, v: &Spanned<Vec<Str>>, key: &str, allow: Allow) -> Result<(Expr, Expr), SpecError> {
-        if v.get_ref().len() != 2 {
-            return Err(self.err(v, key, format!("expected two expressions [x, y], found {}", v.get_ref().len())));
+    /// A close declared name of any kind (frames, modes, ...).
+    fn suggest_any(&self, name: &str) -> Option<String> {
+        best_match(name, self.names.keys().map(|s| s.as_str()))
+    }
+
+    /// A close function name: built-in, user-defined or a foot-shape function.
+    fn suggest_function(&self, name: &str) -> Option<String> {
+        let mut c: Vec<String> = BUILTIN_FUNCTIONS.iter().map(|s| s.to_string()).collect();
+        c.extend(self.functions.keys().cloned());
+        for f in self.feet.keys() {
+            for part in ["x", "y", "s"] {
+                c.push(format!("{f}_{part}"));
+            }
         }
-        Ok((self.expr(&v.get_ref()[0], &format!("{key}[0]"), allow)?, self.expr(&v.get_ref()[1], &format!("{key}[1]"), allow)?))
+        best_match(name, c.iter().map(|s| s.as_str()))
+    }
+
+    fn pair(
+        &self,
+        v: &Spanned<Vec<Str>>,
+        key: &str,
+        allow: Allow,
+    ) -> Result<(Expr, Expr), SpecError> {
+        if v.get_ref().len() != 2 {
+            return Err(self.err(
+                v,
+                key,
+                format!(
+                    "expected two expressions [x, y], found {}",
+                    v.get_ref().len()
+                ),
+            ));
+        }
+        Ok((
+            self.expr(&v.get_ref()[0], &format!("{key}[0]"), allow)?,
+            self.expr(&v.get_ref()[1], &format!("{key}[1]"), allow)?,
+        ))
     }
 
     /// Position in the slope frame of point `p` given in frame `f`.
     fn frame_point(&self, f: &str, p: (Expr, Expr)) -> (Expr, Expr) {
         let fr = &self.frames[f];
         let phi = self.frame_angle(f);
-        let (c, s) = (Expr::call("cos", vec![phi.clone()]), Expr::call("sin", vec![phi.clone()]));
+        let (c, s) = (
+            Expr::call("cos", vec![phi.clone()]),
+            Expr::call("sin", vec![phi.clone()]),
+        );
         // Rotation of the thesis (3.7, 3.10): (px, py) -> (px cos φ + py sin φ, -px sin φ + py cos φ).
         let rot = |px: Expr, py: Expr| {
             (
-                Expr::add(Expr::mul(px.clone(), c.clone()), Expr::mul(py.clone(), s.clone())),
-                Expr::add(Expr::neg(Expr::mul(px, s.clone())), Expr::mul(py, c.clone())),
+                Expr::add(
+                    Expr::mul(px.clone(), c.clone()),
+                    Expr::mul(py.clone(), s.clone()),
+                ),
+                Expr::add(
+                    Expr::neg(Expr::mul(px, s.clone())),
+                    Expr::mul(py, c.clone()),
+                ),
             )
         };
         match &fr.kind {
@@ -595,11 +860,21 @@ impl<'a> Resolver<'a> {
                 let at = |e: &Expr| e.substitute(&|s| (s == "t").then(|| phi.clone()));
                 let (cx, cy, arc) = (at(&foot.x), at(&foot.y), at(&foot.arc));
                 let (rx, ry) = rot(Expr::sub(p.0, cx), Expr::sub(p.1, cy));
-                (Expr::add(Expr::add(origin.0.clone(), arc), rx), Expr::add(origin.1.clone(), ry))
+                (
+                    Expr::add(Expr::add(origin.0.clone(), arc), rx),
+                    Expr::add(origin.1.clone(), ry),
+                )
             }
-            FrameKind::Joint { parent, pivot, child_pivot } => {
+            FrameKind::Joint {
+                parent,
+                pivot,
+                child_pivot,
+            } => {
                 let (px, py) = self.frame_point(parent, pivot.clone());
-                let (rx, ry) = rot(Expr::sub(p.0, child_pivot.0.clone()), Expr::sub(p.1, child_pivot.1.clone()));
+                let (rx, ry) = rot(
+                    Expr::sub(p.0, child_pivot.0.clone()),
+                    Expr::sub(p.1, child_pivot.1.clone()),
+                );
                 (Expr::add(px, rx), Expr::add(py, ry))
             }
         }
@@ -610,7 +885,9 @@ impl<'a> Resolver<'a> {
         let fr = &self.frames[f];
         match &fr.kind {
             FrameKind::Rolling { .. } => fr.angle.clone(),
-            FrameKind::Joint { parent, .. } => Expr::add(self.frame_angle(parent), fr.angle.clone()),
+            FrameKind::Joint { parent, .. } => {
+                Expr::add(self.frame_angle(parent), fr.angle.clone())
+            }
         }
     }
 
@@ -627,21 +904,39 @@ impl<'a> Resolver<'a> {
         if self.frames.contains_key(s.get_ref()) {
             Ok(s.get_ref().clone())
         } else {
-            let hint = self.suggest(s.get_ref()).map(|x| format!(" (did you mean `{x}`?)")).unwrap_or_default();
+            let hint = self
+                .suggest_any(s.get_ref())
+                .map(|x| format!(" (did you mean `{x}`?)"))
+                .unwrap_or_default();
             Err(self.err(s, key, format!("unknown frame `{}`{hint}", s.get_ref())))
         }
     }
 
-    fn constraint_index(&self, constraints: &[Constraint], s: &Str, key: &str) -> Result<usize, SpecError> {
-        constraints.iter().position(|c| &c.name == s.get_ref()).ok_or_else(|| self.err(s, key, format!("unknown constraint `{}`", s.get_ref())))
+    fn constraint_index(
+        &self,
+        constraints: &[Constraint],
+        s: &Str,
+        key: &str,
+    ) -> Result<usize, SpecError> {
+        constraints
+            .iter()
+            .position(|c| &c.name == s.get_ref())
+            .ok_or_else(|| self.err(s, key, format!("unknown constraint `{}`", s.get_ref())))
     }
 
     fn coord_ref(&self, s: &Str, key: &str) -> Result<usize, SpecError> {
         match self.symbols.get(s.get_ref()) {
             Some(SymKind::Coord(i)) => Ok(*i),
             _ => {
-                let hint = self.suggest(s.get_ref()).map(|x| format!(" (did you mean `{x}`?)")).unwrap_or_default();
-                Err(self.err(s, key, format!("`{}` is not a coordinate{hint}", s.get_ref())))
+                let hint = self
+                    .suggest(s.get_ref())
+                    .map(|x| format!(" (did you mean `{x}`?)"))
+                    .unwrap_or_default();
+                Err(self.err(
+                    s,
+                    key,
+                    format!("`{}` is not a coordinate{hint}", s.get_ref()),
+                ))
             }
         }
     }
@@ -649,9 +944,28 @@ impl<'a> Resolver<'a> {
     fn run(&mut self, spec: &Spec) -> Result<Model, SpecError> {
         let m = &spec.model;
         self.check_ident(&m.name, "model.name")?;
+        self.model_type = m
+            .name
+            .get_ref()
+            .split('_')
+            .filter(|p| !p.is_empty())
+            .map(|p| {
+                let mut c = p.chars();
+                c.next()
+                    .map(|f| f.to_ascii_uppercase().to_string() + c.as_str())
+                    .unwrap_or_default()
+            })
+            .collect();
         let stem = self.file.file_stem().and_then(|s| s.to_str()).unwrap_or("");
         if !stem.is_empty() && stem != m.name.get_ref() {
-            return Err(self.err(&m.name, "model.name", format!("model name `{}` must match the file name `{stem}.toml`", m.name.get_ref())));
+            return Err(self.err(
+                &m.name,
+                "model.name",
+                format!(
+                    "model name `{}` must match the file name `{stem}.toml`",
+                    m.name.get_ref()
+                ),
+            ));
         }
 
         // Legs.
@@ -660,7 +974,9 @@ impl<'a> Resolver<'a> {
             Some(l) => {
                 let two = |v: &Spanned<Vec<Str>>, key: &str| -> Result<[String; 2], SpecError> {
                     match v.get_ref().as_slice() {
-                        [a, b] if a.get_ref() != b.get_ref() => Ok([a.get_ref().clone(), b.get_ref().clone()]),
+                        [a, b] if a.get_ref() != b.get_ref() => {
+                            Ok([a.get_ref().clone(), b.get_ref().clone()])
+                        }
                         _ => Err(self.err(v, key, "expected exactly two different names")),
                     }
                 };
@@ -668,12 +984,30 @@ impl<'a> Resolver<'a> {
                 let roles = two(&l.roles, "legs.roles")?;
                 for (v, key) in [(&l.names, "legs.names"), (&l.roles, "legs.roles")] {
                     for s in v.get_ref() {
-                        if !s.get_ref().chars().all(|c| c.is_ascii_alphanumeric()) || s.get_ref().is_empty() {
-                            return Err(self.err(s, key, "leg names and role suffixes must be alphanumeric"));
+                        if !s.get_ref().chars().all(|c| c.is_ascii_alphanumeric())
+                            || s.get_ref().is_empty()
+                        {
+                            return Err(self.err(
+                                s,
+                                key,
+                                "leg names and role suffixes must be alphanumeric",
+                            ));
                         }
                     }
                 }
-                Some((Legs { names, roles, per_leg: l.per_leg.get_ref().iter().map(|s| s.get_ref().clone()).collect() }, l))
+                Some((
+                    Legs {
+                        names,
+                        roles,
+                        per_leg: l
+                            .per_leg
+                            .get_ref()
+                            .iter()
+                            .map(|s| s.get_ref().clone())
+                            .collect(),
+                    },
+                    l,
+                ))
             }
         };
 
@@ -686,7 +1020,11 @@ impl<'a> Resolver<'a> {
             let d = decl.get_ref();
             let v = *d.value.get_ref();
             if !v.is_finite() {
-                return Err(self.err(&d.value, &format!("{key}.value"), "the default value must be finite"));
+                return Err(self.err(
+                    &d.value,
+                    &format!("{key}.value"),
+                    "the default value must be finite",
+                ));
             }
             let mut leg = None;
             if let Some((l, _)) = &legs {
@@ -722,13 +1060,44 @@ impl<'a> Resolver<'a> {
                 }
                 for (role, suffix) in l.roles.iter().enumerate() {
                     let rname = format!("{base}_{suffix}");
-                    self.declare_generated(&rname, at, "legs.per_leg", "a role-bound per-leg parameter")?;
+                    self.declare_generated(
+                        &rname,
+                        at,
+                        "legs.per_leg",
+                        "a role-bound per-leg parameter",
+                    )?;
                     self.symbols.insert(rname.clone(), SymKind::Const);
-                    role_params.push(RoleParam { name: rname, base: base.clone(), role });
+                    role_params.push(RoleParam {
+                        name: rname,
+                        base: base.clone(),
+                        role,
+                    });
                 }
             }
         }
         let legs = legs.map(|(l, _)| l);
+
+        // Coordinates.
+        let mut coords = Vec::new();
+        for (name, decl) in &spec.coordinates {
+            let key = format!("coordinates.{}", name.get_ref());
+            self.check_local(name, &key)?;
+            self.declare(name, &key, "a coordinate")?;
+            let i = coords.len();
+            let vel = format!("{}_dot", name.get_ref());
+            self.declare_generated(&vel, name, &key, "the velocity of a coordinate")?;
+            self.symbols
+                .insert(name.get_ref().clone(), SymKind::Coord(i));
+            self.symbols.insert(vel, SymKind::Vel(i));
+            coords.push(Coord {
+                name: name.get_ref().clone(),
+                unit: decl.get_ref().unit.get_ref().clone(),
+                doc: decl.get_ref().doc.get_ref().clone(),
+            });
+        }
+        if coords.is_empty() {
+            return Err(self.err(&m.name, "coordinates", "the spec declares no [coordinates]; a walker needs at least one generalized coordinate"));
+        }
 
         // Derived parameters, in declaration order (each may use earlier ones).
         let mut derived = Vec::new();
@@ -742,27 +1111,18 @@ impl<'a> Resolver<'a> {
                 name: name.get_ref().clone(),
                 expr: e,
                 text: d.expr.get_ref().clone(),
-                unit: d.unit.as_ref().map(|u| u.get_ref().clone()).unwrap_or_default(),
-                doc: d.doc.as_ref().map(|u| u.get_ref().clone()).unwrap_or_default(),
+                unit: d
+                    .unit
+                    .as_ref()
+                    .map(|u| u.get_ref().clone())
+                    .unwrap_or_default(),
+                doc: d
+                    .doc
+                    .as_ref()
+                    .map(|u| u.get_ref().clone())
+                    .unwrap_or_default(),
             });
             self.symbols.insert(name.get_ref().clone(), SymKind::Const);
-        }
-
-        // Coordinates.
-        let mut coords = Vec::new();
-        for (name, decl) in &spec.coordinates {
-            let key = format!("coordinates.{}", name.get_ref());
-            self.check_local(name, &key)?;
-            self.declare(name, &key, "a coordinate")?;
-            let i = coords.len();
-            let vel = format!("{}_dot", name.get_ref());
-            self.declare_generated(&vel, name, &key, "the velocity of a coordinate")?;
-            self.symbols.insert(name.get_ref().clone(), SymKind::Coord(i));
-            self.symbols.insert(vel, SymKind::Vel(i));
-            coords.push(Coord { name: name.get_ref().clone(), unit: decl.get_ref().unit.get_ref().clone(), doc: decl.get_ref().doc.get_ref().clone() });
-        }
-        if coords.is_empty() {
-            return Err(self.err(&m.name, "coordinates", "the spec declares no [coordinates]; a walker needs at least one generalized coordinate"));
         }
 
         // Feet (before functions and definitions so both may use them).
@@ -770,16 +1130,54 @@ impl<'a> Resolver<'a> {
             let key = format!("feet.{}", name.get_ref());
             self.declare(name, &key, "a foot")?;
             let d = decl.get_ref();
-            let foot = match d.shape.get_ref().as_str() {
-                "point" => Foot { x: Expr::num(0), y: Expr::num(0), arc: Expr::num(0) },
+            let shape = d.shape.get_ref().as_str();
+            if !matches!(shape, "point" | "circle" | "curve") {
+                return Err(self.err(
+                    &d.shape,
+                    &format!("{key}.shape"),
+                    format!("unknown foot shape `{shape}` (expected `point`, `circle` or `curve`)"),
+                ));
+            }
+            if shape != "circle" {
+                if let Some(r) = &d.radius {
+                    return Err(self.err(
+                        r,
+                        &format!("{key}.radius"),
+                        format!("`radius` applies only to circular feet, not `{shape}`"),
+                    ));
+                }
+            }
+            if shape != "curve" {
+                for (field, v) in [("x", &d.x), ("y", &d.y), ("arc", &d.arc)] {
+                    if let Some(v) = v {
+                        return Err(self.err(
+                            v,
+                            &format!("{key}.{field}"),
+                            format!("`{field}` applies only to `curve` feet, not `{shape}`"),
+                        ));
+                    }
+                }
+            }
+            let foot = match shape {
+                "point" => Foot {
+                    x: Expr::num(0),
+                    y: Expr::num(0),
+                    arc: Expr::num(0),
+                },
                 "circle" => {
-                    let r = d.radius.as_ref().ok_or_else(|| self.err(decl, &key, "a circular foot needs `radius`"))?;
+                    let r = d
+                        .radius
+                        .as_ref()
+                        .ok_or_else(|| self.err(decl, &key, "a circular foot needs `radius`"))?;
                     let r = self.expr(r, &format!("{key}.radius"), CONSTS)?;
                     let t = Expr::sym("t");
                     // Thesis 3.2–3.4.
                     Foot {
                         x: Expr::mul(r.clone(), Expr::call("sin", vec![t.clone()])),
-                        y: Expr::sub(r.clone(), Expr::mul(r.clone(), Expr::call("cos", vec![t.clone()]))),
+                        y: Expr::sub(
+                            r.clone(),
+                            Expr::mul(r.clone(), Expr::call("cos", vec![t.clone()])),
+                        ),
                         arc: Expr::mul(r, t),
                     }
                 }
@@ -788,20 +1186,41 @@ impl<'a> Resolver<'a> {
                     for (field, v) in [("x", &d.x), ("y", &d.y), ("arc", &d.arc)] {
                         let s = v.as_ref().ok_or_else(|| self.err(decl, &key, format!("a `curve` foot needs `{field}` (an expression of the contact angle `t`)")))?;
                         let base = self.content_start(s);
-                        let e = expr::parse(s.get_ref()).map_err(|pe| self.err_at(base + pe.offset, &format!("{key}.{field}"), pe.message))?;
+                        let e = expr::parse(s.get_ref()).map_err(|pe| {
+                            self.err_at(base + pe.offset, &format!("{key}.{field}"), pe.message)
+                        })?;
                         let mut locals = HashMap::new();
                         locals.insert("t".to_string(), Expr::sym("t"));
-                        parts.push(self.resolve(&e, base, &format!("{key}.{field}"), CONSTS, &locals)?);
+                        parts.push(self.resolve(
+                            &e,
+                            base,
+                            &format!("{key}.{field}"),
+                            CONSTS,
+                            &locals,
+                        )?);
                     }
                     let arc = parts.pop().unwrap();
                     let y = parts.pop().unwrap();
                     let x = parts.pop().unwrap();
                     Foot { x, y, arc }
                 }
-                other => return Err(self.err(&d.shape, &format!("{key}.shape"), format!("unknown foot shape `{other}` (expected `point`, `circle` or `curve`)"))),
+                other => {
+                    return Err(self.err(
+                        &d.shape,
+                        &format!("{key}.shape"),
+                        format!(
+                            "unknown foot shape `{other}` (expected `point`, `circle` or `curve`)"
+                        ),
+                    ));
+                }
             };
             for part in ["x", "y", "s"] {
-                self.declare_generated(&format!("{}_{part}", name.get_ref()), name, &key, "a foot-shape function")?;
+                self.declare_generated(
+                    &format!("{}_{part}", name.get_ref()),
+                    name,
+                    &key,
+                    "a foot-shape function",
+                )?;
             }
             self.feet.insert(name.get_ref().clone(), foot);
         }
@@ -815,16 +1234,29 @@ impl<'a> Resolver<'a> {
             let mut args = Vec::new();
             for a in d.args.get_ref() {
                 self.check_ident(a, &format!("{key}.args"))?;
+                if args.contains(a.get_ref()) {
+                    return Err(self.err(
+                        a,
+                        &format!("{key}.args"),
+                        format!("argument `{}` is declared twice", a.get_ref()),
+                    ));
+                }
                 if self.names.contains_key(a.get_ref()) {
-                    return Err(self.err(a, &format!("{key}.args"), format!("argument `{}` shadows a declared name", a.get_ref())));
+                    return Err(self.err(
+                        a,
+                        &format!("{key}.args"),
+                        format!("argument `{}` shadows a declared name", a.get_ref()),
+                    ));
                 }
                 locals.insert(a.get_ref().clone(), Expr::sym(a.get_ref()));
                 args.push(a.get_ref().clone());
             }
             let base = self.content_start(&d.expr);
-            let e = expr::parse(d.expr.get_ref()).map_err(|pe| self.err_at(base + pe.offset, &format!("{key}.expr"), pe.message))?;
+            let e = expr::parse(d.expr.get_ref())
+                .map_err(|pe| self.err_at(base + pe.offset, &format!("{key}.expr"), pe.message))?;
             let body = self.resolve(&e, base, &format!("{key}.expr"), STATE, &locals)?;
-            self.functions.insert(name.get_ref().clone(), UserFn { args, body });
+            self.functions
+                .insert(name.get_ref().clone(), UserFn { args, body });
         }
 
         // Definitions (each may use earlier ones).
@@ -843,26 +1275,71 @@ impl<'a> Resolver<'a> {
             let angle = self.expr(&d.angle, &format!("{key}.angle"), CONFIG)?;
             let foot = match &d.foot {
                 Some(f) if self.feet.contains_key(f.get_ref()) => Some(f.get_ref().clone()),
-                Some(f) => return Err(self.err(f, &format!("{key}.foot"), format!("unknown foot `{}`", f.get_ref()))),
+                Some(f) => {
+                    return Err(self.err(
+                        f,
+                        &format!("{key}.foot"),
+                        format!("unknown foot `{}`", f.get_ref()),
+                    ));
+                }
                 None => None,
             };
             let kind = if d.rolls {
+                for (field, v) in [("pivot", &d.pivot), ("child_pivot", &d.child_pivot)] {
+                    if let Some(v) = v {
+                        return Err(self.err(v, &format!("{key}.{field}"), format!("`{field}` applies to jointed frames; a rolling frame is placed by `origin`")));
+                    }
+                }
                 if foot.is_none() {
                     return Err(self.err(decl, &key, "a rolling frame needs a `foot`"));
                 }
                 if d.parent.is_some() {
-                    return Err(self.err(decl, &key, "a rolling frame rolls on the ground and has no `parent`"));
+                    return Err(self.err(
+                        decl,
+                        &key,
+                        "a rolling frame rolls on the ground and has no `parent`",
+                    ));
                 }
-                let o = d.origin.as_ref().ok_or_else(|| self.err(decl, &key, "a rolling frame needs `origin = [x, y]`"))?;
-                FrameKind::Rolling { origin: self.pair(o, &format!("{key}.origin"), CONFIG)? }
+                let o = d.origin.as_ref().ok_or_else(|| {
+                    self.err(decl, &key, "a rolling frame needs `origin = [x, y]`")
+                })?;
+                FrameKind::Rolling {
+                    origin: self.pair(o, &format!("{key}.origin"), CONFIG)?,
+                }
             } else {
-                let p = d.parent.as_ref().ok_or_else(|| self.err(decl, &key, "a frame needs either `rolls = true` or a `parent`"))?;
+                if let Some(o) = &d.origin {
+                    return Err(self.err(o, &format!("{key}.origin"), "`origin` applies to rolling frames; a jointed frame is placed by `pivot` and `child_pivot`"));
+                }
+                let p = d.parent.as_ref().ok_or_else(|| {
+                    self.err(
+                        decl,
+                        &key,
+                        "a frame needs either `rolls = true` or a `parent`",
+                    )
+                })?;
                 let parent = self.frame_ref(p, &format!("{key}.parent"))?;
-                let pv = d.pivot.as_ref().ok_or_else(|| self.err(decl, &key, "a jointed frame needs `pivot = [x, y]` (in the parent frame)"))?;
-                let cp = d.child_pivot.as_ref().ok_or_else(|| self.err(decl, &key, "a jointed frame needs `child_pivot = [x, y]` (in this frame)"))?;
-                FrameKind::Joint { parent, pivot: self.pair(pv, &format!("{key}.pivot"), CONFIG)?, child_pivot: self.pair(cp, &format!("{key}.child_pivot"), CONFIG)? }
+                let pv = d.pivot.as_ref().ok_or_else(|| {
+                    self.err(
+                        decl,
+                        &key,
+                        "a jointed frame needs `pivot = [x, y]` (in the parent frame)",
+                    )
+                })?;
+                let cp = d.child_pivot.as_ref().ok_or_else(|| {
+                    self.err(
+                        decl,
+                        &key,
+                        "a jointed frame needs `child_pivot = [x, y]` (in this frame)",
+                    )
+                })?;
+                FrameKind::Joint {
+                    parent,
+                    pivot: self.pair(pv, &format!("{key}.pivot"), CONFIG)?,
+                    child_pivot: self.pair(cp, &format!("{key}.child_pivot"), CONFIG)?,
+                }
             };
-            self.frames.insert(name.get_ref().clone(), Frame { angle, kind, foot });
+            self.frames
+                .insert(name.get_ref().clone(), Frame { angle, kind, foot });
             let abs = self.frame_angle(name.get_ref());
             let aname = format!("{}_angle", name.get_ref());
             self.declare_generated(&aname, name, &key, "the absolute angle of a frame")?;
@@ -881,7 +1358,12 @@ impl<'a> Resolver<'a> {
                 self.declare_generated(&n, name, &key, "a point coordinate")?;
                 self.defs.insert(n, e.clone());
             }
-            points.push(Point { name: name.get_ref().clone(), doc: doc(&d.doc), x, y });
+            points.push(Point {
+                name: name.get_ref().clone(),
+                doc: doc(&d.doc),
+                x,
+                y,
+            });
         }
 
         // Bodies.
@@ -895,13 +1377,23 @@ impl<'a> Resolver<'a> {
             }
             let d = decl.get_ref();
             let mass = self.expr(&d.mass, &format!("{key}.mass"), CONSTS)?;
-            let inertia = d.inertia.as_ref().map(|s| self.expr(s, &format!("{key}.inertia"), CONSTS)).transpose()?;
+            let inertia = d
+                .inertia
+                .as_ref()
+                .map(|s| self.expr(s, &format!("{key}.inertia"), CONSTS))
+                .transpose()?;
             let (x, y) = self.position(decl, &key, &d.frame, &d.at, &d.x, &d.y, &None)?;
             let angle = match (&d.frame, &d.angle) {
                 (Some(f), None) => Some(self.frame_angle(f.get_ref())),
                 (None, Some(a)) => Some(self.expr(a, &format!("{key}.angle"), CONFIG)?),
                 (None, None) => None,
-                (Some(_), Some(a)) => return Err(self.err(a, &format!("{key}.angle"), "a body in a frame takes the frame's angle; remove `angle`")),
+                (Some(_), Some(a)) => {
+                    return Err(self.err(
+                        a,
+                        &format!("{key}.angle"),
+                        "a body in a frame takes the frame's angle; remove `angle`",
+                    ));
+                }
             };
             if inertia.is_some() && angle.is_none() {
                 return Err(self.err(decl, &key, "a rigid body with `inertia` needs an orientation: put it in a `frame` or give `angle`"));
@@ -919,7 +1411,11 @@ impl<'a> Resolver<'a> {
             });
         }
         if bodies.is_empty() {
-            return Err(self.err(&m.name, "bodies", "the spec declares no [bodies]; there is nothing to move"));
+            return Err(self.err(
+                &m.name,
+                "bodies",
+                "the spec declares no [bodies]; there is nothing to move",
+            ));
         }
 
         // Gravity and potentials.
@@ -928,7 +1424,12 @@ impl<'a> Resolver<'a> {
             Some(g) => {
                 let gd = g.get_ref();
                 let gg = self.expr(&gd.g, "gravity.g", CONSTS)?;
-                let slope = gd.slope.as_ref().map(|s| self.expr(s, "gravity.slope", CONSTS)).transpose()?.unwrap_or(Expr::num(0));
+                let slope = gd
+                    .slope
+                    .as_ref()
+                    .map(|s| self.expr(s, "gravity.slope", CONSTS))
+                    .transpose()?
+                    .unwrap_or(Expr::num(0));
                 Some((gg, slope))
             }
         };
@@ -936,7 +1437,11 @@ impl<'a> Resolver<'a> {
         for (name, decl) in &spec.potentials {
             let key = format!("potentials.{}", name.get_ref());
             self.declare(name, &key, "a potential")?;
-            potentials.push(Potential { name: name.get_ref().clone(), doc: doc(&decl.get_ref().doc), expr: self.expr(&decl.get_ref().expr, &format!("{key}.expr"), CONFIG)? });
+            potentials.push(Potential {
+                name: name.get_ref().clone(),
+                doc: doc(&decl.get_ref().doc),
+                expr: self.expr(&decl.get_ref().expr, &format!("{key}.expr"), CONFIG)?,
+            });
         }
 
         // Constraints.
@@ -948,13 +1453,23 @@ impl<'a> Resolver<'a> {
             let equations = match (&d.equations, &d.rolling) {
                 (Some(eqs), None) => {
                     if eqs.get_ref().is_empty() {
-                        return Err(self.err(eqs, &format!("{key}.equations"), "a constraint needs at least one equation"));
+                        return Err(self.err(
+                            eqs,
+                            &format!("{key}.equations"),
+                            "a constraint needs at least one equation",
+                        ));
                     }
-                    eqs.get_ref().iter().enumerate().map(|(i, s)| self.expr(s, &format!("{key}.equations[{i}]"), CONFIG)).collect::<Result<Vec<_>, _>>()?
+                    eqs.get_ref()
+                        .iter()
+                        .enumerate()
+                        .map(|(i, s)| self.expr(s, &format!("{key}.equations[{i}]"), CONFIG))
+                        .collect::<Result<Vec<_>, _>>()?
                 }
                 (None, Some(f)) => {
                     let f = self.frame_ref(f, &format!("{key}.rolling"))?;
-                    let (cx, cy) = self.contact_point(&f).ok_or_else(|| self.err(decl, &key, format!("frame `{f}` has no foot to roll on")))?;
+                    let (cx, cy) = self.contact_point(&f).ok_or_else(|| {
+                        self.err(decl, &key, format!("frame `{f}` has no foot to roll on"))
+                    })?;
                     let fr = &self.frames[&f];
                     let foot = &self.feet[fr.foot.as_ref().unwrap()];
                     let phi = self.frame_angle(&f);
@@ -962,9 +1477,19 @@ impl<'a> Resolver<'a> {
                     // Rolling without slip (thesis 5.20–5.21): X_c − s(φ) and Y_c stay at their values at touch-down.
                     vec![Expr::sub(cx, arc), cy]
                 }
-                _ => return Err(self.err(decl, &key, "a constraint needs exactly one of `equations` or `rolling`")),
+                _ => {
+                    return Err(self.err(
+                        decl,
+                        &key,
+                        "a constraint needs exactly one of `equations` or `rolling`",
+                    ));
+                }
             };
-            constraints.push(Constraint { name: name.get_ref().clone(), doc: doc(&d.doc), equations });
+            constraints.push(Constraint {
+                name: name.get_ref().clone(),
+                doc: doc(&d.doc),
+                equations,
+            });
         }
 
         // Scalars.
@@ -975,7 +1500,11 @@ impl<'a> Resolver<'a> {
             let d = decl.get_ref();
             scalars.push(ScalarOut {
                 name: name.get_ref().clone(),
-                unit: d.unit.as_ref().map(|u| u.get_ref().clone()).unwrap_or_default(),
+                unit: d
+                    .unit
+                    .as_ref()
+                    .map(|u| u.get_ref().clone())
+                    .unwrap_or_default(),
                 doc: doc(&d.doc),
                 expr: self.expr(&d.expr, &format!("{key}.expr"), STATE)?,
             });
@@ -990,7 +1519,11 @@ impl<'a> Resolver<'a> {
             mode_names.push(n.get_ref().clone());
         }
         if spec.modes.is_empty() {
-            return Err(self.err(&m.name, "modes", "the spec declares no [[modes]]; declare at least one"));
+            return Err(self.err(
+                &m.name,
+                "modes",
+                "the spec declares no [[modes]]; declare at least one",
+            ));
         }
         let reset_names: Vec<String> = spec.resets.keys().map(|k| k.get_ref().clone()).collect();
         let mut modes = Vec::new();
@@ -1001,7 +1534,11 @@ impl<'a> Resolver<'a> {
             for s in &d.locked {
                 let c = self.coord_ref(s, &format!("{mk}.locked"))?;
                 if locked.contains(&c) {
-                    return Err(self.err(s, &format!("{mk}.locked"), format!("`{}` is locked twice", s.get_ref())));
+                    return Err(self.err(
+                        s,
+                        &format!("{mk}.locked"),
+                        format!("`{}` is locked twice", s.get_ref()),
+                    ));
                 }
                 locked.push(c);
             }
@@ -1009,24 +1546,46 @@ impl<'a> Resolver<'a> {
             if locked.len() == coords.len() {
                 return Err(self.err(md, &mk, "a mode must leave at least one coordinate free"));
             }
-            let cons = d.constraints.iter().map(|s| self.constraint_index(&constraints, s, &format!("{mk}.constraints"))).collect::<Result<Vec<_>, _>>()?;
+            let cons = d
+                .constraints
+                .iter()
+                .map(|s| self.constraint_index(&constraints, s, &format!("{mk}.constraints")))
+                .collect::<Result<Vec<_>, _>>()?;
             let mut guards = Vec::new();
             for (gi, g) in d.guards.iter().enumerate() {
                 let gk = format!("{mk}.guards[{gi}]");
                 let gd = g.get_ref();
                 self.check_ident(&gd.name, &format!("{gk}.name"))?;
                 if guards.iter().any(|x: &Guard| &x.name == gd.name.get_ref()) {
-                    return Err(self.err(&gd.name, &format!("{gk}.name"), format!("duplicate guard `{}` in mode `{}`", gd.name.get_ref(), d.name.get_ref())));
+                    return Err(self.err(
+                        &gd.name,
+                        &format!("{gk}.name"),
+                        format!(
+                            "duplicate guard `{}` in mode `{}`",
+                            gd.name.get_ref(),
+                            d.name.get_ref()
+                        ),
+                    ));
                 }
                 let function = self.expr(&gd.when, &format!("{gk}.when"), STATE)?;
                 let direction = match gd.direction.get_ref().as_str() {
                     "rising" => Direction::Rising,
                     "falling" => Direction::Falling,
                     "either" => Direction::Either,
-                    other => return Err(self.err(&gd.direction, &format!("{gk}.direction"), format!("unknown direction `{other}` (expected `rising`, `falling` or `either`)"))),
+                    other => return Err(self.err(
+                        &gd.direction,
+                        &format!("{gk}.direction"),
+                        format!(
+                            "unknown direction `{other}` (expected `rising`, `falling` or `either`)"
+                        ),
+                    )),
                 };
                 let mut conditions = Vec::new();
-                let mut texts = vec![format!("{} crosses zero ({})", gd.when.get_ref(), gd.direction.get_ref())];
+                let mut texts = vec![format!(
+                    "{} crosses zero ({})",
+                    gd.when.get_ref(),
+                    gd.direction.get_ref()
+                )];
                 for (ci, c) in gd.require.iter().enumerate() {
                     let (e, t) = self.comparison(c, &format!("{gk}.require[{ci}]"), STATE)?;
                     conditions.push(e);
@@ -1035,23 +1594,66 @@ impl<'a> Resolver<'a> {
                 let action = match (&gd.fail, &gd.next) {
                     (Some(msg), None) => {
                         if let Some(r) = &gd.reset {
-                            return Err(self.err(r, &format!("{gk}.reset"), "a failing guard has no reset"));
+                            return Err(self.err(
+                                r,
+                                &format!("{gk}.reset"),
+                                "a failing guard has no reset",
+                            ));
                         }
-                        Action::Fail { message: msg.get_ref().clone() }
+                        Action::Fail {
+                            message: msg.get_ref().clone(),
+                        }
                     }
                     (None, Some(n)) => {
-                        let next = mode_names.iter().position(|x| x == n.get_ref()).ok_or_else(|| self.err(n, &format!("{gk}.next"), format!("unknown mode `{}`", n.get_ref())))?;
+                        let next = mode_names
+                            .iter()
+                            .position(|x| x == n.get_ref())
+                            .ok_or_else(|| {
+                                self.err(
+                                    n,
+                                    &format!("{gk}.next"),
+                                    format!("unknown mode `{}`", n.get_ref()),
+                                )
+                            })?;
                         let reset = match &gd.reset {
                             None => None,
-                            Some(r) => Some(reset_names.iter().position(|x| x == r.get_ref()).ok_or_else(|| self.err(r, &format!("{gk}.reset"), format!("unknown reset `{}`", r.get_ref())))?),
+                            Some(r) => Some(
+                                reset_names
+                                    .iter()
+                                    .position(|x| x == r.get_ref())
+                                    .ok_or_else(|| {
+                                        self.err(
+                                            r,
+                                            &format!("{gk}.reset"),
+                                            format!("unknown reset `{}`", r.get_ref()),
+                                        )
+                                    })?,
+                            ),
                         };
                         Action::Transition { next, reset }
                     }
-                    _ => return Err(self.err(g, &gk, "a guard needs exactly one of `next` (with an optional `reset`) or `fail`")),
+                    _ => return Err(self.err(
+                        g,
+                        &gk,
+                        "a guard needs exactly one of `next` (with an optional `reset`) or `fail`",
+                    )),
                 };
-                guards.push(Guard { name: gd.name.get_ref().clone(), function, direction, conditions, action, text: texts.join("; ") });
+                guards.push(Guard {
+                    name: gd.name.get_ref().clone(),
+                    function,
+                    direction,
+                    conditions,
+                    action,
+                    text: texts.join("; "),
+                });
             }
-            modes.push(Mode { name: d.name.get_ref().clone(), doc: doc(&d.doc), locked, constraints: cons, guards });
+            modes.push(Mode {
+                name: d.name.get_ref().clone(),
+                doc: doc(&d.doc),
+                locked,
+                constraints: cons,
+                guards,
+            });
         }
 
         // Resets.
@@ -1062,7 +1664,10 @@ impl<'a> Resolver<'a> {
             self.declare(name, &key, "a reset")?;
             let d = decl.get_ref();
             let mut text = Vec::new();
-            let full = |table: &spec::Table<Str>, what: &str, text: &mut Vec<(String, String)>| -> Result<(Option<Vec<Expr>>, Vec<usize>), SpecError> {
+            let full = |table: &spec::Table<Str>,
+                        what: &str,
+                        text: &mut Vec<(String, String)>|
+             -> Result<(Option<Vec<Expr>>, Vec<usize>), SpecError> {
                 if table.is_empty() {
                     return Ok((None, vec![]));
                 }
@@ -1078,7 +1683,18 @@ impl<'a> Resolver<'a> {
             };
             let (set, set_coords) = full(&d.set, "set", &mut text)?;
             let (map, _) = full(&d.map, "map", &mut text)?;
-            let contact = d.contact.iter().map(|s| self.constraint_index(&constraints, s, &format!("{key}.contact"))).collect::<Result<Vec<_>, _>>()?;
+            let contact = d
+                .contact
+                .iter()
+                .map(|s| self.constraint_index(&constraints, s, &format!("{key}.contact")))
+                .collect::<Result<Vec<_>, _>>()?;
+            if let (Some(p), false) = (&d.push_off, d.impact.get_ref() == "energy_conserving") {
+                return Err(self.err(
+                    p,
+                    &format!("{key}.push_off"),
+                    "`push_off` applies only to `impact = \"energy_conserving\"`",
+                ));
+            }
             let law = match d.impact.get_ref().as_str() {
                 "none" => ImpactLaw::None,
                 "plastic" => ImpactLaw::Plastic,
@@ -1088,11 +1704,26 @@ impl<'a> Resolver<'a> {
                 }
                 other => return Err(self.err(&d.impact, &format!("{key}.impact"), format!("unknown impact law `{other}` (expected `none`, `plastic` or `energy_conserving`)"))),
             };
-            if d.swap_legs && legs.is_none() {
-                return Err(self.err(decl, &format!("{key}.swap_legs"), "swap_legs needs a [legs] section"));
+            let swap_legs = d.swap_legs.as_ref().is_some_and(|s| *s.get_ref());
+            if let (Some(sw), true, None) = (&d.swap_legs, swap_legs, &legs) {
+                return Err(self.err(
+                    sw,
+                    &format!("{key}.swap_legs"),
+                    "swap_legs needs a [legs] section",
+                ));
             }
             let _ = nq;
-            resets.push(Reset { name: name.get_ref().clone(), doc: doc(&d.doc), set, set_coords, law, contact, swap_legs: d.swap_legs, map, text });
+            resets.push(Reset {
+                name: name.get_ref().clone(),
+                doc: doc(&d.doc),
+                set,
+                set_coords,
+                law,
+                contact,
+                swap_legs,
+                map,
+                text,
+            });
         }
 
         // Checks.
@@ -1105,18 +1736,27 @@ impl<'a> Resolver<'a> {
             let base = expr::parse_comparison(d.require.get_ref()).expect("parsed above");
             for e in [&base.0, &base.2] {
                 e.visit_symbols(&mut |s, _| {
-                    if self.symbols.get(s) == Some(&SymKind::Const) && !ps.contains(&s.to_string()) {
+                    if self.symbols.get(s) == Some(&SymKind::Const) && !ps.contains(&s.to_string())
+                    {
                         ps.push(s.to_string())
                     }
                 });
             }
-            checks.push(Check { expr, text, message: d.message.get_ref().clone(), params: ps, line: self.loc(d.require.span().start).line });
+            checks.push(Check {
+                expr,
+                text,
+                message: d.message.get_ref().clone(),
+                params: ps,
+                line: self.loc(d.require.span().start).line,
+            });
         }
 
         // Gait.
         let gait = match &spec.gait {
             None => None,
-            Some(g) => Some(self.gait(g, &mode_names, &modes, &points, &scalars, &params, &coords)?),
+            Some(g) => {
+                Some(self.gait(g, &mode_names, &modes, &points, &scalars, &params, &coords)?)
+            }
         };
 
         // Numeric validation at the default parameters: masses must be positive.
@@ -1124,20 +1764,39 @@ impl<'a> Resolver<'a> {
         consts.extend(role_params.iter().map(|r| r.name.clone()));
         consts.extend(derived.iter().map(|d| d.name.clone()));
         for assignment in 0..(if legs.is_some() { 2 } else { 1 }) {
-            let values = default_constants(&params, &role_params, &derived, legs.as_ref(), assignment).map_err(|(n, msg)| {
-                let d = spec.derived.iter().find(|(k, _)| k.get_ref() == &n).map(|(_, v)| v.get_ref().expr.span().start).unwrap_or(0);
-                self.err_at(d, &format!("derived.{n}"), msg)
-            })?;
+            let values =
+                default_constants(&params, &role_params, &derived, legs.as_ref(), assignment)
+                    .map_err(|(n, msg)| {
+                        let d = spec
+                            .derived
+                            .iter()
+                            .find(|(k, _)| k.get_ref() == &n)
+                            .map(|(_, v)| v.get_ref().expr.span().start)
+                            .unwrap_or(0);
+                        self.err_at(d, &format!("derived.{n}"), msg)
+                    })?;
             for (bi, b) in bodies.iter().enumerate() {
                 let mv = b.mass.eval(&|s| values.get(s).copied());
                 let bad = match mv {
                     Ok(v) if v > 0.0 && v.is_finite() => None,
-                    Ok(v) => Some(format!("the mass of body `{}` is {v} at the default parameters; masses must be positive", b.name)),
+                    Ok(v) => Some(format!(
+                        "the mass of body `{}` is {v} at the default parameters; masses must be positive",
+                        b.name
+                    )),
                     Err(e) => Some(e),
                 };
                 if let Some(msg) = bad {
                     let (_, decl) = spec.bodies.get_index(bi).unwrap();
                     return Err(self.err(&decl.get_ref().mass, &b.mass_key, msg));
+                }
+                if let Some(inertia) = &b.inertia {
+                    let iv = inertia.eval(&|s| values.get(s).copied());
+                    if !matches!(iv, Ok(v) if v >= 0.0 && v.is_finite()) {
+                        let (name, decl) = spec.bodies.get_index(bi).unwrap();
+                        let at = decl.get_ref().inertia.as_ref().unwrap();
+                        let shown = iv.map(|v| v.to_string()).unwrap_or_else(|e| e);
+                        return Err(self.err(at, &format!("bodies.{}.inertia", name.get_ref()), format!("the moment of inertia of body `{}` is {shown} at the default parameters; it cannot be negative", b.name)));
+                    }
                 }
             }
         }
@@ -1149,7 +1808,11 @@ impl<'a> Resolver<'a> {
             spec_hash: fnv1a(self.text),
             name: m.name.get_ref().clone(),
             title: m.title.get_ref().clone(),
-            reference: m.reference.as_ref().map(|s| s.get_ref().clone()).unwrap_or_default(),
+            reference: m
+                .reference
+                .as_ref()
+                .map(|s| s.get_ref().clone())
+                .unwrap_or_default(),
             legs,
             params,
             role_params,
@@ -1208,49 +1871,114 @@ impl<'a> Resolver<'a> {
         coords: &[Coord],
     ) -> Result<Gait, SpecError> {
         let d = g.get_ref();
-        let mode = |s: &Str, key: &str| mode_names.iter().position(|m| m == s.get_ref()).ok_or_else(|| self.err(s, key, format!("unknown mode `{}`", s.get_ref())));
+        let mode = |s: &Str, key: &str| {
+            mode_names
+                .iter()
+                .position(|m| m == s.get_ref())
+                .ok_or_else(|| self.err(s, key, format!("unknown mode `{}`", s.get_ref())))
+        };
         let guard = |s: &Str, key: &str| -> Result<(usize, usize), SpecError> {
-            let (m, gname) = s.get_ref().split_once('.').ok_or_else(|| self.err(s, key, "expected `mode.guard`"))?;
-            let mi = mode_names.iter().position(|x| x == m).ok_or_else(|| self.err(s, key, format!("unknown mode `{m}`")))?;
-            let gi = modes[mi].guards.iter().position(|x| x.name == gname).ok_or_else(|| self.err(s, key, format!("mode `{m}` has no guard `{gname}`")))?;
+            let (m, gname) = s
+                .get_ref()
+                .split_once('.')
+                .ok_or_else(|| self.err(s, key, "expected `mode.guard`"))?;
+            let mi = mode_names
+                .iter()
+                .position(|x| x == m)
+                .ok_or_else(|| self.err(s, key, format!("unknown mode `{m}`")))?;
+            let gi = modes[mi]
+                .guards
+                .iter()
+                .position(|x| x.name == gname)
+                .ok_or_else(|| self.err(s, key, format!("mode `{m}` has no guard `{gname}`")))?;
             Ok((mi, gi))
         };
-        let point = |s: &Str, key: &str| points.iter().position(|p| &p.name == s.get_ref()).ok_or_else(|| self.err(s, key, format!("unknown point `{}`", s.get_ref())));
+        let point = |s: &Str, key: &str| {
+            points
+                .iter()
+                .position(|p| &p.name == s.get_ref())
+                .ok_or_else(|| self.err(s, key, format!("unknown point `{}`", s.get_ref())))
+        };
         let start_mode = mode(&d.start, "gait.start")?;
         let section = guard(&d.step_ends, "gait.step_ends")?;
         match modes[section.0].guards[section.1].action {
             Action::Transition { next, .. } if next == start_mode => {}
-            _ => return Err(self.err(&d.step_ends, "gait.step_ends", format!("the guard ending a step must lead to the start mode `{}`", mode_names[start_mode]))),
+            _ => {
+                return Err(self.err(
+                    &d.step_ends,
+                    "gait.step_ends",
+                    format!(
+                        "the guard ending a step must lead to the start mode `{}`",
+                        mode_names[start_mode]
+                    ),
+                ));
+            }
         }
         let touchdown = guard(&d.touchdown, "gait.touchdown")?;
-        let liftoff = d.liftoff.as_ref().map(|s| guard(s, "gait.liftoff")).transpose()?;
+        let liftoff = d
+            .liftoff
+            .as_ref()
+            .map(|s| guard(s, "gait.liftoff"))
+            .transpose()?;
         let energy_param = match &d.energy {
             None => None,
-            Some(e) => Some(params.iter().position(|p| &p.name == e.get_ref()).ok_or_else(|| self.err(e, "gait.energy", format!("unknown parameter `{}`", e.get_ref())))?),
+            Some(e) => Some(
+                params
+                    .iter()
+                    .position(|p| &p.name == e.get_ref())
+                    .ok_or_else(|| {
+                        self.err(
+                            e,
+                            "gait.energy",
+                            format!("unknown parameter `{}`", e.get_ref()),
+                        )
+                    })?,
+            ),
         };
         let mst = *d.max_step_time.get_ref();
         if !(mst > 0.0 && mst.is_finite()) {
-            return Err(self.err(&d.max_step_time, "gait.max_step_time", "must be a positive time"));
+            return Err(self.err(
+                &d.max_step_time,
+                "gait.max_step_time",
+                "must be a positive time",
+            ));
         }
-        let interleg_angle = scalars.iter().position(|s| &s.name == d.interleg_angle.get_ref()).ok_or_else(|| self.err(&d.interleg_angle, "gait.interleg_angle", format!("unknown scalar `{}`", d.interleg_angle.get_ref())))?;
+        let interleg_angle = scalars
+            .iter()
+            .position(|s| &s.name == d.interleg_angle.get_ref())
+            .ok_or_else(|| {
+                self.err(
+                    &d.interleg_angle,
+                    "gait.interleg_angle",
+                    format!("unknown scalar `{}`", d.interleg_angle.get_ref()),
+                )
+            })?;
         // Guess: every free coordinate of the start mode and its velocity must be given.
         let mut guess_q = vec![0.0; coords.len()];
         let mut guess_qd = vec![0.0; coords.len()];
         let mut given = HashSet::new();
-        for (k, v) in &d.guess {
+        for (k, v) in d.guess.get_ref() {
             let key = format!("gait.guess.{}", k.get_ref());
             let name = k.get_ref();
             match self.symbols.get(name) {
                 Some(SymKind::Coord(i)) => guess_q[*i] = *v.get_ref(),
                 Some(SymKind::Vel(i)) => guess_qd[*i] = *v.get_ref(),
-                _ => return Err(self.err(k, &key, format!("`{name}` is neither a coordinate nor a `<coordinate>_dot` velocity"))),
+                _ => {
+                    return Err(self.err(
+                        k,
+                        &key,
+                        format!(
+                            "`{name}` is neither a coordinate nor a `<coordinate>_dot` velocity"
+                        ),
+                    ));
+                }
             }
             given.insert(name.clone());
         }
         for &i in &modes[start_mode].free(coords.len()) {
             for n in [coords[i].name.clone(), format!("{}_dot", coords[i].name)] {
                 if !given.contains(&n) {
-                    return Err(self.err(g, "gait.guess", format!("missing coordinate `{n}`: the guess must give every free coordinate of mode `{}` and its velocity", mode_names[start_mode])));
+                    return Err(self.err(&d.guess, "gait.guess", format!("missing coordinate `{n}`: the guess must give every free coordinate of mode `{}` and its velocity", mode_names[start_mode])));
                 }
             }
         }
@@ -1293,13 +2021,34 @@ pub fn default_constants(
         }
     }
     for d in derived {
-        let x = d.expr.eval(&|s| v.get(s).copied()).map_err(|e| (d.name.clone(), e))?;
+        let x = d
+            .expr
+            .eval(&|s| v.get(s).copied())
+            .map_err(|e| (d.name.clone(), e))?;
         if !x.is_finite() {
-            return Err((d.name.clone(), format!("derived parameter `{}` is {x} at the default parameters", d.name)));
+            return Err((
+                d.name.clone(),
+                format!(
+                    "derived parameter `{}` is {x} at the default parameters",
+                    d.name
+                ),
+            ));
         }
         v.insert(d.name.clone(), x);
     }
     Ok(v)
+}
+
+/// The closest candidate within edit distance 2 (ties broken by name, so hints are stable).
+fn best_match<'a>(name: &str, candidates: impl Iterator<Item = &'a str>) -> Option<String> {
+    let mut best: Option<(usize, &str)> = None;
+    for c in candidates {
+        let d = edit_distance(name, c);
+        if d <= 2 && d < name.len() && best.is_none_or(|(bd, bc)| d < bd || (d == bd && c < bc)) {
+            best = Some((d, c));
+        }
+    }
+    best.map(|(_, c)| c.to_string())
 }
 
 fn edit_distance(a: &str, b: &str) -> usize {

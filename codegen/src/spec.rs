@@ -249,7 +249,7 @@ pub struct ResetDecl {
     pub contact: Vec<Str>,
     pub push_off: Option<Str>,
     #[serde(default)]
-    pub swap_legs: bool,
+    pub swap_legs: Option<Spanned<bool>>,
     /// Relabelling (before the impact): new coordinates as expressions of the old.
     #[serde(default)]
     pub map: Table<Str>,
@@ -277,7 +277,7 @@ pub struct GaitDecl {
     /// Scalar output giving the inter-leg angle.
     pub interleg_angle: Str,
     /// Initial guess at the section (leg A in stance): coordinates and `<coord>_dot` values.
-    pub guess: Table<Spanned<f64>>,
+    pub guess: Spanned<Table<Spanned<f64>>>,
 }
 
 #[derive(Debug, Deserialize)]

@@ -147,7 +147,9 @@ impl Bridge {
                     "exp" => fun(Symbol::EXP, self.atom(x)),
                     "log" => fun(Symbol::LOG, self.atom(x)),
                     "sqrt" => self.atom(x).pow(Atom::num((1, 2))),
-                    other => unreachable!("resolution leaves only built-in functions, found `{other}`"),
+                    other => {
+                        unreachable!("resolution leaves only built-in functions, found `{other}`")
+                    }
                 }
             }
         }
@@ -169,22 +171,38 @@ impl Bridge {
         split_sum(x, false, &mut terms);
         if terms.len() == 1 {
             let (neg, t) = &terms[0];
-            let base = if is_sin { fun(Symbol::SIN, self.atom(t)) } else { fun(Symbol::COS, self.atom(t)) };
+            let base = if is_sin {
+                fun(Symbol::SIN, self.atom(t))
+            } else {
+                fun(Symbol::COS, self.atom(t))
+            };
             return if *neg && is_sin { -base } else { base };
         }
         // Split into the first term a and the rest b: sin(a+b) = sin a cos b + cos a sin b.
         let (neg, a) = terms[0].clone();
         let a = if neg { Expr::neg(a) } else { a };
-        let rest = terms[1..].iter().cloned().fold(None::<Expr>, |acc, (n, t)| {
-            let t = if n { Expr::neg(t) } else { t };
-            Some(match acc {
-                None => t,
-                Some(s) => Expr::add(s, t),
-            })
-        });
+        let rest = terms[1..]
+            .iter()
+            .cloned()
+            .fold(None::<Expr>, |acc, (n, t)| {
+                let t = if n { Expr::neg(t) } else { t };
+                Some(match acc {
+                    None => t,
+                    Some(s) => Expr::add(s, t),
+                })
+            });
         let b = rest.unwrap();
-        let (sa, ca, sb, cb) = (self.trig(true, &a), self.trig(false, &a), self.trig(true, &b), self.trig(false, &b));
-        if is_sin { &sa * &cb + &ca * &sb } else { &ca * &cb - &sa * &sb }
+        let (sa, ca, sb, cb) = (
+            self.trig(true, &a),
+            self.trig(false, &a),
+            self.trig(true, &b),
+            self.trig(false, &b),
+        );
+        if is_sin {
+            &sa * &cb + &ca * &sb
+        } else {
+            &ca * &cb - &sa * &sb
+        }
     }
 
     /// ∂a/∂q_i.
@@ -216,7 +234,11 @@ impl Bridge {
         let rhs = parse!("cos(x_)^(n_-2)*(1-sin(x_)^2)");
         let mut cur = a.expand();
         for _ in 0..64 {
-            let next = cur.replace(pattern.clone()).when(symbol!("n_").filter(|n| n > 1)).with(rhs.clone()).expand();
+            let next = cur
+                .replace(pattern.clone())
+                .when(symbol!("n_").filter(|n| n > 1))
+                .with(rhs.clone())
+                .expand();
             if next == cur {
                 return cur;
             }
@@ -255,7 +277,10 @@ impl Bridge {
         }
         inputs.push(Atom::var(self.pi));
         kinds.push(Input::Pi);
-        let ev = Atom::evaluator_multiple(outputs, &inputs).cores(1).build().map_err(|e| format!("{e:?}"))?;
+        let ev = Atom::evaluator_multiple(outputs, &inputs)
+            .cores(1)
+            .build()
+            .map_err(|e| format!("{e:?}"))?;
         let ex = ev.export_instructions();
         let lits: Vec<f64> = ex.constants.iter().map(|c| c.re.to_f64()).collect();
         let slot = |s: &SSlot| -> Slot {
@@ -286,10 +311,17 @@ impl Bridge {
                     } else if *sym == Symbol::SQRT {
                         Func::Sqrt
                     } else {
-                        return Err(format!("unsupported function `{}` in derived expression", sym.get_name()));
+                        return Err(format!(
+                            "unsupported function `{}` in derived expression",
+                            sym.get_name()
+                        ));
                     };
                     if args.len() != 1 {
-                        return Err(format!("function `{}` with {} arguments", sym.get_name(), args.len()));
+                        return Err(format!(
+                            "function `{}` with {} arguments",
+                            sym.get_name(),
+                            args.len()
+                        ));
                     }
                     (o, Op::Call(func, slot(&args[0])))
                 }
@@ -298,7 +330,10 @@ impl Bridge {
             };
             instrs.push(Instr { dst: slot(dst), op });
         }
-        Ok(Program { instrs, n_out: ex.output_count })
+        Ok(Program {
+            instrs,
+            n_out: ex.output_count,
+        })
     }
 
     /// Converts an atom back into an expression (for printing).
@@ -309,8 +344,12 @@ impl Bridge {
     fn view_expr(&self, v: AtomView) -> Expr {
         match v {
             AtomView::Num(n) => match n.get_coeff_view() {
-                CoefficientView::Natural(num, den, _, _) => Expr::Num(Rational::new(num as i128, den as i128)),
-                _ => Expr::Num(Rational::parse_decimal(&format!("{}", v)).unwrap_or(Rational::int(0))),
+                CoefficientView::Natural(num, den, _, _) => {
+                    Expr::Num(Rational::new(num as i128, den as i128))
+                }
+                _ => Expr::Num(
+                    Rational::parse_decimal(&format!("{}", v)).unwrap_or(Rational::int(0)),
+                ),
             },
             AtomView::Var(s) => {
                 let name = match self.by_symbol.get(&s.get_symbol()) {

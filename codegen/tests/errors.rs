@@ -279,7 +279,12 @@ fn toml_missing_closing_quote() {
         "title = \"One-mass pendulum",
     );
     let e = fail("pend", &text);
-    expect(&e, line(&text, "title = "), "title", &["TOML", "string"]);
+    expect(
+        &e,
+        line(&text, "title = "),
+        "model.title",
+        &["TOML", "string"],
+    );
 }
 
 #[test]
@@ -290,7 +295,7 @@ fn toml_missing_closing_bracket_in_inline_array() {
         "hip = { frame = \"stance\", at = [\"0\", \"L\" }",
     );
     let e = fail("walker", &text);
-    expect(&e, line(&text, "hip = { frame"), "hip", &["TOML"]);
+    expect(&e, line(&text, "hip = { frame"), "points.hip", &["TOML"]);
 }
 
 #[test]
@@ -311,7 +316,7 @@ fn toml_unknown_field() {
     expect(
         &e,
         line(&text, "swap_feet"),
-        "swap_feet",
+        "resets.heel_strike.swap_feet",
         &["TOML", "unknown field `swap_feet`", "`swap_legs`"],
     );
 }
@@ -324,7 +329,7 @@ fn toml_wrong_value_type() {
     expect(
         &e,
         line(&text, "g = { value"),
-        "g",
+        "parameters.g",
         &["TOML", "invalid type", "f64"],
     );
 }
@@ -342,15 +347,13 @@ fn toml_missing_required_field() {
 }
 
 #[test]
-#[ignore = "poor location: an array left open on `names` is reported on the next line with key `roles`"]
 fn toml_unclosed_multiline_array_blames_its_own_key() {
     let text = edit(WALKER, "names = [\"A\", \"B\"]", "names = [\"A\", \"B\"");
     let e = fail("walker", &text);
-    expect(&e, line(&text, "names = "), "names", &["TOML"]);
+    expect(&e, line(&text, "names = "), "legs.names", &["TOML"]);
 }
 
 #[test]
-#[ignore = "poor key: TOML-level errors name the bare key (`m`, `swap_feet`), not the dotted path"]
 fn toml_errors_name_the_dotted_key() {
     let text = edit(
         PEND,
@@ -503,7 +506,6 @@ fn comparison_without_operator() {
 }
 
 #[test]
-#[ignore = "bug: columns inside a multi-line string are off by one (the newline after `\"\"\"` is not counted)"]
 fn unknown_symbol_column_in_multiline_string() {
     let text = edit(
         PEND,
@@ -521,7 +523,6 @@ fn unknown_symbol_column_in_multiline_string() {
 }
 
 #[test]
-#[ignore = "bug: the `did you mean` hint is chosen in HashMap order, so ties (theta1/theta2) vary from run to run"]
 fn did_you_mean_hint_is_deterministic() {
     let text = edit(
         WALKER,
@@ -568,7 +569,7 @@ fn duplicate_key_within_a_table_is_a_toml_error() {
     expect(
         &e,
         line(&text, "m = { value = 3.0"),
-        "m",
+        "parameters.m",
         &["TOML", "duplicate key"],
     );
 }
@@ -626,7 +627,6 @@ fn duplicate_guard_in_a_mode() {
 }
 
 #[test]
-#[ignore = "bug: a user function may declare the same argument twice; the last one silently wins"]
 fn duplicate_function_argument() {
     let text = edit(
         PEND,
@@ -721,7 +721,6 @@ fn derived_parameter_not_finite_at_the_defaults() {
 }
 
 #[test]
-#[ignore = "bug: a negative moment of inertia at the default parameters is accepted"]
 fn negative_inertia() {
     let text = edit(
         PEND,
@@ -786,10 +785,9 @@ fn no_bodies_and_no_modes() {
 fn gait_guess_missing_a_free_coordinate() {
     let text = edit(WALKER, "theta1_dot = 1.0, ", "");
     let e = fail("walker", &text);
-    // Currently reported at the `[gait]` header (see the ignored test below).
     expect(
         &e,
-        line(&text, "[gait]"),
+        line(&text, "guess = "),
         "gait.guess",
         &["missing coordinate `theta1_dot`", "mode `single_support`"],
     );
@@ -798,7 +796,7 @@ fn gait_guess_missing_a_free_coordinate() {
     let e = fail("walker", &text);
     expect(
         &e,
-        line(&text, "[gait]"),
+        line(&text, "guess = "),
         "gait.guess",
         &["missing coordinate `theta2`"],
     );
@@ -811,7 +809,6 @@ fn gait_guess_may_omit_locked_coordinates() {
 }
 
 #[test]
-#[ignore = "poor location: a missing guess entry is reported at the `[gait]` header, not at `guess`"]
 fn gait_guess_missing_coordinate_points_at_guess() {
     let text = edit(WALKER, "theta1_dot = 1.0, ", "");
     let e = fail("walker", &text);
@@ -898,7 +895,6 @@ fn function_used_as_a_symbol() {
 }
 
 #[test]
-#[ignore = "poor hint: `did you mean` never offers built-in functions and may offer a frame (`sinh` -> `swing`)"]
 fn undefined_function_hint_names_a_function() {
     let text = edit(WALKER, "expr = \"-theta2\"", "expr = \"-cso(theta2)\"");
     let e = fail("walker", &text);
@@ -954,7 +950,7 @@ fn velocity_through_a_definition_in_a_body_position() {
         &e,
         line(&text, "bob = {"),
         "bodies.bob.x",
-        &["`speed` depends on velocities"],
+        &["`speed` depends on velocity `theta1_dot`"],
     );
     expect_at(&e, pos_in(&text, "x = \"L*sin(theta1) + speed\"", "speed"));
 }
@@ -1006,7 +1002,6 @@ fn coordinate_in_a_derived_parameter_is_rejected() {
 }
 
 #[test]
-#[ignore = "poor message: a coordinate in a derived parameter is reported as `unknown symbol` (derived parameters are resolved before coordinates are declared)"]
 fn coordinate_in_a_derived_parameter_message_says_coordinate() {
     let text = edit(
         PEND,
@@ -1023,7 +1018,6 @@ fn coordinate_in_a_derived_parameter_message_says_coordinate() {
 }
 
 #[test]
-#[ignore = "bug: a velocity inside a user function body passes into a body position unchecked"]
 fn velocity_hidden_in_a_user_function_in_a_body_position() {
     let text = edit(
         PEND,
@@ -1040,7 +1034,6 @@ fn velocity_hidden_in_a_user_function_in_a_body_position() {
 }
 
 #[test]
-#[ignore = "bug: a coordinate inside a user function body passes into `gravity.g` unchecked, and in a mass gives only `no value for `theta1``"]
 fn coordinate_hidden_in_a_user_function_in_constants() {
     let funcs = edit(
         PEND,
@@ -1193,7 +1186,6 @@ fn model_name_must_match_the_file_name() {
 }
 
 #[test]
-#[ignore = "bug: names that shadow items of the generated module (`NQ`, `INFO`, `LegAssignment`, `None`) are accepted, but `let NQ = p[0];` does not compile"]
 fn names_that_shadow_generated_items() {
     for name in ["NQ", "NP", "INFO", "LegAssignment", "None", "Some"] {
         let text = with_parameter(name);
@@ -1496,7 +1488,6 @@ fn per_leg_parameter_needs_both_legs() {
 }
 
 #[test]
-#[ignore = "poor location: `swap_legs` without [legs] is reported at the `[resets.*]` header"]
 fn swap_legs_without_legs_points_at_swap_legs() {
     let text = edit(
         WALKER,
@@ -1657,7 +1648,6 @@ proptest! {
 const DEEP_CHILD: &str = "GAITLAB_CODEGEN_ERRORS_DEEP_CHILD";
 
 #[test]
-#[ignore = "bug: the recursive-descent expression parser has no depth limit; ~5000 nested parentheses abort the process with a stack overflow"]
 fn deeply_nested_expression_does_not_overflow_the_stack() {
     // A stack overflow aborts the whole process, so the resolution runs in a child process.
     let out = std::process::Command::new(std::env::current_exe().unwrap())

@@ -6,13 +6,33 @@ use thiserror::Error;
 #[derive(Clone, Debug, Error, PartialEq)]
 pub enum ParamError {
     #[error("model `{model}` has no parameter `{name}`{hint}; its parameters are: {known}")]
-    Unknown { model: String, name: String, hint: String, known: String },
+    Unknown {
+        model: String,
+        name: String,
+        hint: String,
+        known: String,
+    },
     #[error("parameter `{name}` = {value}: {reason}")]
-    Invalid { name: String, value: String, reason: String },
+    Invalid {
+        name: String,
+        value: String,
+        reason: String,
+    },
     #[error("{message}: `{check}` fails with {values} (spec line {line})")]
-    Check { message: String, check: String, values: String, line: u32 },
-    #[error("body `{body}` would have mass {mass} with these parameters ({values}); masses must be positive")]
-    Mass { body: String, mass: f64, values: String },
+    Check {
+        message: String,
+        check: String,
+        values: String,
+        line: u32,
+    },
+    #[error(
+        "body `{body}` would have mass {mass} with these parameters ({values}); masses must be positive"
+    )]
+    Mass {
+        body: String,
+        mass: f64,
+        values: String,
+    },
     #[error("expected {expected} parameter values, got {got}")]
     Count { expected: usize, got: usize },
 }
@@ -20,8 +40,14 @@ pub enum ParamError {
 /// Failures of the equations of motion themselves.
 #[derive(Clone, Debug, Error, PartialEq)]
 pub enum DynamicsError {
-    #[error("the {what} is singular in mode `{mode}` (no usable pivot in column {column}); the configuration is degenerate")]
-    Singular { mode: String, what: &'static str, column: usize },
+    #[error(
+        "the {what} is singular in mode `{mode}` (no usable pivot in column {column}); the configuration is degenerate"
+    )]
+    Singular {
+        mode: String,
+        what: &'static str,
+        column: usize,
+    },
     #[error("non-finite state in mode `{mode}`")]
     NonFinite { mode: String },
 }
@@ -30,13 +56,31 @@ pub enum DynamicsError {
 #[derive(Clone, Debug, Error, PartialEq)]
 pub enum SimError {
     #[error("the walker fell at step {step} (t = {t:.4} s): {message}")]
-    Fell { step: usize, t: f64, message: String },
-    #[error("step {step} did not end within {max_time} s (no `{guard}` event): the walker stopped or rocks in place")]
-    StepTooLong { step: usize, max_time: f64, guard: String },
+    Fell {
+        step: usize,
+        t: f64,
+        message: String,
+    },
+    #[error(
+        "step {step} did not end within {max_time} s (no `{guard}` event): the walker stopped or rocks in place"
+    )]
+    StepTooLong {
+        step: usize,
+        max_time: f64,
+        guard: String,
+    },
     #[error("at t = {t:.6} s in mode `{mode}`: {source}")]
-    Dynamics { t: f64, mode: String, source: DynamicsError },
+    Dynamics {
+        t: f64,
+        mode: String,
+        source: DynamicsError,
+    },
     #[error("integration failed at t = {t:.6} s in mode `{mode}`: {message}")]
-    Integrate { t: f64, mode: String, message: String },
+    Integrate {
+        t: f64,
+        mode: String,
+        message: String,
+    },
     #[error("reset `{reset}` has no solution: {message}")]
     Reset { reset: String, message: String },
 }

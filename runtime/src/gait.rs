@@ -18,7 +18,11 @@ pub struct SectionPoint {
 
 /// Builds the full hybrid state at the section from a free state; locked coordinates take the
 /// values of `template` (translation-invariant walkers do not depend on them).
-pub fn section_state<M: Model>(walker: &Walker<M>, p: &SectionPoint, template: &[f64]) -> HybridState {
+pub fn section_state<M: Model>(
+    walker: &Walker<M>,
+    p: &SectionPoint,
+    template: &[f64],
+) -> HybridState {
     let info = walker.info;
     let gait = info.gait.expect("a [gait] section");
     let free = info.modes[gait.start_mode].free;
@@ -29,7 +33,15 @@ pub fn section_state<M: Model>(walker: &Walker<M>, p: &SectionPoint, template: &
         q[i] = p.x[k];
         qd[i] = p.x[nf + k];
     }
-    HybridState { t: 0.0, mode: gait.start_mode, legs: p.legs, q, qd, anchors: vec![], step: 0 }
+    HybridState {
+        t: 0.0,
+        mode: gait.start_mode,
+        legs: p.legs,
+        q,
+        qd,
+        anchors: vec![],
+        step: 0,
+    }
 }
 
 /// Whether both legs have the same parameter values (then the step map does not depend on
@@ -57,17 +69,29 @@ pub struct Steps {
 }
 
 /// Simulates `n` steps from a section point.
-pub fn simulate_steps<M: Model>(walker: &Walker<M>, start: &SectionPoint, n: usize, opts: &SimOptions) -> Result<Steps, SimError> {
+pub fn simulate_steps<M: Model>(
+    walker: &Walker<M>,
+    start: &SectionPoint,
+    n: usize,
+    opts: &SimOptions,
+) -> Result<Steps, SimError> {
     let info = walker.info;
     let mut sim = Simulator::new(walker, opts.clone());
     let mut st = section_state(walker, start, info.guess_q);
     let gait = info.gait.expect("gait");
-    let mut out = Steps { points: vec![start.clone()], events: vec![], times: vec![0.0] };
+    let mut out = Steps {
+        points: vec![start.clone()],
+        events: vec![],
+        times: vec![0.0],
+    };
     for _ in 0..n {
         let ev = sim.step(&mut st, &mut Quiet)?;
         out.events.extend(ev);
         out.times.push(st.t);
-        out.points.push(SectionPoint { x: free_state(info, gait.start_mode, &st.q, &st.qd), legs: st.legs });
+        out.points.push(SectionPoint {
+            x: free_state(info, gait.start_mode, &st.q, &st.qd),
+            legs: st.legs,
+        });
     }
     Ok(out)
 }
@@ -97,12 +121,21 @@ pub fn period_map<M: Model>(
             events.extend(sim.step(&mut st, &mut Quiet)?);
         }
     }
-    let out = SectionPoint { x: free_state(info, gait.start_mode, &st.q, &st.qd), legs: st.legs };
+    let out = SectionPoint {
+        x: free_state(info, gait.start_mode, &st.q, &st.qd),
+        legs: st.legs,
+    };
     Ok((out, jac, events))
 }
 
 /// Finite-difference Jacobian of P^k (central differences), for checks.
-pub fn period_map_jacobian_fd<M: Model>(walker: &Walker<M>, p: &SectionPoint, k: usize, opts: &SimOptions, h: f64) -> Result<DMatrix<f64>, SimError> {
+pub fn period_map_jacobian_fd<M: Model>(
+    walker: &Walker<M>,
+    p: &SectionPoint,
+    k: usize,
+    opts: &SimOptions,
+    h: f64,
+) -> Result<DMatrix<f64>, SimError> {
     let n = p.x.len();
     let mut j = DMatrix::zeros(n, n);
     for c in 0..n {
@@ -128,7 +161,10 @@ pub struct NewtonOptions {
 
 impl Default for NewtonOptions {
     fn default() -> Self {
-        NewtonOptions { tol: 1e-11, max_iter: 40 }
+        NewtonOptions {
+            tol: 1e-11,
+            max_iter: 40,
+        }
     }
 }
 
@@ -166,7 +202,11 @@ fn energy_gradient<M: Model>(walker: &Walker<M>, p: &SectionPoint) -> DVector<f6
 
 /// Target total energy, if the model fixes it by a parameter.
 pub fn target_energy<M: Model>(walker: &Walker<M>) -> Option<f64> {
-    walker.info.gait.and_then(|g| g.energy_param).map(|i| walker.params[i])
+    walker
+        .info
+        .gait
+        .and_then(|g| g.energy_param)
+        .map(|i| walker.params[i])
 }
 
 /// Newton iteration on P^k(x) − x = 0 (with E(x) = E* for conservative walkers, solved in the
@@ -185,7 +225,11 @@ pub fn find_fixed_point<M: Model>(
     for it in 0..nopts.max_iter {
         let (px, jac, _) = match period_map(walker, &p, k, opts, true) {
             Ok(r) => r,
-            Err(e) => return Err(GaitError::NoGait(format!("Newton iterate {it} left the gait: {e}"))),
+            Err(e) => {
+                return Err(GaitError::NoGait(format!(
+                    "Newton iterate {it} left the gait: {e}"
+                )));
+            }
         };
         let jac = jac.unwrap();
         let mut f: Vec<f64> = (0..n).map(|i| px.x[i] - p.x[i]).collect();
@@ -201,7 +245,13 @@ pub fn find_fixed_point<M: Model>(
         }
         let res = f.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         if res < nopts.tol {
-            return Ok(FixedPoint { point: p, steps: k, monodromy: jac, residual: res, iterations: it });
+            return Ok(FixedPoint {
+                point: p,
+                steps: k,
+                monodromy: jac,
+                residual: res,
+                iterations: it,
+            });
         }
         let rhs = DVector::from_vec(f.iter().map(|v| -v).collect());
         let dx = match a.clone().svd(true, true).solve(&rhs, 1e-13) {
@@ -234,10 +284,15 @@ pub fn find_fixed_point<M: Model>(
             lambda *= 0.5;
         }
         if !accepted {
-            return Err(GaitError::NoGait(format!("Newton iteration stalled at residual {res:.3e} ({last_err})")));
+            return Err(GaitError::NoGait(format!(
+                "Newton iteration stalled at residual {res:.3e} ({last_err})"
+            )));
         }
     }
-    Err(GaitError::NoGait(format!("Newton iteration did not converge in {} iterations", nopts.max_iter)))
+    Err(GaitError::NoGait(format!(
+        "Newton iteration did not converge in {} iterations",
+        nopts.max_iter
+    )))
 }
 
 /// Floquet multipliers: eigenvalues of the k-step map's Jacobian, sorted by decreasing
@@ -257,8 +312,17 @@ pub fn floquet<M: Model>(walker: &Walker<M>, fp: &FixedPoint) -> Vec<(f64, f64)>
     } else {
         j.clone()
     };
-    let mut ev: Vec<(f64, f64)> = m.complex_eigenvalues().iter().map(|c| (c.re, c.im)).collect();
-    ev.sort_by(|a, b| (b.0.hypot(b.1)).partial_cmp(&a.0.hypot(a.1)).unwrap().then(b.1.partial_cmp(&a.1).unwrap()));
+    let mut ev: Vec<(f64, f64)> = m
+        .complex_eigenvalues()
+        .iter()
+        .map(|c| (c.re, c.im))
+        .collect();
+    ev.sort_by(|a, b| {
+        (b.0.hypot(b.1))
+            .partial_cmp(&a.0.hypot(a.1))
+            .unwrap()
+            .then(b.1.partial_cmp(&a.1).unwrap())
+    });
     ev
 }
 
@@ -322,18 +386,28 @@ pub fn characteristics<M: Model>(
         // The step map starts just after a touchdown of the stance leg.
         let st = section_state(walker, start, info.guess_q);
         let mut c = [0.0; 2];
-        walker.model.point(gait.stance_contact_point, b0, &st.q, &mut c);
+        walker
+            .model
+            .point(gait.stance_contact_point, b0, &st.q, &mut c);
         tds.push((0.0, start.legs.stance_leg(), c[0], None));
     }
     for (i, e) in run.events.iter().enumerate() {
         if is_td(e) {
             let mut c = [0.0; 2];
-            walker.model.point(gait.swing_contact_point, walker.bound(e.legs), &e.q_minus, &mut c);
+            walker.model.point(
+                gait.swing_contact_point,
+                walker.bound(e.legs),
+                &e.q_minus,
+                &mut c,
+            );
             tds.push((e.t, e.legs.leg_in_role(1), c[0], Some(i)));
         }
     }
     // Start the report at the first step whose stance leg is A (the leg in stance at `start`).
-    let first = tds.iter().position(|t| t.1 == start.legs.stance_leg()).unwrap_or(0);
+    let first = tds
+        .iter()
+        .position(|t| t.1 == start.legs.stance_leg())
+        .unwrap_or(0);
     let mut out = Vec::new();
     for k in first..first + nsteps {
         if k + 1 >= tds.len() {
@@ -343,13 +417,30 @@ pub fn characteristics<M: Model>(
         let (t1, _, x1, end_ev) = tds[k + 1];
         let end = &run.events[end_ev.expect("a touchdown event ends each step")];
         let b = walker.bound(end.legs);
-        let interleg = walker.model.scalar(gait.interleg_angle, b, &end.q_minus, &end.qd_minus);
-        let loss = if end.ke_minus > 0.0 { (end.ke_minus - end.ke_plus) / end.ke_minus } else { 0.0 };
+        let interleg = walker
+            .model
+            .scalar(gait.interleg_angle, b, &end.q_minus, &end.qd_minus);
+        let loss = if end.ke_minus > 0.0 {
+            (end.ke_minus - end.ke_plus) / end.ke_minus
+        } else {
+            0.0
+        };
         // Stance time: touchdown of `leg` to its lift-off (for walkers with double support).
         let (stance_time, ds) = if gait.liftoff.is_some() {
-            let lo_own = run.events.iter().find(|e| is_lo(e) && e.t > t0 && e.legs.stance_leg() == leg).map(|e| e.t);
-            let lo_other = run.events.iter().find(|e| is_lo(e) && e.t > t0).map(|e| e.t);
-            (lo_own.map(|t| t - t0).unwrap_or(f64::NAN), lo_other.map(|t| t - t0))
+            let lo_own = run
+                .events
+                .iter()
+                .find(|e| is_lo(e) && e.t > t0 && e.legs.stance_leg() == leg)
+                .map(|e| e.t);
+            let lo_other = run
+                .events
+                .iter()
+                .find(|e| is_lo(e) && e.t > t0)
+                .map(|e| e.t);
+            (
+                lo_own.map(|t| t - t0).unwrap_or(f64::NAN),
+                lo_other.map(|t| t - t0),
+            )
         } else {
             (t1 - t0, None)
         };
@@ -407,21 +498,34 @@ pub fn random_search<M: Model>(
             continue;
         };
         // Refine from the last point with leg A in stance.
-        let start = run.points.iter().rev().find(|q| q.legs == guess.legs).unwrap_or(run.points.last().unwrap());
+        let start = run
+            .points
+            .iter()
+            .rev()
+            .find(|q| q.legs == guess.legs)
+            .unwrap_or(run.points.last().unwrap());
         match find_fixed_point(walker, start, period, opts, &NewtonOptions::default()) {
             Ok(fp) => return Ok((fp, attempt + 1)),
             Err(e) => last = e.to_string(),
         }
     }
-    Err(GaitError::NoGait(format!("random search: no stable gait in {attempts} attempts of {steps} steps (last: {last})")))
+    Err(GaitError::NoGait(format!(
+        "random search: no stable gait in {attempts} attempts of {steps} steps (last: {last})"
+    )))
 }
 
 /// Scales the velocities of a section point so that its total energy is `e`.
-pub fn with_energy<M: Model>(walker: &Walker<M>, p: &SectionPoint, e: f64) -> Result<SectionPoint, String> {
+pub fn with_energy<M: Model>(
+    walker: &Walker<M>,
+    p: &SectionPoint,
+    e: f64,
+) -> Result<SectionPoint, String> {
     let st = section_state(walker, p, walker.info.guess_q);
     let (k, v) = walker.energies(p.legs, &st.q, &st.qd);
     if e <= v {
-        return Err(format!("the energy {e} is below the potential energy {v:.6} of the initial configuration"));
+        return Err(format!(
+            "the energy {e} is below the potential energy {v:.6} of the initial configuration"
+        ));
     }
     if !(k > 0.0) {
         return Err("the initial guess has no velocity to scale".into());

@@ -50,7 +50,13 @@ pub struct SimOptions {
 
 impl Default for SimOptions {
     fn default() -> Self {
-        SimOptions { ode: ode::Options { guard_samples: 2, ..ode::Options::default() }, max_step_time: None }
+        SimOptions {
+            ode: ode::Options {
+                guard_samples: 2,
+                ..ode::Options::default()
+            },
+            max_step_time: None,
+        }
     }
 }
 
@@ -66,7 +72,13 @@ pub struct ModeRhs<'w, M: Model, S: Scalar = f64> {
 
 impl<'w, M: Model, S: Scalar> ModeRhs<'w, M, S> {
     pub fn new(walker: &'w Walker<M>, mode: usize, legs: LegAssignment, q_locked: &[f64]) -> Self {
-        ModeRhs { walker, mode, legs, q_locked: q_locked.to_vec(), work: Work::new(walker.info) }
+        ModeRhs {
+            walker,
+            mode,
+            legs,
+            q_locked: q_locked.to_vec(),
+            work: Work::new(walker.info),
+        }
     }
 
     pub fn nf(&self) -> usize {
@@ -92,7 +104,8 @@ impl<'w, M: Model, S: Scalar> ModeRhs<'w, M, S> {
     /// dy = f(y) for a generic scalar.
     pub fn eval(&mut self, y: &[S], dy: &mut [S]) -> Result<(), DynamicsError> {
         self.load(y);
-        self.walker.accelerations(self.mode, self.legs, &mut self.work)?;
+        self.walker
+            .accelerations(self.mode, self.legs, &mut self.work)?;
         let free = self.walker.info.modes[self.mode].free;
         let nf = free.len();
         for (k, &i) in free.iter().enumerate() {
@@ -130,7 +143,10 @@ pub struct Guards {
 impl Guards {
     pub fn new<M: Model>(walker: &Walker<M>, mode: usize) -> Self {
         let g = walker.info.modes[mode].guards;
-        Guards { n: g.len(), dirs: g.iter().map(|g| direction(g.direction)).collect() }
+        Guards {
+            n: g.len(),
+            dirs: g.iter().map(|g| direction(g.direction)).collect(),
+        }
     }
 }
 
@@ -146,7 +162,10 @@ impl<'w, M: Model> EventSet<ModeRhs<'w, M, f64>> for Guards {
         let info = rhs.walker.info;
         let b = rhs.walker.bound(rhs.legs);
         for (k, g) in info.modes[rhs.mode].guards.iter().enumerate() {
-            out[k] = rhs.walker.model.guard(g.function, b, &rhs.work.q, &rhs.work.qd);
+            out[k] = rhs
+                .walker
+                .model
+                .guard(g.function, b, &rhs.work.q, &rhs.work.qd);
         }
     }
     fn accept(&mut self, rhs: &mut ModeRhs<'w, M, f64>, i: usize, _t: f64, y: &[f64]) -> bool {
@@ -154,7 +173,9 @@ impl<'w, M: Model> EventSet<ModeRhs<'w, M, f64>> for Guards {
         let info = rhs.walker.info;
         let b = rhs.walker.bound(rhs.legs);
         let g = &info.modes[rhs.mode].guards[i];
-        g.conditions.iter().all(|&c| rhs.walker.model.condition(c, b, &rhs.work.q, &rhs.work.qd) > 0.0)
+        g.conditions
+            .iter()
+            .all(|&c| rhs.walker.model.condition(c, b, &rhs.work.q, &rhs.work.qd) > 0.0)
     }
 }
 
@@ -205,16 +226,32 @@ pub struct Simulator<'w, M: Model> {
 
 impl<'w, M: Model> Simulator<'w, M> {
     pub fn new(walker: &'w Walker<M>, opts: SimOptions) -> Self {
-        Simulator { walker, opts, solver: Solver::new(2 * walker.nq()), stats: ode::Stats::default() }
+        Simulator {
+            walker,
+            opts,
+            solver: Solver::new(2 * walker.nq()),
+            stats: ode::Stats::default(),
+        }
     }
 
     fn max_step_time(&self) -> f64 {
-        self.opts.max_step_time.or(self.walker.info.gait.map(|g| g.max_step_time)).unwrap_or(f64::INFINITY)
+        self.opts
+            .max_step_time
+            .or(self.walker.info.gait.map(|g| g.max_step_time))
+            .unwrap_or(f64::INFINITY)
     }
 
     /// Runs from `state` until the gait's section event (one step), recording every event.
-    pub fn step<O: Observer>(&mut self, state: &mut HybridState, obs: &mut O) -> Result<Vec<EventRecord>, SimError> {
-        let gait = self.walker.info.gait.expect("stepping needs a [gait] section");
+    pub fn step<O: Observer>(
+        &mut self,
+        state: &mut HybridState,
+        obs: &mut O,
+    ) -> Result<Vec<EventRecord>, SimError> {
+        let gait = self
+            .walker
+            .info
+            .gait
+            .expect("stepping needs a [gait] section");
         let t_limit = state.t + self.max_step_time();
         let mut events = Vec::new();
         loop {
@@ -230,7 +267,12 @@ impl<'w, M: Model> Simulator<'w, M> {
     }
 
     /// Integrates the current mode until a guard fires (or `t_limit`), applies its transition.
-    pub fn run_mode<O: Observer>(&mut self, state: &mut HybridState, t_limit: f64, obs: &mut O) -> Result<EventRecord, SimError> {
+    pub fn run_mode<O: Observer>(
+        &mut self,
+        state: &mut HybridState,
+        t_limit: f64,
+        obs: &mut O,
+    ) -> Result<EventRecord, SimError> {
         let w = self.walker;
         let info = w.info;
         let md = &info.modes[state.mode];
@@ -244,21 +286,55 @@ impl<'w, M: Model> Simulator<'w, M> {
         let mut guards = Guards::new(w, state.mode);
         let step_idx = state.step;
         let out = if O::SEGMENTS {
-            let seg = Segment { walker: w, mode: state.mode, legs: state.legs, q_locked: &state.q, step: step_idx };
+            let seg = Segment {
+                walker: w,
+                mode: state.mode,
+                legs: state.legs,
+                q_locked: &state.q,
+                step: step_idx,
+            };
             let mut cb = |d: &DenseStep| obs.segment(&seg, d);
-            self.solver.integrate(&mut rhs, &mut guards, state.t, &y, t_limit, &self.opts.ode, Some(&mut cb))
+            self.solver.integrate(
+                &mut rhs,
+                &mut guards,
+                state.t,
+                &y,
+                t_limit,
+                &self.opts.ode,
+                Some(&mut cb),
+            )
         } else {
-            self.solver.integrate(&mut rhs, &mut guards, state.t, &y, t_limit, &self.opts.ode, None)
+            self.solver.integrate(
+                &mut rhs,
+                &mut guards,
+                state.t,
+                &y,
+                t_limit,
+                &self.opts.ode,
+                None,
+            )
         };
         let out = out.map_err(|e| match e {
-            IntegrateError::Rhs { t, source } => SimError::Dynamics { t, mode: md.name.into(), source },
-            other => SimError::Integrate { t: state.t, mode: md.name.into(), message: other.to_string() },
+            IntegrateError::Rhs { t, source } => SimError::Dynamics {
+                t,
+                mode: md.name.into(),
+                source,
+            },
+            other => SimError::Integrate {
+                t: state.t,
+                mode: md.name.into(),
+                message: other.to_string(),
+            },
         })?;
         add_stats(&mut self.stats, &out.stats);
         let Some(hit) = out.event else {
             let gait = info.gait.expect("gait");
             let g = &info.modes[gait.section.0].guards[gait.section.1];
-            return Err(SimError::StepTooLong { step: state.step, max_time: self.max_step_time(), guard: g.name.into() });
+            return Err(SimError::StepTooLong {
+                step: state.step,
+                max_time: self.max_step_time(),
+                guard: g.name.into(),
+            });
         };
         // Full pre-event state.
         rhs.load(&out.y);
@@ -266,12 +342,19 @@ impl<'w, M: Model> Simulator<'w, M> {
         let qd_minus = rhs.work.qd.clone();
         let guard = &md.guards[hit.index];
         if let GuardAction::Fail { message } = guard.action {
-            return Err(SimError::Fell { step: state.step, t: hit.t, message: message.into() });
+            return Err(SimError::Fell {
+                step: state.step,
+                t: hit.t,
+                message: message.into(),
+            });
         }
         let (ke_minus, _) = w.energies(state.legs, &q_minus, &qd_minus);
         let (next, legs_after) = w
             .transition(state.mode, hit.index, state.legs, &mut rhs.work)
-            .map_err(|message| SimError::Reset { reset: guard.name.into(), message })?;
+            .map_err(|message| SimError::Reset {
+                reset: guard.name.into(),
+                message,
+            })?;
         let q_plus = rhs.work.q.clone();
         let qd_plus = rhs.work.qd.clone();
         let (ke_plus, _) = w.energies(legs_after, &q_plus, &qd_plus);
@@ -305,7 +388,9 @@ impl<'w, M: Model> Simulator<'w, M> {
         let mut v = Vec::new();
         for &c in info.modes[mode].constraints {
             let mut buf = vec![0.0; info.constraints[c].rows];
-            self.walker.model.constraint(c, self.walker.bound(legs), q, &mut buf);
+            self.walker
+                .model
+                .constraint(c, self.walker.bound(legs), q, &mut buf);
             v.extend(buf);
         }
         v

@@ -195,8 +195,7 @@ pub struct GaitInfo {
     /// Output points giving the contact points of the stance and swing feet.
     pub stance_contact_point: usize,
     pub swing_contact_point: usize,
-    /// Scalar outputs for the stance and swing leg angles from the slope normal (for the
-    /// inter-leg angle and plots).
+    /// Scalar output giving the inter-leg angle (reported at touchdown).
     pub interleg_angle: usize,
 }
 
@@ -294,7 +293,14 @@ pub trait Model: Send + Sync + 'static {
     /// velocity-product term `Ġ q̇` (length `rows`).
     fn constraint<S: Scalar>(&self, c: usize, b: &Self::Bound, q: &[S], out: &mut [S]);
     fn constraint_jacobian<S: Scalar>(&self, c: usize, b: &Self::Bound, q: &[S], out: &mut [S]);
-    fn constraint_bias<S: Scalar>(&self, c: usize, b: &Self::Bound, q: &[S], qd: &[S], out: &mut [S]);
+    fn constraint_bias<S: Scalar>(
+        &self,
+        c: usize,
+        b: &Self::Bound,
+        q: &[S],
+        qd: &[S],
+        out: &mut [S],
+    );
 
     /// Guard function `g` at (q, q̇).
     fn guard<S: Scalar>(&self, g: usize, b: &Self::Bound, q: &[S], qd: &[S]) -> S;

@@ -148,7 +148,10 @@ impl<const K: usize> Mul for Dual<K> {
         for k in 0..K {
             eps[k] = self.eps[k] * o.re + self.re * o.eps[k];
         }
-        Dual { re: self.re * o.re, eps }
+        Dual {
+            re: self.re * o.re,
+            eps,
+        }
     }
 }
 impl<const K: usize> Div for Dual<K> {
@@ -223,7 +226,10 @@ impl<const K: usize> MulAssign for Dual<K> {
 impl<const K: usize> Scalar for Dual<K> {
     #[inline(always)]
     fn cst(v: f64) -> Self {
-        Dual { re: v, eps: [0.0; K] }
+        Dual {
+            re: v,
+            eps: [0.0; K],
+        }
     }
     #[inline(always)]
     fn re(self) -> f64 {

@@ -23,7 +23,10 @@ use crate::walker::{Walker, Work};
 /// Free state of `mode` in a full state.
 pub fn free_state(info: &crate::model::ModelInfo, mode: usize, q: &[f64], qd: &[f64]) -> Vec<f64> {
     let free = info.modes[mode].free;
-    free.iter().map(|&i| q[i]).chain(free.iter().map(|&i| qd[i])).collect()
+    free.iter()
+        .map(|&i| q[i])
+        .chain(free.iter().map(|&i| qd[i]))
+        .collect()
 }
 
 /// f(y) and ∂f/∂y (row-major) of a mode, via dual numbers with K = dim.
@@ -33,7 +36,11 @@ fn jac_k<M: Model, const K: usize>(
     f: &mut [f64],
     jac: &mut [f64],
 ) -> Result<(), DynamicsError> {
-    let yd: Vec<Dual<K>> = y.iter().enumerate().map(|(i, &v)| Dual::var(v, i)).collect();
+    let yd: Vec<Dual<K>> = y
+        .iter()
+        .enumerate()
+        .map(|(i, &v)| Dual::var(v, i))
+        .collect();
     let mut dy = vec![Dual::<K>::cst(0.0); K];
     rhs.eval(&yd, &mut dy)?;
     for i in 0..K {
@@ -47,14 +54,38 @@ fn jac_k<M: Model, const K: usize>(
 macro_rules! with_dim {
     ($dim:expr, $k:ident => $body:expr) => {
         match $dim {
-            2 => { const $k: usize = 2; $body }
-            4 => { const $k: usize = 4; $body }
-            6 => { const $k: usize = 6; $body }
-            8 => { const $k: usize = 8; $body }
-            10 => { const $k: usize = 10; $body }
-            12 => { const $k: usize = 12; $body }
-            14 => { const $k: usize = 14; $body }
-            16 => { const $k: usize = 16; $body }
+            2 => {
+                const $k: usize = 2;
+                $body
+            }
+            4 => {
+                const $k: usize = 4;
+                $body
+            }
+            6 => {
+                const $k: usize = 6;
+                $body
+            }
+            8 => {
+                const $k: usize = 8;
+                $body
+            }
+            10 => {
+                const $k: usize = 10;
+                $body
+            }
+            12 => {
+                const $k: usize = 12;
+                $body
+            }
+            14 => {
+                const $k: usize = 14;
+                $body
+            }
+            16 => {
+                const $k: usize = 16;
+                $body
+            }
             d => panic!("variational equations support free states of dimension up to 16, not {d}"),
         }
     };
@@ -133,7 +164,9 @@ impl<'w, M: Model> EventSet<VarRhs<'w, M>> for VarGuards {
         r.load(&y[..rhs.dim]);
         let b = r.walker.bound(r.legs);
         let g = &r.walker.info.modes[r.mode].guards[i];
-        g.conditions.iter().all(|&c| r.walker.model.condition(c, b, &r.work.q, &r.work.qd) > 0.0)
+        g.conditions
+            .iter()
+            .all(|&c| r.walker.model.condition(c, b, &r.work.q, &r.work.qd) > 0.0)
     }
 }
 
@@ -154,11 +187,17 @@ fn linearise_k<M: Model, const K: usize>(
     y: &[f64],
 ) -> Result<(Linearised, usize, LegAssignment, Vec<f64>, Vec<f64>), String> {
     let info = walker.info;
-    let yd: Vec<Dual<K>> = y.iter().enumerate().map(|(i, &v)| Dual::var(v, i)).collect();
+    let yd: Vec<Dual<K>> = y
+        .iter()
+        .enumerate()
+        .map(|(i, &v)| Dual::var(v, i))
+        .collect();
     let mut r: ModeRhs<'_, M, Dual<K>> = ModeRhs::new(walker, mode, legs, q_locked);
     r.load(&yd);
     let g = &info.modes[mode].guards[guard];
-    let h = walker.model.guard(g.function, walker.bound(legs), &r.work.q, &r.work.qd);
+    let h = walker
+        .model
+        .guard(g.function, walker.bound(legs), &r.work.q, &r.work.qd);
     let mut work: Work<Dual<K>> = r.work.clone();
     let (next, legs_after) = walker.transition(mode, guard, legs, &mut work)?;
     let free = info.modes[next].free;
@@ -173,7 +212,18 @@ fn linearise_k<M: Model, const K: usize>(
     }
     let q_after: Vec<f64> = work.q.iter().map(|v| v.re).collect();
     let qd_after: Vec<f64> = work.qd.iter().map(|v| v.re).collect();
-    Ok((Linearised { grad_h: h.eps.to_vec(), dr, y_plus, n_out: 2 * nf }, next, legs_after, q_after, qd_after))
+    Ok((
+        Linearised {
+            grad_h: h.eps.to_vec(),
+            dr,
+            y_plus,
+            n_out: 2 * nf,
+        },
+        next,
+        legs_after,
+        q_after,
+        qd_after,
+    ))
 }
 
 /// The result of a step with its Jacobian.
@@ -231,32 +281,64 @@ pub fn step_with_jacobian<M: Model>(
                 Crossing::Either => Direction::Either,
             })
             .collect();
-        let mut guards = VarGuards { n: md.guards.len(), dirs };
+        let mut guards = VarGuards {
+            n: md.guards.len(),
+            dirs,
+        };
         let mut o = opts.ode.clone();
         o.error_dims = Some(dim);
-        let out = solver.integrate(&mut rhs, &mut guards, st.t, &y0, t_limit, &o, None).map_err(|e| match e {
-            IntegrateError::Rhs { t, source } => SimError::Dynamics { t, mode: md.name.into(), source },
-            other => SimError::Integrate { t: st.t, mode: md.name.into(), message: other.to_string() },
-        })?;
+        let out = solver
+            .integrate(&mut rhs, &mut guards, st.t, &y0, t_limit, &o, None)
+            .map_err(|e| match e {
+                IntegrateError::Rhs { t, source } => SimError::Dynamics {
+                    t,
+                    mode: md.name.into(),
+                    source,
+                },
+                other => SimError::Integrate {
+                    t: st.t,
+                    mode: md.name.into(),
+                    message: other.to_string(),
+                },
+            })?;
         let Some(hit) = out.event else {
             let g = &info.modes[gait.section.0].guards[gait.section.1];
-            return Err(SimError::StepTooLong { step: st.step, max_time, guard: g.name.into() });
+            return Err(SimError::StepTooLong {
+                step: st.step,
+                max_time,
+                guard: g.name.into(),
+            });
         };
         let g = &md.guards[hit.index];
         if let GuardAction::Fail { message } = g.action {
-            return Err(SimError::Fell { step: st.step, t: hit.t, message: message.into() });
+            return Err(SimError::Fell {
+                step: st.step,
+                t: hit.t,
+                message: message.into(),
+            });
         }
         let y = &out.y[..dim];
         let phi_minus = DMatrix::from_row_slice(dim, n0, &out.y[dim..]);
         // f⁻, ∇h, ∂R/∂y and the post-event state.
-        rhs.jacobian(y).map_err(|source| SimError::Dynamics { t: hit.t, mode: md.name.into(), source })?;
+        rhs.jacobian(y).map_err(|source| SimError::Dynamics {
+            t: hit.t,
+            mode: md.name.into(),
+            source,
+        })?;
         let f_minus = nalgebra::DVector::from_column_slice(&rhs.f);
-        let (lin, next, legs_after, q_after, qd_after) = with_dim!(dim, K => linearise_k::<M, K>(walker, st.mode, hit.index, st.legs, &st.q, y))
-            .map_err(|message| SimError::Reset { reset: g.name.into(), message })?;
+        let (lin, next, legs_after, q_after, qd_after) =
+            with_dim!(dim, K => linearise_k::<M, K>(walker, st.mode, hit.index, st.legs, &st.q, y))
+                .map_err(|message| SimError::Reset {
+                    reset: g.name.into(),
+                    message,
+                })?;
         let grad = nalgebra::DVector::from_column_slice(&lin.grad_h);
         let hdot = grad.dot(&f_minus);
         if hdot.abs() < 1e-300 {
-            return Err(SimError::Reset { reset: g.name.into(), message: "the guard is crossed tangentially (grazing)".into() });
+            return Err(SimError::Reset {
+                reset: g.name.into(),
+                message: "the guard is crossed tangentially (grazing)".into(),
+            });
         }
         let dr = DMatrix::from_row_slice(lin.n_out, dim, &lin.dr);
         let done = (st.mode, hit.index) == gait.section;
@@ -286,7 +368,13 @@ pub fn step_with_jacobian<M: Model>(
         } else {
             let mut r_next: ModeRhs<'_, M, f64> = ModeRhs::new(walker, next, legs_after, &q_after);
             let mut f_plus = vec![0.0; lin.n_out];
-            r_next.eval(&lin.y_plus, &mut f_plus).map_err(|source| SimError::Dynamics { t: hit.t, mode: info.modes[next].name.into(), source })?;
+            r_next
+                .eval(&lin.y_plus, &mut f_plus)
+                .map_err(|source| SimError::Dynamics {
+                    t: hit.t,
+                    mode: info.modes[next].name.into(),
+                    source,
+                })?;
             let f_plus = nalgebra::DVector::from_column_slice(&f_plus);
             &dr + (f_plus - &dr * &f_minus) * grad.transpose() / hdot
         };
@@ -298,7 +386,11 @@ pub fn step_with_jacobian<M: Model>(
         st.qd = qd_after;
         if done {
             st.step += 1;
-            return Ok(StepWithJacobian { state: st, events, jacobian: phi });
+            return Ok(StepWithJacobian {
+                state: st,
+                events,
+                jacobian: phi,
+            });
         }
     }
 }

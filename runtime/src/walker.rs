@@ -71,11 +71,18 @@ impl<M: Model> Walker<M> {
     pub fn new(model: M, params: Vec<f64>) -> Result<Self, ParamError> {
         let info = model.info();
         if params.len() != info.parameters.len() {
-            return Err(ParamError::Count { expected: info.parameters.len(), got: params.len() });
+            return Err(ParamError::Count {
+                expected: info.parameters.len(),
+                got: params.len(),
+            });
         }
         for (p, v) in info.parameters.iter().zip(&params) {
             if !v.is_finite() {
-                return Err(ParamError::Invalid { name: p.name.into(), value: v.to_string(), reason: "must be a finite number".into() });
+                return Err(ParamError::Invalid {
+                    name: p.name.into(),
+                    value: v.to_string(),
+                    reason: "must be a finite number".into(),
+                });
             }
         }
         for (i, c) in info.checks.iter().enumerate() {
@@ -89,18 +96,30 @@ impl<M: Model> Walker<M> {
                 });
             }
         }
-        let bound = [model.bind(&params, LegAssignment::A_STANCE), model.bind(&params, LegAssignment::B_STANCE)];
+        let bound = [
+            model.bind(&params, LegAssignment::A_STANCE),
+            model.bind(&params, LegAssignment::B_STANCE),
+        ];
         let mut masses = vec![0.0; info.bodies.len()];
         for b in &bound {
             model.body_masses(b, &mut masses);
             for (name, m) in info.bodies.iter().zip(&masses) {
                 if !(*m > 0.0) || !m.is_finite() {
                     let names: Vec<&str> = info.parameters.iter().map(|p| p.name).collect();
-                    return Err(ParamError::Mass { body: (*name).into(), mass: *m, values: values(info, &params, &names) });
+                    return Err(ParamError::Mass {
+                        body: (*name).into(),
+                        mass: *m,
+                        values: values(info, &params, &names),
+                    });
                 }
             }
         }
-        Ok(Walker { model, info, params, bound })
+        Ok(Walker {
+            model,
+            info,
+            params,
+            bound,
+        })
     }
 
     /// The walker with its default parameters.
@@ -120,7 +139,10 @@ impl<M: Model> Walker<M> {
     /// Kinetic and potential energy at a full state.
     pub fn energies(&self, legs: LegAssignment, q: &[f64], qd: &[f64]) -> (f64, f64) {
         let b = self.bound(legs);
-        (self.model.kinetic_energy(b, q, qd), self.model.potential_energy(b, q))
+        (
+            self.model.kinetic_energy(b, q, qd),
+            self.model.potential_energy(b, q),
+        )
     }
 
     /// Accelerations of the free coordinates of `mode` and the multipliers λ of its active
@@ -136,13 +158,20 @@ impl<M: Model> Walker<M> {
         let md = &info.modes[mode];
         let (n, nf) = (info.nq(), md.free.len());
         let b = self.bound(legs);
-        self.model.mode_dynamics(mode, b, &w.q, &w.qd, &mut w.m[..nf * nf], &mut w.h[..nf]);
-        let rows: usize = md.constraints.iter().map(|&c| info.constraints[c].rows).sum();
+        self.model
+            .mode_dynamics(mode, b, &w.q, &w.qd, &mut w.m[..nf * nf], &mut w.h[..nf]);
+        let rows: usize = md
+            .constraints
+            .iter()
+            .map(|&c| info.constraints[c].rows)
+            .sum();
         let mut r0 = 0;
         for &c in md.constraints {
             let cr = info.constraints[c].rows;
-            self.model.constraint_jacobian(c, b, &w.q, &mut w.g[..cr * n]);
-            self.model.constraint_bias(c, b, &w.q, &w.qd, &mut w.gb[r0..r0 + cr]);
+            self.model
+                .constraint_jacobian(c, b, &w.q, &mut w.g[..cr * n]);
+            self.model
+                .constraint_bias(c, b, &w.q, &w.qd, &mut w.gb[r0..r0 + cr]);
             for r in 0..cr {
                 for (j, &fj) in md.free.iter().enumerate() {
                     w.gf[(r0 + r) * nf + j] = w.g[r * n + fj];
@@ -156,12 +185,24 @@ impl<M: Model> Walker<M> {
         for r in 0..rows {
             w.rhs[nf + r] = -w.gb[r];
         }
-        kkt_solve(nf, rows, &w.m[..nf * nf], &w.gf[..rows * nf], &mut w.rhs[..nf + rows], 1, &mut w.kkt)
-            .map_err(|s| DynamicsError::Singular {
-                mode: md.name.into(),
-                what: if rows == 0 { "mass matrix" } else { "constrained (KKT) system" },
-                column: s.column,
-            })?;
+        kkt_solve(
+            nf,
+            rows,
+            &w.m[..nf * nf],
+            &w.gf[..rows * nf],
+            &mut w.rhs[..nf + rows],
+            1,
+            &mut w.kkt,
+        )
+        .map_err(|s| DynamicsError::Singular {
+            mode: md.name.into(),
+            what: if rows == 0 {
+                "mass matrix"
+            } else {
+                "constrained (KKT) system"
+            },
+            column: s.column,
+        })?;
         for (i, &fi) in md.free.iter().enumerate() {
             w.qdd[fi] = w.rhs[i];
         }
@@ -235,7 +276,13 @@ impl<M: Model> Walker<M> {
 
     /// The velocity jump of reset `r` in the next mode's coordinates, over its free set F:
     /// `M_FF q̇⁺_F − G_Fᵀ Λ = (M q̇⁻)_F (+ e σ)`, `G_F q̇⁺_F = 0`.
-    fn impact<S: Scalar>(&self, r: usize, next: usize, legs: LegAssignment, w: &mut Work<S>) -> Result<(), String> {
+    fn impact<S: Scalar>(
+        &self,
+        r: usize,
+        next: usize,
+        legs: LegAssignment,
+        w: &mut Work<S>,
+    ) -> Result<(), String> {
         let info = self.info;
         let ri = &info.resets[r];
         let n = info.nq();
@@ -267,7 +314,8 @@ impl<M: Model> Walker<M> {
         let mut gbuf = vec![S::zero(); n * rows.max(1)];
         for &c in ri.contact {
             let cr = info.constraints[c].rows;
-            self.model.constraint_jacobian(c, b, &w.q, &mut gbuf[..cr * n]);
+            self.model
+                .constraint_jacobian(c, b, &w.q, &mut gbuf[..cr * n]);
             for rr in 0..cr {
                 for (a, &j) in fset.iter().enumerate() {
                     gf[(r0 + rr) * nf + a] = gbuf[rr * n + j];
@@ -290,7 +338,10 @@ impl<M: Model> Walker<M> {
         let push = match ri.law {
             ImpactLaw::EnergyConserving { push_off } => {
                 let a = fset.iter().position(|&i| i == push_off).ok_or_else(|| {
-                    format!("push-off coordinate `{}` is not free during the impact", info.coordinates[push_off].name)
+                    format!(
+                        "push-off coordinate `{}` is not free during the impact",
+                        info.coordinates[push_off].name
+                    )
                 })?;
                 rhs[a * 2 + 1] = S::cst(1.0);
                 true
@@ -298,8 +349,12 @@ impl<M: Model> Walker<M> {
             _ => false,
         };
         let mut buf = vec![S::zero(); k * k];
-        kkt_solve(nf, rows, &mff, &gf, &mut rhs, 2, &mut buf)
-            .map_err(|s| format!("singular impact system (column {}): the contact is degenerate", s.column))?;
+        kkt_solve(nf, rows, &mff, &gf, &mut rhs, 2, &mut buf).map_err(|s| {
+            format!(
+                "singular impact system (column {}): the contact is degenerate",
+                s.column
+            )
+        })?;
         let va: Vec<S> = (0..nf).map(|a| rhs[a * 2]).collect();
         let mut v = va.clone();
         if push {
@@ -353,7 +408,10 @@ pub fn kkt_solve<S: Scalar>(
     let k = nf + rows;
     let mut d = [1.0f64; 32];
     let mut sr = [1.0f64; 32];
-    assert!(nf <= 32 && rows <= 32, "systems up to 32 coordinates and 32 constraint rows");
+    assert!(
+        nf <= 32 && rows <= 32,
+        "systems up to 32 coordinates and 32 constraint rows"
+    );
     for i in 0..nf {
         let mii = m[i * nf + i].re().abs();
         d[i] = if mii > 0.0 { mii.sqrt() } else { 1.0 };

@@ -9,7 +9,9 @@ pub fn params<M: Model>(m: &M, sets: &[(&str, f64)]) -> Vec<f64> {
     let info = m.info();
     let mut p = info.default_params();
     for (n, v) in sets {
-        p[info.param_index(n).unwrap_or_else(|| panic!("no parameter {n}"))] = *v;
+        p[info
+            .param_index(n)
+            .unwrap_or_else(|| panic!("no parameter {n}"))] = *v;
     }
     p
 }
@@ -35,5 +37,8 @@ impl Rng {
 }
 
 pub fn assert_close(a: f64, b: f64, tol: f64, what: &str) {
-    assert!((a - b).abs() <= tol * (1.0 + b.abs()), "{what}: {a} vs {b} (tol {tol:e})");
+    assert!(
+        (a - b).abs() <= tol * (1.0 + b.abs()),
+        "{what}: {a} vs {b} (tol {tol:e})"
+    );
 }
