@@ -230,9 +230,140 @@ pub mod compass {
         pub g: f64,
         ///leg length = a + b [m]
         pub L: f64,
+        #[doc(hidden)]
+        pub k0_0: f64,
+        #[doc(hidden)]
+        pub k0_1: f64,
+        #[doc(hidden)]
+        pub k0_2: f64,
+        #[doc(hidden)]
+        pub k0_3: f64,
+        #[doc(hidden)]
+        pub k0_4: f64,
+        #[doc(hidden)]
+        pub k0_5: f64,
+        #[doc(hidden)]
+        pub k0_6: f64,
+        #[doc(hidden)]
+        pub k0_7: f64,
+        #[doc(hidden)]
+        pub k0_8: f64,
+        #[doc(hidden)]
+        pub k0_9: f64,
+        #[doc(hidden)]
+        pub k0_10: f64,
+        #[doc(hidden)]
+        pub k0_11: f64,
+        #[doc(hidden)]
+        pub k1_12: f64,
+        #[doc(hidden)]
+        pub k1_13: f64,
+        #[doc(hidden)]
+        pub k1_14: f64,
+        #[doc(hidden)]
+        pub k1_15: f64,
+        #[doc(hidden)]
+        pub k2_16: f64,
+        #[doc(hidden)]
+        pub k2_17: f64,
+        #[doc(hidden)]
+        pub k2_18: f64,
+        #[doc(hidden)]
+        pub k2_19: f64,
+        #[doc(hidden)]
+        pub k2_20: f64,
+        #[doc(hidden)]
+        pub k2_21: f64,
+        #[doc(hidden)]
+        pub k2_22: f64,
+        #[doc(hidden)]
+        pub k2_23: f64,
+        #[doc(hidden)]
+        pub k2_24: f64,
+        #[doc(hidden)]
+        pub k4_25: f64,
+        #[doc(hidden)]
+        pub k4_26: f64,
+        #[doc(hidden)]
+        pub k4_27: f64,
+        #[doc(hidden)]
+        pub k5_28: f64,
+        #[doc(hidden)]
+        pub k5_29: f64,
+        #[doc(hidden)]
+        pub k5_30: f64,
+        #[doc(hidden)]
+        pub k5_31: f64,
+        #[doc(hidden)]
+        pub k5_32: f64,
+        #[doc(hidden)]
+        pub k5_33: f64,
+        #[doc(hidden)]
+        pub k5_34: f64,
+        #[doc(hidden)]
+        pub k5_35: f64,
+        #[doc(hidden)]
+        pub k5_36: f64,
+        #[doc(hidden)]
+        pub k5_37: f64,
+        #[doc(hidden)]
+        pub k5_38: f64,
+        #[doc(hidden)]
+        pub k24_39: f64,
+        #[doc(hidden)]
+        pub k24_40: f64,
+        #[doc(hidden)]
+        pub k25_41: f64,
+        #[doc(hidden)]
+        pub k25_42: f64,
+        #[doc(hidden)]
+        pub k26_43: f64,
+        #[doc(hidden)]
+        pub k26_44: f64,
+        #[doc(hidden)]
+        pub k27_45: f64,
+        #[doc(hidden)]
+        pub k27_46: f64,
+        #[doc(hidden)]
+        pub k27_47: f64,
+        #[doc(hidden)]
+        pub k27_48: f64,
+        #[doc(hidden)]
+        pub k27_49: f64,
+        #[doc(hidden)]
+        pub k28_50: f64,
+        #[doc(hidden)]
+        pub k28_51: f64,
+        #[doc(hidden)]
+        pub k28_52: f64,
+        #[doc(hidden)]
+        pub k28_53: f64,
+        #[doc(hidden)]
+        pub k28_54: f64,
+        #[doc(hidden)]
+        pub k28_55: f64,
+        #[doc(hidden)]
+        pub k29_56: f64,
+        #[doc(hidden)]
+        pub k29_57: f64,
+        #[doc(hidden)]
+        pub k29_58: f64,
+        #[doc(hidden)]
+        pub k29_59: f64,
+        #[doc(hidden)]
+        pub k29_60: f64,
+        #[doc(hidden)]
+        pub k29_61: f64,
+        #[doc(hidden)]
+        pub k29_62: f64,
+        #[doc(hidden)]
+        pub k29_63: f64,
+        #[doc(hidden)]
+        pub k29_64: f64,
     }
     impl Bound {
-        /// Binds raw parameters (in `INFO.parameters` order) to a leg assignment.
+        /// Binds raw parameters (in `INFO.parameters` order) to a leg assignment, and
+        /// precomputes the parameter-only subexpressions of the equations (`k*` fields).
         pub fn new(p: &[f64], legs: LegAssignment) -> Bound {
             assert_eq!(p.len(), NP, "expected {} parameter values", NP);
             let mH = p[0];
@@ -242,7 +373,146 @@ pub mod compass {
             let gamma = p[4];
             let g = p[5];
             let L = a + b;
-            Bound { mH, m, a, b, gamma, g, L }
+            let mut b = Bound {
+                mH,
+                m,
+                a,
+                b,
+                gamma,
+                g,
+                L,
+                k0_0: 0.0,
+                k0_1: 0.0,
+                k0_2: 0.0,
+                k0_3: 0.0,
+                k0_4: 0.0,
+                k0_5: 0.0,
+                k0_6: 0.0,
+                k0_7: 0.0,
+                k0_8: 0.0,
+                k0_9: 0.0,
+                k0_10: 0.0,
+                k0_11: 0.0,
+                k1_12: 0.0,
+                k1_13: 0.0,
+                k1_14: 0.0,
+                k1_15: 0.0,
+                k2_16: 0.0,
+                k2_17: 0.0,
+                k2_18: 0.0,
+                k2_19: 0.0,
+                k2_20: 0.0,
+                k2_21: 0.0,
+                k2_22: 0.0,
+                k2_23: 0.0,
+                k2_24: 0.0,
+                k4_25: 0.0,
+                k4_26: 0.0,
+                k4_27: 0.0,
+                k5_28: 0.0,
+                k5_29: 0.0,
+                k5_30: 0.0,
+                k5_31: 0.0,
+                k5_32: 0.0,
+                k5_33: 0.0,
+                k5_34: 0.0,
+                k5_35: 0.0,
+                k5_36: 0.0,
+                k5_37: 0.0,
+                k5_38: 0.0,
+                k24_39: 0.0,
+                k24_40: 0.0,
+                k25_41: 0.0,
+                k25_42: 0.0,
+                k26_43: 0.0,
+                k26_44: 0.0,
+                k27_45: 0.0,
+                k27_46: 0.0,
+                k27_47: 0.0,
+                k27_48: 0.0,
+                k27_49: 0.0,
+                k28_50: 0.0,
+                k28_51: 0.0,
+                k28_52: 0.0,
+                k28_53: 0.0,
+                k28_54: 0.0,
+                k28_55: 0.0,
+                k29_56: 0.0,
+                k29_57: 0.0,
+                k29_58: 0.0,
+                k29_59: 0.0,
+                k29_60: 0.0,
+                k29_61: 0.0,
+                k29_62: 0.0,
+                k29_63: 0.0,
+                k29_64: 0.0,
+            };
+            b.k0_0 = b.L * b.L;
+            b.k0_1 = b.mH * b.k0_0;
+            b.k0_2 = b.a * 2.0;
+            b.k0_3 = b.mH * b.L;
+            b.k0_4 = -b.a;
+            b.k0_5 = b.L * (-2.0);
+            b.k0_6 = b.a + b.k0_5;
+            b.k0_7 = b.a * b.k0_6;
+            b.k0_8 = b.k0_0 + b.k0_7;
+            b.k0_9 = b.m * b.k0_8;
+            b.k0_10 = b.m * 2.0;
+            b.k0_11 = b.mH + b.k0_10;
+            b.k1_12 = -b.a;
+            b.k1_13 = b.L + b.k1_12;
+            b.k1_14 = -b.L;
+            b.k1_15 = b.a + b.k1_14;
+            b.k2_16 = b.gamma.sin();
+            b.k2_17 = -b.mH;
+            b.k2_18 = b.gamma.cos();
+            b.k2_19 = b.m * (-2.0);
+            b.k2_20 = b.k2_17 + b.k2_19;
+            b.k2_21 = b.g * b.k2_16 * b.k2_20;
+            b.k2_22 = b.m * 2.0;
+            b.k2_23 = b.mH + b.k2_22;
+            b.k2_24 = b.g * b.k2_18 * b.k2_23;
+            b.k4_25 = b.gamma.sin();
+            b.k4_26 = b.gamma.cos();
+            b.k4_27 = b.mH * b.L;
+            b.k5_28 = b.L * b.L;
+            b.k5_29 = b.mH * b.k5_28;
+            b.k5_30 = b.a * 2.0;
+            b.k5_31 = b.L * (-2.0);
+            b.k5_32 = b.a + b.k5_31;
+            b.k5_33 = b.a * b.k5_32;
+            b.k5_34 = b.k5_28 + b.k5_33;
+            b.k5_35 = b.m * b.k5_34;
+            b.k5_36 = b.gamma.sin();
+            b.k5_37 = b.gamma.cos();
+            b.k5_38 = b.g * b.L;
+            b.k24_39 = -b.L;
+            b.k24_40 = b.a + b.k24_39;
+            b.k25_41 = -b.L;
+            b.k25_42 = b.a + b.k25_41;
+            b.k26_43 = -b.L;
+            b.k26_44 = b.a + b.k26_43;
+            b.k27_45 = b.m * 2.0;
+            b.k27_46 = b.mH + b.k27_45;
+            b.k27_47 = 1.0 / b.k27_46;
+            b.k27_48 = -b.L;
+            b.k27_49 = b.a + b.k27_48;
+            b.k28_50 = b.m * 2.0;
+            b.k28_51 = b.mH + b.k28_50;
+            b.k28_52 = 1.0 / b.k28_51;
+            b.k28_53 = -b.L;
+            b.k28_54 = b.a + b.k28_53;
+            b.k28_55 = -b.k28_52;
+            b.k29_56 = b.m * 2.0;
+            b.k29_57 = b.mH + b.k29_56;
+            b.k29_58 = 1.0 / b.k29_57;
+            b.k29_59 = -b.L;
+            b.k29_60 = b.a + b.k29_59;
+            b.k29_61 = b.k29_58 * b.k29_60;
+            b.k29_62 = b.mH * b.L;
+            b.k29_63 = b.m * b.a;
+            b.k29_64 = b.k29_62 + b.k29_63;
+            b
         }
     }
     /// Mass matrix M(q), row-major `nq × nq` (thesis 3.17).
@@ -250,33 +520,29 @@ pub mod compass {
         debug_assert!(q.len() == 4 && out.len() == 4 * 4);
         let theta1: S = q[0];
         let theta2: S = q[1];
-        let o7: f64 = b.L * b.L;
-        let o5: f64 = b.mH * o7;
-        let o0: f64 = b.a * 2.0;
         let t3: S = theta2.cos();
         let o1: S = t3 * 2.0;
         let o1: S = o1 - 2.0;
         let o1: S = o1 * b.L;
-        let o0: S = o1 + o0;
+        let o0: S = o1 + b.k0_2;
         let o1: S = o0 * b.a;
         let o0: S = t3 * (-2.0);
         let o0: S = o0 + 2.0;
-        let o0: S = o0 * o7;
+        let o0: S = o0 * b.k0_0;
         let o0: S = o1 + o0;
         let o1: S = o0 * b.m;
-        let o0: S = o1 + o5;
+        let o0: S = o1 + b.k0_1;
         let o5: S = t3 - 2.0;
         let o1: S = o5 * b.L;
         let o5: S = o1 + b.a;
         let o1: S = o5 * b.a;
         let o5: S = -t3;
         let o5: S = o5 + 1.0;
-        let o5: S = o5 * o7;
+        let o5: S = o5 * b.k0_0;
         let o5: S = o1 + o5;
         let o1: S = o5 * b.m;
         let o5: S = theta1.cos();
-        let o6: f64 = b.mH * b.L;
-        let t6: S = o5 * o6;
+        let t6: S = o5 * b.k0_3;
         let t7: S = theta1.sin();
         let t8: S = theta2.sin();
         let o4: S = -t7;
@@ -293,35 +559,27 @@ pub mod compass {
         let o2: S = o2 + o3;
         let o3: S = o2 * b.m;
         let o2: S = t6 + o3;
-        let t6: S = o4 * o6;
+        let t6: S = o4 * b.k0_3;
         let o3: S = t3 * t7;
         let o6: S = o5 * t8;
         let t3: S = o3 + o6;
         let o5: S = t7 + t3;
-        let t8: f64 = -b.a;
-        let o6: S = o5 * t8;
+        let o6: S = o5 * b.k0_4;
         let o3: S = o4 + t3;
         let t7: S = o3 * b.L;
         let o5: S = o6 + t7;
         let o4: S = o5 * b.m;
         let o3: S = t6 + o4;
-        let o6: f64 = b.L * (-2.0);
-        let t7: f64 = b.a + o6;
-        let o5: f64 = b.a * t7;
-        let t6: f64 = o7 + o5;
-        let o4: f64 = b.m * t6;
         let o6: S = t10 * b.a;
         let t7: S = t11 * b.L;
         let o7: S = o6 + t7;
         let o5: S = o7 * b.m;
-        let t6: S = t3 * t8;
+        let t6: S = t3 * b.k0_4;
         let t10: S = t3 * b.L;
         let t11: S = t6 + t10;
         let o6: S = t11 * b.m;
-        let t7: f64 = b.m * 2.0;
-        let o7: f64 = b.mH + t7;
         let o8: f64 = 0.0;
-        let o9: f64 = o7;
+        let o9: f64 = b.k0_11;
         out[0] = o0;
         out[1] = o1;
         out[4] = o1;
@@ -329,12 +587,12 @@ pub mod compass {
         out[8] = o2;
         out[3] = o3;
         out[12] = o3;
-        out[5] = S::cst(o4);
+        out[5] = S::cst(b.k0_9);
         out[6] = o5;
         out[9] = o5;
         out[7] = o6;
         out[13] = o6;
-        out[10] = S::cst(o7);
+        out[10] = S::cst(b.k0_11);
         out[11] = S::cst(o8);
         out[14] = S::cst(o8);
         out[15] = S::cst(o9);
@@ -346,21 +604,17 @@ pub mod compass {
         let theta2: S = q[1];
         let theta1_dot: S = qd[0];
         let theta2_dot: S = qd[1];
-        let t0: f64 = -b.a;
-        let o8: S = theta2_dot * t0;
+        let o8: S = theta2_dot * b.k1_12;
         let t2: S = theta2_dot * b.L;
         let o0: S = o8 + t2;
         let t4: S = theta2.sin();
         let o4: S = t4 * b.L;
         let o0: S = o0 * o4 * b.m;
-        let o1: f64 = b.L + t0;
         let t7: S = theta1_dot * b.m;
         let o4: S = o4 * t7;
-        let o1: S = o4 * o1;
+        let o1: S = o4 * b.k1_13;
         let o1: S = o0 + o1;
-        let t8: f64 = -b.L;
-        let t9: f64 = b.a + t8;
-        let o4: S = o4 * t9;
+        let o4: S = o4 * b.k1_15;
         let t9: S = theta1.sin();
         let o13: S = -t9;
         let t11: S = o13 * b.L;
@@ -369,12 +623,12 @@ pub mod compass {
         let t14: S = t9 * b.L;
         let o9: S = o12 + t14;
         let o9: S = -o9;
-        let t16: S = t9 * t0;
+        let t16: S = t9 * b.k1_12;
         let t16: S = t14 + t16;
         let t17: S = theta2.cos();
         let t16: S = t16 * t17;
         let t18: S = theta1.cos();
-        let t0: S = t18 * t0;
+        let t0: S = t18 * b.k1_12;
         let t19: S = t18 * b.L;
         let t0: S = t0 + t19;
         let t20: S = t4 * t0;
@@ -396,7 +650,7 @@ pub mod compass {
         let o8: S = t12 + t20;
         let t14: S = t7 * t16;
         let o9: S = t20 + t14;
-        let t12: S = t18 * b.mH * t8;
+        let t12: S = t18 * b.mH * b.k1_14;
         let t16: S = t18 * b.a;
         let t14: S = t19 + t16;
         let t20: S = -t14;
@@ -467,10 +721,8 @@ pub mod compass {
         let t9: S = t6 + t9 + o0;
         let o0: S = t9 * b.m;
         let t9: S = t2 + o0;
-        let t2: f64 = b.gamma.sin();
-        let o0: S = t9 * t2;
-        let t9: f64 = -b.mH;
-        let o3: S = t3 * b.L * t9;
+        let o0: S = t9 * b.k2_16;
+        let o3: S = t3 * b.L * b.k2_17;
         let o2: S = t0 * o2;
         let t8: S = t3 * t8;
         let t8: S = o2 + t8;
@@ -482,8 +734,7 @@ pub mod compass {
         let t8: S = t8 + t11;
         let t11: S = t8 * b.m;
         let t8: S = o3 + t11;
-        let t11: f64 = b.gamma.cos();
-        let o3: S = t8 * t11;
+        let o3: S = t8 * b.k2_18;
         let t8: S = o0 + o3;
         let o0: S = t8 * b.g;
         let o3: S = t3 * o1;
@@ -493,25 +744,19 @@ pub mod compass {
         let t8: S = t14 + o3;
         let t3: S = -t8;
         let o3: S = o2 + t3;
-        let t14: S = o3 * b.m * t11;
+        let t14: S = o3 * b.m * b.k2_18;
         let t8: S = t1 * t10;
         let t3: S = t0 * o1;
         let o2: S = t5 + t3;
         let o3: S = o2 * b.L;
         let t1: S = t6 + t8 + o3;
-        let t10: S = t1 * b.m * t2;
+        let t10: S = t1 * b.m * b.k2_16;
         let t0: S = t14 + t10;
         let o1: S = t0 * b.g;
-        let t3: f64 = b.m * (-2.0);
-        let t5: f64 = t9 + t3;
-        let o2: f64 = b.g * t2 * t5;
-        let t6: f64 = b.m * 2.0;
-        let t8: f64 = b.mH + t6;
-        let o3: f64 = b.g * t11 * t8;
         out[0] = o0;
         out[1] = o1;
-        out[2] = S::cst(o2);
-        out[3] = S::cst(o3);
+        out[2] = S::cst(b.k2_21);
+        out[3] = S::cst(b.k2_24);
     }
     /// Kinetic energy ½ q̇ᵀ M(q) q̇ (thesis 3.15).
     pub fn kinetic_energy<S: Scalar>(b: &Bound, q: &[S], qd: &[S]) -> S {
@@ -624,8 +869,7 @@ pub mod compass {
         let t3: S = t3 + t7;
         let t7: S = -t3;
         let t3: S = t0 + t5 + t7;
-        let t0: f64 = b.gamma.sin();
-        let t5: S = t3 * t0;
+        let t5: S = t3 * b.k4_25;
         let t7: S = y * 2.0;
         let t3: S = t1 * t6;
         let t1: S = -(t3 * b.a);
@@ -636,19 +880,17 @@ pub mod compass {
         let t3: S = t2 + t3 + o0;
         let o0: S = t3 * b.L;
         let t3: S = t7 + t1 + t8 + o0;
-        let t1: f64 = b.gamma.cos();
-        let o0: S = t3 * t1;
+        let o0: S = t3 * b.k4_26;
         let t7: S = t5 + o0;
         let t8: S = t7 * b.m;
         let t3: S = x * b.mH;
-        let o0: f64 = b.mH * b.L;
-        let t5: S = t6 * o0;
+        let t5: S = t6 * b.k4_27;
         let t7: S = t3 + t5;
-        let t6: S = -(t7 * t0);
+        let t6: S = -(t7 * b.k4_25);
         let t3: S = y * b.mH;
-        let t5: S = t2 * o0;
+        let t5: S = t2 * b.k4_27;
         let t0: S = t3 + t5;
-        let t7: S = t0 * t1;
+        let t7: S = t0 * b.k4_26;
         let t2: S = t8 + t6 + t7;
         let o0: S = t2 * b.g;
         o0
@@ -665,55 +907,45 @@ pub mod compass {
         let theta2: S = q[1];
         let theta1_dot: S = qd[0];
         let theta2_dot: S = qd[1];
-        let t0: f64 = b.L * b.L;
-        let o2: f64 = b.mH * t0;
-        let o0: f64 = b.a * 2.0;
         let t3: S = theta2.cos();
         let o1: S = t3 * 2.0;
         let o1: S = o1 - 2.0;
         let o1: S = o1 * b.L;
-        let o0: S = o1 + o0;
+        let o0: S = o1 + b.k5_30;
         let o1: S = o0 * b.a;
         let o0: S = t3 * (-2.0);
         let o0: S = o0 + 2.0;
-        let o0: S = o0 * t0;
+        let o0: S = o0 * b.k5_28;
         let o0: S = o1 + o0;
         let o1: S = o0 * b.m;
-        let o0: S = o1 + o2;
+        let o0: S = o1 + b.k5_29;
         let o2: S = t3 - 2.0;
         let o1: S = o2 * b.L;
         let o2: S = o1 + b.a;
         let o1: S = o2 * b.a;
         let o2: S = -t3;
         let o2: S = o2 + 1.0;
-        let o2: S = o2 * t0;
+        let o2: S = o2 * b.k5_28;
         let o2: S = o1 + o2;
         let o1: S = o2 * b.m;
-        let o2: f64 = b.L * (-2.0);
-        let o2: f64 = b.a + o2;
-        let o2: f64 = b.a * o2;
-        let o2: f64 = t0 + o2;
-        let o2: f64 = b.m * o2;
         let t5: S = theta1_dot * 2.0;
         let t5: S = theta2_dot + t5;
         let t6: S = theta2.sin();
         let t7: S = theta2_dot * t6;
-        let t5: S = t5 * t7 * t0;
+        let t5: S = t5 * t7 * b.k5_28;
         let t8: S = theta1_dot * (-2.0);
         let t9: S = -theta2_dot;
         let t8: S = t8 + t9;
         let t9: S = t7 * t8 * b.L;
         let t7: S = theta1.sin();
-        let t8: f64 = b.gamma.sin();
-        let o4: S = t7 * t8;
+        let o4: S = t7 * b.k5_36;
         let t11: S = theta1.cos();
-        let o3: f64 = b.gamma.cos();
-        let t13: S = t11 * o3;
+        let t13: S = t11 * b.k5_37;
         let t14: S = -t13;
         let t14: S = o4 + t14;
         let t14: S = t6 * t14;
-        let t7: S = t7 * o3;
-        let o3: S = t11 * t8;
+        let t7: S = t7 * b.k5_37;
+        let o3: S = t11 * b.k5_36;
         let t8: S = t7 + o3;
         let t11: S = t3 * t8;
         let t3: S = t8 + t11;
@@ -728,14 +960,13 @@ pub mod compass {
         let t8: S = t6 * o4;
         let t13: S = t11 + t8;
         let o4: S = t3 + t13;
-        let t8: f64 = b.g * b.L;
-        let t3: S = o4 * t8;
+        let t3: S = o4 * b.k5_38;
         let o4: S = t5 + t9 + t3;
         let t3: S = o4 * b.m;
         let t5: S = t7 * b.mH;
         let t9: S = o3 * b.mH;
         let o4: S = t5 + t9;
-        let t7: S = -(o4 * t8);
+        let t7: S = -(o4 * b.k5_38);
         let o3: S = t3 + t7;
         let t5: S = -t11;
         let t9: S = t14 + t5;
@@ -745,14 +976,14 @@ pub mod compass {
         let t11: S = t7 * b.L;
         let t5: S = o4 + t11;
         let t14: S = t5 * b.a;
-        let t9: S = t13 * t8;
-        let t3: S = -(t7 * t0);
+        let t9: S = t13 * b.k5_38;
+        let t3: S = -(t7 * b.k5_28);
         let t6: S = t14 + t9 + t3;
         let o4: S = t6 * b.m;
         m_out[0] = o0;
         m_out[1] = o1;
         m_out[2] = o1;
-        m_out[3] = S::cst(o2);
+        m_out[3] = S::cst(b.k5_35);
         h_out[0] = o3;
         h_out[1] = o4;
     }
@@ -1122,21 +1353,19 @@ pub mod compass {
         let y: S = q[3];
         let t0: S = theta1.sin();
         let t1: S = t0 * b.L;
-        let t2: f64 = -b.L;
-        let t2: f64 = b.a + t2;
         let t3: S = theta2.cos();
         let o0: S = t0 * t3;
         let t5: S = theta2.sin();
         let o1: S = theta1.cos();
         let t7: S = t5 * o1;
         let o0: S = o0 + t7;
-        let t7: S = o0 * t2;
+        let t7: S = o0 * b.k24_40;
         let o0: S = x + t1 + t7;
         let t1: S = o1 * b.L;
         let t7: S = -(t0 * t5);
         let t0: S = t3 * o1;
         let t5: S = t7 + t0;
-        let t3: S = t5 * t2;
+        let t3: S = t5 * b.k24_40;
         let o1: S = y + t1 + t3;
         out[0] = o0;
         out[1] = o1;
@@ -1146,21 +1375,19 @@ pub mod compass {
         let theta2: S = q[1];
         let o5: S = theta1.cos();
         let t1: S = o5 * b.L;
-        let t2: f64 = -b.L;
-        let t2: f64 = b.a + t2;
         let t3: S = theta1.sin();
         let t4: S = theta2.sin();
         let o0: S = -(t3 * t4);
         let o4: S = theta2.cos();
         let o1: S = o5 * o4;
         let o0: S = o0 + o1;
-        let o1: S = o0 * t2;
+        let o1: S = o0 * b.k25_42;
         let o0: S = t1 + o1;
         let t1: S = t3 * b.L;
         let t3: S = t3 * o4;
         let o4: S = o5 * t4;
         let o5: S = t3 + o4;
-        let t4: S = o5 * t2;
+        let t4: S = o5 * b.k25_42;
         let t3: S = t1 + t4;
         let o4: S = -t3;
         let o5: S = -t4;
@@ -1189,15 +1416,13 @@ pub mod compass {
         let theta2_dot: S = qd[1];
         let t0: S = theta1.sin();
         let o0: S = t0 * b.L;
-        let o1: f64 = -b.L;
-        let o1: f64 = b.a + o1;
         let t3: S = theta2.cos();
         let t4: S = t0 * t3;
         let t5: S = theta2.sin();
         let t6: S = theta1.cos();
         let t7: S = t5 * t6;
         let t4: S = t4 + t7;
-        let t7: S = t4 * o1;
+        let t7: S = t4 * b.k26_44;
         let t4: S = o0 + t7;
         let o0: S = theta1_dot * t4;
         let t4: S = theta2_dot * t7;
@@ -1213,7 +1438,7 @@ pub mod compass {
         let t6: S = t0 * t5;
         let t0: S = t3 * t7;
         let t5: S = t6 + t0;
-        let t3: S = t5 * o1;
+        let t3: S = t5 * b.k26_44;
         let t7: S = t4 + t3;
         let t0: S = theta1_dot * t7;
         let t6: S = theta2_dot * t3;
@@ -1231,28 +1456,23 @@ pub mod compass {
         let theta2: S = q[1];
         let x: S = q[2];
         let y: S = q[3];
-        let t0: f64 = b.m * 2.0;
-        let t0: f64 = b.mH + t0;
-        let t0: f64 = 1.0 / t0;
         let t1: S = theta1.sin();
         let t2: S = t1 * b.L;
         let t3: S = x + t2;
         let t3: S = t3 * b.mH;
         let t4: S = x * 2.0;
         let o0: S = t1 * b.a;
-        let o1: f64 = -b.L;
-        let o1: f64 = b.a + o1;
         let t7: S = theta2.cos();
         let t8: S = t1 * t7;
         let t9: S = theta2.sin();
         let t10: S = theta1.cos();
         let t11: S = t9 * t10;
         let t8: S = t8 + t11;
-        let t11: S = t8 * o1;
+        let t11: S = t8 * b.k27_49;
         let t8: S = t2 + t4 + o0 + t11;
         let t2: S = t8 * b.m;
         let t4: S = t3 + t2;
-        let o0: S = t4 * t0;
+        let o0: S = t4 * b.k27_47;
         let t11: S = t10 * b.L;
         let t8: S = y + t11;
         let t2: S = t8 * b.mH;
@@ -1261,51 +1481,45 @@ pub mod compass {
         let t8: S = -(t1 * t9);
         let t1: S = t7 * t10;
         let t9: S = t8 + t1;
-        let t7: S = t9 * o1;
+        let t7: S = t9 * b.k27_49;
         let t10: S = t11 + t3 + t4 + t7;
         let t1: S = t10 * b.m;
         let t8: S = t2 + t1;
-        let o1: S = t8 * t0;
+        let o1: S = t8 * b.k27_47;
         out[0] = o0;
         out[1] = o1;
     }
     pub fn point_com_jacobian<S: Scalar>(b: &Bound, q: &[S], out: &mut [S]) {
         let theta1: S = q[0];
         let theta2: S = q[1];
-        let t0: f64 = b.m * 2.0;
-        let t0: f64 = b.mH + t0;
-        let t0: f64 = 1.0 / t0;
         let t1: S = theta1.cos();
         let o1: S = t1 * b.L;
         let o4: S = o1 * b.mH;
         let t4: S = t1 * b.a;
-        let t5: f64 = -b.L;
-        let t5: f64 = b.a + t5;
         let t6: S = theta1.sin();
         let t7: S = theta2.sin();
         let o0: S = -(t6 * t7);
         let t9: S = theta2.cos();
         let o5: S = t1 * t9;
         let o0: S = o0 + o5;
-        let o5: S = o0 * t5;
+        let o5: S = o0 * b.k28_54;
         let o0: S = o1 + t4 + o5;
         let o1: S = o0 * b.m;
         let t4: S = o4 + o1;
-        let o0: S = t4 * t0;
-        let o1: S = o5 * b.m * t0;
+        let o0: S = t4 * b.k28_52;
+        let o1: S = o5 * b.m * b.k28_52;
         let o4: S = t6 * b.L;
         let t4: S = o4 * b.mH;
         let o5: S = t6 * b.a;
         let t6: S = t6 * t9;
         let t9: S = t1 * t7;
         let t1: S = t6 + t9;
-        let t7: S = t1 * t5;
+        let t7: S = t1 * b.k28_54;
         let t6: S = o4 + o5 + t7;
         let t9: S = t6 * b.m;
         let t1: S = t4 + t9;
-        let t5: f64 = -t0;
-        let o4: S = t1 * t5;
-        let o5: S = t7 * b.m * t5;
+        let o4: S = t1 * b.k28_55;
+        let o5: S = t7 * b.m * b.k28_55;
         let o2: f64 = 1.0;
         let o3: f64 = 0.0;
         let o6: f64 = 0.0;
@@ -1324,30 +1538,24 @@ pub mod compass {
         let theta2: S = q[1];
         let theta1_dot: S = qd[0];
         let theta2_dot: S = qd[1];
-        let o0: f64 = b.m * 2.0;
-        let o0: f64 = b.mH + o0;
-        let o0: f64 = 1.0 / o0;
         let t1: S = theta1.sin();
         let t2: S = t1 * b.L;
         let t3: S = t2 * b.mH;
         let o1: S = t1 * b.a;
-        let t5: f64 = -b.L;
-        let t5: f64 = b.a + t5;
         let t6: S = theta2.cos();
         let t7: S = t1 * t6;
         let t8: S = theta2.sin();
         let t9: S = theta1.cos();
         let t10: S = t8 * t9;
         let t7: S = t7 + t10;
-        let t10: S = t7 * t5;
+        let t10: S = t7 * b.k29_60;
         let t2: S = t2 + o1 + t10;
         let o1: S = t2 * b.m;
         let t10: S = t3 + o1;
-        let t2: S = theta1_dot * o0;
+        let t2: S = theta1_dot * b.k29_58;
         let t3: S = t10 * t2;
-        let o1: f64 = o0 * t5;
         let t10: S = t7 * b.m;
-        let o0: S = t10 * o1;
+        let o0: S = t10 * b.k29_61;
         let t7: S = theta2_dot * o0;
         let t10: S = t3 + t7;
         let t3: S = theta1_dot * t10;
@@ -1361,17 +1569,14 @@ pub mod compass {
         let t10: S = t1 * t8;
         let t9: S = t6 * t3;
         let t1: S = t10 + t9;
-        let t8: S = t1 * t5;
+        let t8: S = t1 * b.k29_60;
         let t6: S = t7 + t8;
         let t9: S = t6 * b.m;
-        let t10: f64 = b.mH * b.L;
-        let t5: f64 = b.m * b.a;
-        let t7: f64 = t10 + t5;
-        let t8: S = t3 * t7;
+        let t8: S = t3 * b.k29_64;
         let t6: S = t9 + t8;
         let t5: S = t2 * t6;
         let t10: S = t1 * b.m;
-        let t3: S = t10 * o1;
+        let t3: S = t10 * b.k29_61;
         let t7: S = theta2_dot * t3;
         let t8: S = t5 + t7;
         let t9: S = theta1_dot * t8;

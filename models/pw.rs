@@ -359,9 +359,278 @@ pub mod pw {
         pub a_1: f64,
         ///height of the swing leg's mass above its foot end = L/(1 + beta_2) [m]
         pub a_2: f64,
+        #[doc(hidden)]
+        pub k0_0: f64,
+        #[doc(hidden)]
+        pub k0_1: f64,
+        #[doc(hidden)]
+        pub k0_2: f64,
+        #[doc(hidden)]
+        pub k0_3: f64,
+        #[doc(hidden)]
+        pub k0_4: f64,
+        #[doc(hidden)]
+        pub k0_5: f64,
+        #[doc(hidden)]
+        pub k0_6: f64,
+        #[doc(hidden)]
+        pub k0_7: f64,
+        #[doc(hidden)]
+        pub k0_8: f64,
+        #[doc(hidden)]
+        pub k0_9: f64,
+        #[doc(hidden)]
+        pub k0_10: f64,
+        #[doc(hidden)]
+        pub k0_11: f64,
+        #[doc(hidden)]
+        pub k0_12: f64,
+        #[doc(hidden)]
+        pub k0_13: f64,
+        #[doc(hidden)]
+        pub k0_14: f64,
+        #[doc(hidden)]
+        pub k1_15: f64,
+        #[doc(hidden)]
+        pub k1_16: f64,
+        #[doc(hidden)]
+        pub k1_17: f64,
+        #[doc(hidden)]
+        pub k1_18: f64,
+        #[doc(hidden)]
+        pub k1_19: f64,
+        #[doc(hidden)]
+        pub k1_20: f64,
+        #[doc(hidden)]
+        pub k1_21: f64,
+        #[doc(hidden)]
+        pub k1_22: f64,
+        #[doc(hidden)]
+        pub k2_23: f64,
+        #[doc(hidden)]
+        pub k2_24: f64,
+        #[doc(hidden)]
+        pub k2_25: f64,
+        #[doc(hidden)]
+        pub k2_26: f64,
+        #[doc(hidden)]
+        pub k2_27: f64,
+        #[doc(hidden)]
+        pub k2_28: f64,
+        #[doc(hidden)]
+        pub k2_29: f64,
+        #[doc(hidden)]
+        pub k2_30: f64,
+        #[doc(hidden)]
+        pub k2_31: f64,
+        #[doc(hidden)]
+        pub k2_32: f64,
+        #[doc(hidden)]
+        pub k2_33: f64,
+        #[doc(hidden)]
+        pub k2_34: f64,
+        #[doc(hidden)]
+        pub k2_35: f64,
+        #[doc(hidden)]
+        pub k2_36: f64,
+        #[doc(hidden)]
+        pub k2_37: f64,
+        #[doc(hidden)]
+        pub k2_38: f64,
+        #[doc(hidden)]
+        pub k2_39: f64,
+        #[doc(hidden)]
+        pub k2_40: f64,
+        #[doc(hidden)]
+        pub k2_41: f64,
+        #[doc(hidden)]
+        pub k3_42: f64,
+        #[doc(hidden)]
+        pub k3_43: f64,
+        #[doc(hidden)]
+        pub k3_44: f64,
+        #[doc(hidden)]
+        pub k3_45: f64,
+        #[doc(hidden)]
+        pub k3_46: f64,
+        #[doc(hidden)]
+        pub k3_47: f64,
+        #[doc(hidden)]
+        pub k3_48: f64,
+        #[doc(hidden)]
+        pub k3_49: f64,
+        #[doc(hidden)]
+        pub k3_50: f64,
+        #[doc(hidden)]
+        pub k3_51: f64,
+        #[doc(hidden)]
+        pub k3_52: f64,
+        #[doc(hidden)]
+        pub k3_53: f64,
+        #[doc(hidden)]
+        pub k3_54: f64,
+        #[doc(hidden)]
+        pub k3_55: f64,
+        #[doc(hidden)]
+        pub k3_56: f64,
+        #[doc(hidden)]
+        pub k3_57: f64,
+        #[doc(hidden)]
+        pub k3_58: f64,
+        #[doc(hidden)]
+        pub k3_59: f64,
+        #[doc(hidden)]
+        pub k3_60: f64,
+        #[doc(hidden)]
+        pub k3_61: f64,
+        #[doc(hidden)]
+        pub k3_62: f64,
+        #[doc(hidden)]
+        pub k3_63: f64,
+        #[doc(hidden)]
+        pub k3_64: f64,
+        #[doc(hidden)]
+        pub k3_65: f64,
+        #[doc(hidden)]
+        pub k3_66: f64,
+        #[doc(hidden)]
+        pub k3_67: f64,
+        #[doc(hidden)]
+        pub k3_68: f64,
+        #[doc(hidden)]
+        pub k4_69: f64,
+        #[doc(hidden)]
+        pub k4_70: f64,
+        #[doc(hidden)]
+        pub k4_71: f64,
+        #[doc(hidden)]
+        pub k4_72: f64,
+        #[doc(hidden)]
+        pub k4_73: f64,
+        #[doc(hidden)]
+        pub k4_74: f64,
+        #[doc(hidden)]
+        pub k4_75: f64,
+        #[doc(hidden)]
+        pub k5_76: f64,
+        #[doc(hidden)]
+        pub k5_77: f64,
+        #[doc(hidden)]
+        pub k5_78: f64,
+        #[doc(hidden)]
+        pub k5_79: f64,
+        #[doc(hidden)]
+        pub k5_80: f64,
+        #[doc(hidden)]
+        pub k5_81: f64,
+        #[doc(hidden)]
+        pub k5_82: f64,
+        #[doc(hidden)]
+        pub k5_83: f64,
+        #[doc(hidden)]
+        pub k5_84: f64,
+        #[doc(hidden)]
+        pub k5_85: f64,
+        #[doc(hidden)]
+        pub k5_86: f64,
+        #[doc(hidden)]
+        pub k5_87: f64,
+        #[doc(hidden)]
+        pub k5_88: f64,
+        #[doc(hidden)]
+        pub k5_89: f64,
+        #[doc(hidden)]
+        pub k5_90: f64,
+        #[doc(hidden)]
+        pub k5_91: f64,
+        #[doc(hidden)]
+        pub k5_92: f64,
+        #[doc(hidden)]
+        pub k5_93: f64,
+        #[doc(hidden)]
+        pub k5_94: f64,
+        #[doc(hidden)]
+        pub k10_95: f64,
+        #[doc(hidden)]
+        pub k10_96: f64,
+        #[doc(hidden)]
+        pub k11_97: f64,
+        #[doc(hidden)]
+        pub k11_98: f64,
+        #[doc(hidden)]
+        pub k12_99: f64,
+        #[doc(hidden)]
+        pub k12_100: f64,
+        #[doc(hidden)]
+        pub k18_101: f64,
+        #[doc(hidden)]
+        pub k18_102: f64,
+        #[doc(hidden)]
+        pub k19_103: f64,
+        #[doc(hidden)]
+        pub k19_104: f64,
+        #[doc(hidden)]
+        pub k21_105: f64,
+        #[doc(hidden)]
+        pub k21_106: f64,
+        #[doc(hidden)]
+        pub k24_107: f64,
+        #[doc(hidden)]
+        pub k24_108: f64,
+        #[doc(hidden)]
+        pub k24_109: f64,
+        #[doc(hidden)]
+        pub k24_110: f64,
+        #[doc(hidden)]
+        pub k25_111: f64,
+        #[doc(hidden)]
+        pub k25_112: f64,
+        #[doc(hidden)]
+        pub k25_113: f64,
+        #[doc(hidden)]
+        pub k25_114: f64,
+        #[doc(hidden)]
+        pub k26_115: f64,
+        #[doc(hidden)]
+        pub k26_116: f64,
+        #[doc(hidden)]
+        pub k27_117: f64,
+        #[doc(hidden)]
+        pub k27_118: f64,
+        #[doc(hidden)]
+        pub k27_119: f64,
+        #[doc(hidden)]
+        pub k27_120: f64,
+        #[doc(hidden)]
+        pub k28_121: f64,
+        #[doc(hidden)]
+        pub k28_122: f64,
+        #[doc(hidden)]
+        pub k28_123: f64,
+        #[doc(hidden)]
+        pub k28_124: f64,
+        #[doc(hidden)]
+        pub k28_125: f64,
+        #[doc(hidden)]
+        pub k28_126: f64,
+        #[doc(hidden)]
+        pub k28_127: f64,
+        #[doc(hidden)]
+        pub k28_128: f64,
+        #[doc(hidden)]
+        pub k29_129: f64,
+        #[doc(hidden)]
+        pub k29_130: f64,
+        #[doc(hidden)]
+        pub k29_131: f64,
+        #[doc(hidden)]
+        pub k29_132: f64,
+        #[doc(hidden)]
+        pub k29_133: f64,
     }
     impl Bound {
-        /// Binds raw parameters (in `INFO.parameters` order) to a leg assignment.
+        /// Binds raw parameters (in `INFO.parameters` order) to a leg assignment, and
+        /// precomputes the parameter-only subexpressions of the equations (`k*` fields).
         pub fn new(p: &[f64], legs: LegAssignment) -> Bound {
             assert_eq!(p.len(), NP, "expected {} parameter values", NP);
             let L = p[0];
@@ -385,7 +654,7 @@ pub mod pw {
             let m_2 = m_H / mu_2;
             let a_1 = L / (1.0 + beta_1);
             let a_2 = L / (1.0 + beta_2);
-            Bound {
+            let mut b = Bound {
                 L,
                 M,
                 mu_A,
@@ -407,7 +676,276 @@ pub mod pw {
                 m_2,
                 a_1,
                 a_2,
-            }
+                k0_0: 0.0,
+                k0_1: 0.0,
+                k0_2: 0.0,
+                k0_3: 0.0,
+                k0_4: 0.0,
+                k0_5: 0.0,
+                k0_6: 0.0,
+                k0_7: 0.0,
+                k0_8: 0.0,
+                k0_9: 0.0,
+                k0_10: 0.0,
+                k0_11: 0.0,
+                k0_12: 0.0,
+                k0_13: 0.0,
+                k0_14: 0.0,
+                k1_15: 0.0,
+                k1_16: 0.0,
+                k1_17: 0.0,
+                k1_18: 0.0,
+                k1_19: 0.0,
+                k1_20: 0.0,
+                k1_21: 0.0,
+                k1_22: 0.0,
+                k2_23: 0.0,
+                k2_24: 0.0,
+                k2_25: 0.0,
+                k2_26: 0.0,
+                k2_27: 0.0,
+                k2_28: 0.0,
+                k2_29: 0.0,
+                k2_30: 0.0,
+                k2_31: 0.0,
+                k2_32: 0.0,
+                k2_33: 0.0,
+                k2_34: 0.0,
+                k2_35: 0.0,
+                k2_36: 0.0,
+                k2_37: 0.0,
+                k2_38: 0.0,
+                k2_39: 0.0,
+                k2_40: 0.0,
+                k2_41: 0.0,
+                k3_42: 0.0,
+                k3_43: 0.0,
+                k3_44: 0.0,
+                k3_45: 0.0,
+                k3_46: 0.0,
+                k3_47: 0.0,
+                k3_48: 0.0,
+                k3_49: 0.0,
+                k3_50: 0.0,
+                k3_51: 0.0,
+                k3_52: 0.0,
+                k3_53: 0.0,
+                k3_54: 0.0,
+                k3_55: 0.0,
+                k3_56: 0.0,
+                k3_57: 0.0,
+                k3_58: 0.0,
+                k3_59: 0.0,
+                k3_60: 0.0,
+                k3_61: 0.0,
+                k3_62: 0.0,
+                k3_63: 0.0,
+                k3_64: 0.0,
+                k3_65: 0.0,
+                k3_66: 0.0,
+                k3_67: 0.0,
+                k3_68: 0.0,
+                k4_69: 0.0,
+                k4_70: 0.0,
+                k4_71: 0.0,
+                k4_72: 0.0,
+                k4_73: 0.0,
+                k4_74: 0.0,
+                k4_75: 0.0,
+                k5_76: 0.0,
+                k5_77: 0.0,
+                k5_78: 0.0,
+                k5_79: 0.0,
+                k5_80: 0.0,
+                k5_81: 0.0,
+                k5_82: 0.0,
+                k5_83: 0.0,
+                k5_84: 0.0,
+                k5_85: 0.0,
+                k5_86: 0.0,
+                k5_87: 0.0,
+                k5_88: 0.0,
+                k5_89: 0.0,
+                k5_90: 0.0,
+                k5_91: 0.0,
+                k5_92: 0.0,
+                k5_93: 0.0,
+                k5_94: 0.0,
+                k10_95: 0.0,
+                k10_96: 0.0,
+                k11_97: 0.0,
+                k11_98: 0.0,
+                k12_99: 0.0,
+                k12_100: 0.0,
+                k18_101: 0.0,
+                k18_102: 0.0,
+                k19_103: 0.0,
+                k19_104: 0.0,
+                k21_105: 0.0,
+                k21_106: 0.0,
+                k24_107: 0.0,
+                k24_108: 0.0,
+                k24_109: 0.0,
+                k24_110: 0.0,
+                k25_111: 0.0,
+                k25_112: 0.0,
+                k25_113: 0.0,
+                k25_114: 0.0,
+                k26_115: 0.0,
+                k26_116: 0.0,
+                k27_117: 0.0,
+                k27_118: 0.0,
+                k27_119: 0.0,
+                k27_120: 0.0,
+                k28_121: 0.0,
+                k28_122: 0.0,
+                k28_123: 0.0,
+                k28_124: 0.0,
+                k28_125: 0.0,
+                k28_126: 0.0,
+                k28_127: 0.0,
+                k28_128: 0.0,
+                k29_129: 0.0,
+                k29_130: 0.0,
+                k29_131: 0.0,
+                k29_132: 0.0,
+                k29_133: 0.0,
+            };
+            b.k0_0 = b.L * b.m_H;
+            b.k0_1 = b.m_H * (-2.0);
+            b.k0_2 = b.m_H + b.m_1;
+            b.k0_3 = 2.0 * b.k0_2;
+            b.k0_4 = b.m_1 * b.a_1;
+            b.k0_5 = (-2.0) * b.k0_4;
+            b.k0_6 = b.a_1 * b.a_1;
+            b.k0_7 = b.m_1 * b.k0_6;
+            b.k0_8 = b.a_2 * b.a_2;
+            b.k0_9 = b.a_2 * (-2.0);
+            b.k0_10 = b.L + b.k0_9;
+            b.k0_11 = b.L * b.k0_10;
+            b.k0_12 = b.k0_8 + b.k0_11;
+            b.k0_13 = b.m_2 * b.k0_12;
+            b.k0_14 = b.m_2 + b.k0_2;
+            b.k1_15 = b.m_H + b.m_1;
+            b.k1_16 = b.R_1 * b.k1_15;
+            b.k1_17 = b.L * b.m_H;
+            b.k1_18 = b.m_1 * b.a_1;
+            b.k1_19 = b.k1_17 + b.k1_18;
+            b.k1_20 = -b.k1_19;
+            b.k1_21 = b.k1_16 + b.k1_20;
+            b.k1_22 = -b.a_2;
+            b.k2_23 = b.gamma.cos();
+            b.k2_24 = -b.R_1;
+            b.k2_25 = b.gamma.sin();
+            b.k2_26 = b.m_H + b.m_1;
+            b.k2_27 = b.R_1 * b.k2_26;
+            b.k2_28 = b.L * b.m_H;
+            b.k2_29 = b.m_1 * b.a_1;
+            b.k2_30 = b.k2_28 + b.k2_29;
+            b.k2_31 = -b.k2_30;
+            b.k2_32 = b.k2_27 + b.k2_31;
+            b.k2_33 = -b.k2_27;
+            b.k2_34 = b.m_2 * b.k2_25;
+            b.k2_35 = b.k2_25 * b.k2_26;
+            b.k2_36 = b.k2_34 + b.k2_35;
+            b.k2_37 = -(b.g * b.k2_36);
+            b.k2_38 = b.m_2 * b.k2_23;
+            b.k2_39 = b.k2_23 * b.k2_26;
+            b.k2_40 = b.k2_38 + b.k2_39;
+            b.k2_41 = b.g * b.k2_40;
+            b.k3_42 = b.m_H + b.m_1;
+            b.k3_43 = b.L * b.m_H;
+            b.k3_44 = b.m_1 * b.a_1;
+            b.k3_45 = b.k3_43 + b.k3_44;
+            b.k3_46 = -b.k3_45;
+            b.k3_47 = -b.L;
+            b.k3_48 = b.a_2 * 0.5;
+            b.k3_49 = b.k3_47 + b.k3_48;
+            b.k3_50 = b.a_2 * b.k3_49;
+            b.k3_51 = b.L * b.a_2;
+            b.k3_52 = -b.a_2;
+            b.k3_53 = b.a_2 + b.k3_47;
+            b.k3_54 = b.L + b.k3_52;
+            b.k3_55 = b.L * b.L;
+            b.k3_56 = -b.k3_55;
+            b.k3_57 = b.k3_51 + b.k3_56;
+            b.k3_58 = b.a_1 * b.a_1;
+            b.k3_59 = b.m_1 * b.k3_58;
+            b.k3_60 = b.m_H * b.k3_55;
+            b.k3_61 = b.k3_59 + b.k3_60;
+            b.k3_62 = 0.5 * b.k3_61;
+            b.k3_63 = b.L * (-2.0);
+            b.k3_64 = b.a_2 + b.k3_63;
+            b.k3_65 = b.a_2 * b.k3_64;
+            b.k3_66 = b.k3_55 + b.k3_65;
+            b.k3_67 = 0.5 * b.k3_55;
+            b.k3_68 = b.k3_50 + b.k3_67;
+            b.k4_69 = b.m_1 + b.m_2;
+            b.k4_70 = b.m_H + b.k4_69;
+            b.k4_71 = b.gamma.sin();
+            b.k4_72 = -b.k4_70;
+            b.k4_73 = b.gamma.cos();
+            b.k4_74 = b.m_1 * b.a_1;
+            b.k4_75 = -b.m_H;
+            b.k5_76 = b.m_H * (-2.0);
+            b.k5_77 = b.m_H + b.m_1;
+            b.k5_78 = 2.0 * b.k5_77;
+            b.k5_79 = b.m_1 * b.a_1;
+            b.k5_80 = (-2.0) * b.k5_79;
+            b.k5_81 = b.a_1 * b.a_1;
+            b.k5_82 = b.m_1 * b.k5_81;
+            b.k5_83 = b.a_2 * b.a_2;
+            b.k5_84 = b.L * b.L;
+            b.k5_85 = b.m_H * b.k5_84;
+            b.k5_86 = b.a_2 * (-2.0);
+            b.k5_87 = b.L + b.k5_86;
+            b.k5_88 = b.L * b.k5_87;
+            b.k5_89 = b.k5_83 + b.k5_88;
+            b.k5_90 = b.m_2 * b.k5_89;
+            b.k5_91 = b.gamma.cos();
+            b.k5_92 = b.gamma.sin();
+            b.k5_93 = -b.k5_92;
+            b.k5_94 = b.k5_77 * b.k5_93;
+            b.k10_95 = -b.R_1;
+            b.k10_96 = b.L + b.k10_95;
+            b.k11_97 = -b.R_1;
+            b.k11_98 = b.L + b.k11_97;
+            b.k12_99 = -b.R_1;
+            b.k12_100 = b.L + b.k12_99;
+            b.k18_101 = -b.R_1;
+            b.k18_102 = b.L + b.k18_101;
+            b.k19_103 = -b.R_1;
+            b.k19_104 = b.L + b.k19_103;
+            b.k21_105 = -b.R_1;
+            b.k21_106 = b.a_1 + b.k21_105;
+            b.k24_107 = -b.R_1;
+            b.k24_108 = b.L + b.k24_107;
+            b.k24_109 = -b.L;
+            b.k24_110 = b.a_2 + b.k24_109;
+            b.k25_111 = -b.R_1;
+            b.k25_112 = b.L + b.k25_111;
+            b.k25_113 = -b.L;
+            b.k25_114 = b.a_2 + b.k25_113;
+            b.k26_115 = -b.L;
+            b.k26_116 = b.a_2 + b.k26_115;
+            b.k27_117 = b.m_H + b.m_1 + b.m_2;
+            b.k27_118 = 1.0 / b.k27_117;
+            b.k27_119 = -b.L;
+            b.k27_120 = b.a_2 + b.k27_119;
+            b.k28_121 = b.m_H + b.m_1 + b.m_2;
+            b.k28_122 = 1.0 / b.k28_121;
+            b.k28_123 = -b.R_1;
+            b.k28_124 = b.L + b.k28_123;
+            b.k28_125 = b.a_1 + b.k28_123;
+            b.k28_126 = -b.L;
+            b.k28_127 = b.a_2 + b.k28_126;
+            b.k28_128 = b.m_2 * b.k28_122;
+            b.k29_129 = b.m_H + b.m_1 + b.m_2;
+            b.k29_130 = 1.0 / b.k29_129;
+            b.k29_131 = -b.L;
+            b.k29_132 = b.a_2 + b.k29_131;
+            b.k29_133 = b.k29_130 * b.k29_132;
+            b
         }
     }
     /// Mass matrix M(q), row-major `nq × nq` (thesis 3.17).
@@ -415,28 +953,20 @@ pub mod pw {
         debug_assert!(q.len() == 4 && out.len() == 4 * 4);
         let theta1: S = q[0];
         let theta2: S = q[1];
-        let o3: f64 = b.L * b.m_H;
-        let t1: f64 = b.m_H * (-2.0);
         let t2: S = theta1.cos();
         let t3: S = t2 * 2.0;
         let o1: S = t3 * b.m_H;
-        let t1: S = o1 + t1;
+        let t1: S = o1 + b.k0_1;
         let o1: S = t1 * b.R_1;
-        let t1: S = o1 + o3;
+        let t1: S = o1 + b.k0_0;
         let o1: S = t1 * b.L;
-        let t1: f64 = b.m_H + b.m_1;
-        let t5: f64 = 2.0 * t1;
         let o6: S = t2 * (-2.0);
-        let t7: S = o6 * t1;
-        let t5: S = t7 + t5;
+        let t7: S = o6 * b.k0_2;
+        let t5: S = t7 + b.k0_3;
         let t7: S = t5 * b.R_1;
-        let t5: f64 = b.m_1 * b.a_1;
-        let o5: f64 = (-2.0) * t5;
-        let t3: S = t3 * t5;
-        let t3: S = t7 + t3 + o5;
+        let t3: S = t3 * b.k0_4;
+        let t3: S = t7 + t3 + b.k0_5;
         let t7: S = t3 * b.R_1;
-        let o5: f64 = b.a_1 * b.a_1;
-        let t3: f64 = b.m_1 * o5;
         let o5: S = theta2.cos();
         let t9: S = o5 * (-2.0);
         let t9: S = t9 + 2.0;
@@ -463,10 +993,9 @@ pub mod pw {
         let o7: S = t15 * b.a_2;
         let t15: S = t9 + o7;
         let t9: S = t15 * b.R_1;
-        let o7: f64 = b.a_2 * b.a_2;
-        let t15: S = o0 + t9 + o7;
+        let t15: S = o0 + t9 + b.k0_8;
         let t9: S = t15 * b.m_2;
-        let o0: S = o1 + t7 + t9 + t3;
+        let o0: S = o1 + t7 + t9 + b.k0_7;
         let t15: S = -o5;
         let t3: S = t15 + 1.0;
         let o1: S = t3 * b.L;
@@ -481,14 +1010,14 @@ pub mod pw {
         let t15: S = -o2;
         let o1: S = o6 + t15;
         let o2: S = o1 * b.R_1 * b.a_2;
-        let t15: S = t7 + o2 + o7;
+        let t15: S = t7 + o2 + b.k0_8;
         let o1: S = t15 * b.m_2;
-        let t7: S = t2 * o3;
+        let t7: S = t2 * b.k0_0;
         let o2: S = -t2;
-        let t15: S = o2 * t1;
-        let t15: S = t15 + t1;
+        let t15: S = o2 * b.k0_2;
+        let t15: S = t15 + b.k0_2;
         let t15: S = t15 * b.R_1;
-        let t17: S = t2 * t5;
+        let t17: S = t2 * b.k0_4;
         let t3: S = t2 * t3;
         let t3: S = t13 + t3;
         let t3: S = t3 * b.L;
@@ -501,7 +1030,7 @@ pub mod pw {
         let t3: S = o6 * b.m_2;
         let o2: S = t7 + t15 + t17 + t3;
         let o6: S = t11 * b.R_1;
-        let t3: S = o6 * t1;
+        let t3: S = o6 * b.k0_2;
         let t7: S = t2 * o4;
         let t15: S = o5 - 1.0;
         let t17: S = t11 * t15;
@@ -512,25 +1041,19 @@ pub mod pw {
         let t2: S = -(t17 * b.a_2);
         let o5: S = o6 + o4 + t2;
         let t7: S = o5 * b.m_2;
-        let t15: S = t11 * o3;
-        let o6: S = t11 * t5;
+        let t15: S = t11 * b.k0_0;
+        let o6: S = t11 * b.k0_4;
         let o4: S = t15 + o6;
         let o5: S = -o4;
         let o3: S = t3 + t7 + o5;
-        let t5: f64 = b.a_2 * (-2.0);
-        let t11: f64 = b.L + t5;
-        let o6: f64 = b.L * t11;
-        let t15: f64 = o7 + o6;
-        let o4: f64 = b.m_2 * t15;
         let t3: S = t9 * b.L;
         let t7: S = t13 + t3;
         let o5: S = t7 * b.m_2;
         let t5: S = t17 * b.L;
         let t11: S = t2 + t5;
         let o6: S = t11 * b.m_2;
-        let o7: f64 = b.m_2 + t1;
         let o8: f64 = 0.0;
-        let o9: f64 = o7;
+        let o9: f64 = b.k0_14;
         out[0] = o0;
         out[1] = o1;
         out[4] = o1;
@@ -538,12 +1061,12 @@ pub mod pw {
         out[8] = o2;
         out[3] = o3;
         out[12] = o3;
-        out[5] = S::cst(o4);
+        out[5] = S::cst(b.k0_13);
         out[6] = o5;
         out[9] = o5;
         out[7] = o6;
         out[13] = o6;
-        out[10] = S::cst(o7);
+        out[10] = S::cst(b.k0_14);
         out[11] = S::cst(o8);
         out[14] = S::cst(o8);
         out[15] = S::cst(o9);
@@ -555,22 +1078,14 @@ pub mod pw {
         let theta2: S = q[1];
         let theta1_dot: S = qd[0];
         let theta2_dot: S = qd[1];
-        let t0: f64 = b.m_H + b.m_1;
-        let t0: f64 = b.R_1 * t0;
-        let o12: f64 = b.L * b.m_H;
-        let t2: f64 = b.m_1 * b.a_1;
-        let o12: f64 = o12 + t2;
-        let t2: f64 = -o12;
-        let o12: f64 = t0 + t2;
         let t0: S = theta1.sin();
         let t2: S = theta1_dot * t0;
-        let t3: S = t2 * o12;
+        let t3: S = t2 * b.k1_21;
         let t4: S = t3 * b.R_1;
         let t5: S = theta2.cos();
         let o13: S = t5 - 1.0;
         let o13: S = o13 * b.L;
-        let t7: f64 = -b.a_2;
-        let t7: S = t5 * t7;
+        let t7: S = t5 * b.k1_22;
         let o13: S = o13 + t7 + b.R_1;
         let t8: S = t2 * o13;
         let t9: S = t8 * b.R_1;
@@ -631,7 +1146,7 @@ pub mod pw {
         let t12: S = t2 * t4;
         let t13: S = t9 + t12;
         let o9: S = t13 * b.m_2;
-        let t5: S = theta1_dot * t22 * o12;
+        let t5: S = theta1_dot * t22 * b.k1_21;
         let t18: S = t2 * t7;
         let t8: S = t0 * t16;
         let t14: S = theta1_dot * o13;
@@ -691,55 +1206,36 @@ pub mod pw {
         let t7: S = theta1.sin();
         let o0: S = o3 * t7;
         let o0: S = t1 + o0;
-        let t9: f64 = b.gamma.cos();
-        let o0: S = o0 * t9;
-        let t10: f64 = -b.R_1;
+        let o0: S = o0 * b.k2_23;
         let t2: S = t2 * b.L;
         let t0: S = t0 * b.a_2;
         let t0: S = t2 + t0;
         let t2: S = t7 * t0;
         let t0: S = t3 * o3;
-        let o3: S = t2 + t0 + t10;
-        let t0: f64 = b.gamma.sin();
-        let t10: S = o3 * t0;
+        let o3: S = t2 + t0 + b.k2_24;
+        let t10: S = o3 * b.k2_25;
         let o3: S = o0 + t10;
         let o0: S = o3 * b.m_2;
-        let t10: f64 = b.m_H + b.m_1;
-        let o3: f64 = b.R_1 * t10;
-        let o2: f64 = b.L * b.m_H;
-        let t12: f64 = b.m_1 * b.a_1;
-        let o2: f64 = o2 + t12;
-        let t12: f64 = -o2;
-        let o2: f64 = o3 + t12;
-        let t12: S = t7 * t9 * o2;
-        let o3: f64 = -o3;
-        let o2: S = t3 * o2;
-        let o3: S = o2 + o3;
-        let o2: S = o3 * t0;
+        let t12: S = t7 * b.k2_23 * b.k2_32;
+        let o2: S = t3 * b.k2_32;
+        let o3: S = o2 + b.k2_33;
+        let o2: S = o3 * b.k2_25;
         let o3: S = o0 + t12 + o2;
         let o0: S = o3 * b.g;
         let o2: S = o1 * b.L;
         let t12: S = t6 + o2;
         let o3: S = t7 * t12;
         let o1: S = t1 + o3;
-        let t6: S = o1 * t9;
+        let t6: S = o1 * b.k2_23;
         let o2: S = t3 * t12;
         let t7: S = t2 + o2;
-        let t1: S = t7 * t0;
+        let t1: S = t7 * b.k2_25;
         let o3: S = t6 + t1;
         let o1: S = o3 * b.g * b.m_2;
-        let t3: f64 = b.m_2 * t0;
-        let t12: f64 = t0 * t10;
-        let t2: f64 = t3 + t12;
-        let o2: f64 = -(b.g * t2);
-        let t7: f64 = b.m_2 * t9;
-        let t1: f64 = t9 * t10;
-        let t6: f64 = t7 + t1;
-        let o3: f64 = b.g * t6;
         out[0] = o0;
         out[1] = o1;
-        out[2] = S::cst(o2);
-        out[3] = S::cst(o3);
+        out[2] = S::cst(b.k2_37);
+        out[3] = S::cst(b.k2_41);
     }
     /// Kinetic energy ½ q̇ᵀ M(q) q̇ (thesis 3.15).
     pub fn kinetic_energy<S: Scalar>(b: &Bound, q: &[S], qd: &[S]) -> S {
@@ -749,18 +1245,13 @@ pub mod pw {
         let theta2_dot: S = qd[1];
         let x_dot: S = qd[2];
         let y_dot: S = qd[3];
-        let t0: f64 = b.m_H + b.m_1;
         let t1: S = theta1.cos();
         let t2: S = -t1;
-        let t3: S = t2 * t0;
-        let t3: S = t3 + t0;
+        let t3: S = t2 * b.k3_42;
+        let t3: S = t3 + b.k3_42;
         let t3: S = t3 * b.R_1;
-        let t4: f64 = b.L * b.m_H;
-        let o0: f64 = b.m_1 * b.a_1;
-        let t4: f64 = t4 + o0;
-        let t6: f64 = -t4;
-        let t4: S = t1 * t4;
-        let t3: S = t3 + t4 + t6;
+        let t4: S = t1 * b.k3_45;
+        let t3: S = t3 + t4 + b.k3_46;
         let t6: S = t3 * b.R_1;
         let t3: S = theta1.sin();
         let t7: S = theta2.sin();
@@ -774,47 +1265,27 @@ pub mod pw {
         let t12: S = -t12;
         let t10: S = t9 + t10 + t11 + t12;
         let t11: S = t10 * b.R_1;
-        let t12: f64 = -b.L;
-        let t10: f64 = b.a_2 * 0.5;
-        let t10: f64 = t12 + t10;
-        let t10: f64 = b.a_2 * t10;
-        let t13: f64 = b.L * b.a_2;
-        let t14: f64 = -b.a_2;
-        let t12: f64 = b.a_2 + t12;
-        let t15: S = t1 * t12;
-        let t16: f64 = b.L + t14;
-        let t15: S = t15 + t16;
+        let t15: S = t1 * b.k3_53;
+        let t15: S = t15 + b.k3_54;
         let t15: S = t15 * b.R_1;
-        let t17: f64 = b.L * b.L;
-        let t18: f64 = -t17;
-        let t13: f64 = t13 + t18;
-        let t18: S = t15 + t13;
+        let t18: S = t15 + b.k3_57;
         let t15: S = theta2.cos();
         let t18: S = t18 * t15;
-        let t11: S = t11 + t18 + t10 + t17;
+        let t11: S = t11 + t18 + b.k3_50 + b.k3_55;
         let t18: S = t11 * b.m_2;
-        let t11: f64 = b.a_1 * b.a_1;
-        let t11: f64 = b.m_1 * t11;
-        let t19: f64 = b.m_H * t17;
-        let t11: f64 = t11 + t19;
-        let t19: f64 = 0.5 * t11;
-        let t11: S = t6 + t18 + t19;
+        let t11: S = t6 + t18 + b.k3_62;
         let t6: S = theta1_dot * t11;
         let t18: S = x_dot * t4;
-        let t19: S = x_dot * t0;
+        let t19: S = x_dot * b.k3_42;
         let t11: S = t2 * t19;
         let t4: S = y_dot * t3;
-        let t20: S = t4 * t0;
+        let t20: S = t4 * b.k3_42;
         let t11: S = t19 + t11 + t20;
         let t19: S = t11 * b.R_1;
-        let t20: f64 = b.L * (-2.0);
-        let t11: f64 = b.a_2 + t20;
-        let t20: f64 = b.a_2 * t11;
-        let t11: f64 = t17 + t20;
-        let t20: S = theta2_dot * t11;
+        let t20: S = theta2_dot * b.k3_66;
         let t11: S = x_dot * b.L;
         let t21: S = t8 * t11;
-        let t22: S = t8 * t14;
+        let t22: S = t8 * b.k3_52;
         let t9: S = t9 + t22;
         let t9: S = theta2_dot * t9;
         let t2: S = x_dot * t2;
@@ -827,15 +1298,15 @@ pub mod pw {
         let t8: S = -t8;
         let t24: S = y_dot * b.L;
         let t25: S = t7 * t24;
-        let t7: S = y_dot * t7 * t14;
+        let t7: S = y_dot * t7 * b.k3_52;
         let t7: S = t25 + t7;
         let t25: S = t11 + t7;
         let t25: S = t1 * t25;
-        let t13: S = theta2_dot * t13;
-        let t4: S = t4 * t14;
-        let t14: S = theta2_dot * t16;
+        let t13: S = theta2_dot * b.k3_57;
+        let t4: S = t4 * b.k3_52;
+        let t14: S = theta2_dot * b.k3_54;
         let t16: S = theta2_dot * t1;
-        let t12: S = t16 * t12;
+        let t12: S = t16 * b.k3_53;
         let t12: S = t14 + t12;
         let t14: S = t12 * b.R_1;
         let t12: S = -t11;
@@ -847,15 +1318,13 @@ pub mod pw {
         let t23: S = t20 + t21 + t9 + t8 + t25 + t4;
         let t2: S = t23 * b.m_2;
         let t13: S = t24 * b.m_H;
-        let t14: S = y_dot * o0;
+        let t14: S = y_dot * b.k3_44;
         let t1: S = t13 + t14;
         let t4: S = -(t3 * t1);
         let t8: S = t6 + t18 + t19 + t2 + t4;
         let t9: S = theta1_dot * t8;
         let t20: S = t7 * t16;
-        let t25: f64 = 0.5 * t17;
-        let t23: f64 = t10 + t25;
-        let t24: S = theta2_dot * t23;
+        let t24: S = theta2_dot * b.k3_68;
         let o0: S = x_dot * t22;
         let t13: S = t21 + t24 + o0;
         let t14: S = theta2_dot * t13;
@@ -869,8 +1338,8 @@ pub mod pw {
         let t8: S = t15 * t19;
         let t7: S = t20 + t14 + t4 + t8;
         let t17: S = t7 * b.m_2;
-        let t10: S = t1 * t0;
-        let t25: S = t3 * t0;
+        let t10: S = t1 * b.k3_42;
+        let t25: S = t3 * b.k3_42;
         let t23: S = t10 + t25;
         let t22: S = t23 * 0.5;
         let o0: S = t9 + t17 + t22;
@@ -882,16 +1351,11 @@ pub mod pw {
         let theta2: S = q[1];
         let x: S = q[2];
         let y: S = q[3];
-        let t0: f64 = b.m_1 + b.m_2;
-        let t0: f64 = b.m_H + t0;
-        let t1: f64 = b.gamma.sin();
-        let t2: f64 = -t0;
-        let t3: S = theta1 * b.R_1 * t1 * t2;
-        let t4: f64 = b.gamma.cos();
-        let t5: S = y * t0 * t4;
+        let t3: S = theta1 * b.R_1 * b.k4_71 * b.k4_72;
+        let t5: S = y * b.k4_70 * b.k4_73;
         let o0: S = theta1.cos();
-        let t2: S = o0 * t2;
-        let t2: S = t2 + t0;
+        let t2: S = o0 * b.k4_72;
+        let t2: S = t2 + b.k4_70;
         let t2: S = t2 * b.R_1;
         let t7: S = theta2.sin();
         let t7: S = t7 * b.m_2;
@@ -906,19 +1370,17 @@ pub mod pw {
         let t11: S = t11 * b.m_2;
         let t11: S = t11 + b.m_H;
         let t11: S = t11 * b.L;
-        let t12: f64 = b.m_1 * b.a_1;
         let t13: S = t10 * b.m_2 * b.a_2;
-        let t12: S = t13 + t12;
+        let t12: S = t13 + b.k4_74;
         let t13: S = t11 + t12;
         let t11: S = o0 * t13;
         let t13: S = t2 + t9 + t11;
-        let t2: S = t13 * t4;
-        let t9: S = t8 * b.R_1 * t0;
+        let t2: S = t13 * b.k4_73;
+        let t9: S = t8 * b.R_1 * b.k4_70;
         let t11: S = o0 * t7;
-        let t4: f64 = -b.m_H;
         let t13: S = t10 - 1.0;
         let t0: S = t13 * b.m_2;
-        let o0: S = t0 + t4;
+        let o0: S = t0 + b.k4_75;
         let t7: S = o0 * b.L;
         let t10: S = -t12;
         let t13: S = t7 + t10;
@@ -929,7 +1391,7 @@ pub mod pw {
         let t7: S = t4 + o0 + t12;
         let t10: S = -t7;
         let t8: S = t9 + t11 + t0 + t10;
-        let t13: S = t8 * t1;
+        let t13: S = t8 * b.k4_71;
         let t4: S = t3 + t5 + t2 + t13;
         let o0: S = t4 * b.g;
         o0
@@ -946,25 +1408,18 @@ pub mod pw {
         let theta2: S = q[1];
         let theta1_dot: S = qd[0];
         let theta2_dot: S = qd[1];
-        let t0: f64 = b.m_H * (-2.0);
         let t1: S = theta1.cos();
         let t2: S = t1 * 2.0;
         let o1: S = t2 * b.m_H;
-        let t0: S = o1 + t0;
+        let t0: S = o1 + b.k5_76;
         let o1: S = t0 * b.L;
-        let t0: f64 = b.m_H + b.m_1;
-        let t4: f64 = 2.0 * t0;
         let t5: S = t1 * (-2.0);
-        let t6: S = t5 * t0;
-        let t4: S = t6 + t4;
+        let t6: S = t5 * b.k5_77;
+        let t4: S = t6 + b.k5_78;
         let t6: S = t4 * b.R_1;
-        let t4: f64 = b.m_1 * b.a_1;
-        let t7: f64 = (-2.0) * t4;
-        let t2: S = t2 * t4;
-        let t2: S = o1 + t6 + t2 + t7;
+        let t2: S = t2 * b.k5_79;
+        let t2: S = o1 + t6 + t2 + b.k5_80;
         let o1: S = t2 * b.R_1;
-        let t6: f64 = b.a_1 * b.a_1;
-        let t7: f64 = b.m_1 * t6;
         let t2: S = theta2.cos();
         let t6: S = t2 * (-2.0);
         let t6: S = t6 + 2.0;
@@ -991,12 +1446,9 @@ pub mod pw {
         let o0: S = o2 * b.a_2;
         let o2: S = o4 + t5 + o0;
         let t5: S = o2 * b.R_1;
-        let o4: f64 = b.a_2 * b.a_2;
-        let o0: S = t9 + t5 + o4;
+        let o0: S = t9 + t5 + b.k5_83;
         let o2: S = o0 * b.m_2;
-        let t5: f64 = b.L * b.L;
-        let t9: f64 = b.m_H * t5;
-        let o0: S = o1 + o2 + t7 + t9;
+        let o0: S = o1 + o2 + b.k5_82 + b.k5_85;
         let t5: S = -t2;
         let o1: S = t5 + 1.0;
         let t7: S = o1 * b.L;
@@ -1012,48 +1464,39 @@ pub mod pw {
         let t11: S = o2 * b.a_2;
         let t7: S = o1 + t11;
         let t8: S = t7 * b.R_1;
-        let o2: S = t9 + t8 + o4;
+        let o2: S = t9 + t8 + b.k5_83;
         let o1: S = o2 * b.m_2;
-        let t11: f64 = b.a_2 * (-2.0);
-        let t7: f64 = b.L + t11;
-        let t8: f64 = b.L * t7;
-        let t9: f64 = o4 + t8;
-        let o2: f64 = b.m_2 * t9;
-        let t11: f64 = b.gamma.cos();
-        let t7: S = t6 * t11;
-        let t8: S = t7 * t0;
-        let o4: f64 = b.gamma.sin();
-        let t9: f64 = -o4;
-        let t15: f64 = t0 * t9;
-        let t16: S = t1 * o4;
-        let t17: S = t16 * t0;
-        let t8: S = t8 + t17 + t15;
+        let t7: S = t6 * b.k5_91;
+        let t8: S = t7 * b.k5_77;
+        let t16: S = t1 * b.k5_92;
+        let t17: S = t16 * b.k5_77;
+        let t8: S = t8 + t17 + b.k5_94;
         let t15: S = t8 * b.g;
         let t17: S = theta1_dot * theta1_dot;
         let t8: S = t6 * t17;
         let t18: S = t8 * b.L * b.m_H;
-        let o3: S = t8 * t4;
+        let o3: S = t8 * b.k5_79;
         let t18: S = t18 + o3;
         let o3: S = -t18;
         let t18: S = t8 * b.R_1;
-        let t8: S = t18 * t0;
+        let t8: S = t18 * b.k5_77;
         let t0: S = t15 + o3 + t8;
         let t8: S = t0 * b.R_1;
-        let t15: S = t10 * o4;
-        let o3: S = t5 * t11;
+        let t15: S = t10 * b.k5_92;
+        let o3: S = t5 * b.k5_91;
         let t0: S = t15 + o3;
         let t5: S = t6 * t0;
-        let o3: S = t1 * t10 * t11;
+        let o3: S = t1 * t10 * b.k5_91;
         let t0: S = t2 * t16;
         let t0: S = o3 + t0;
         let t20: S = -t0;
         let t5: S = t5 + t20;
         let t20: S = t5 * b.g * b.a_2;
-        let t5: S = t2 * o4;
-        let o4: S = t5 + t9;
+        let t5: S = t2 * b.k5_92;
+        let o4: S = t5 + b.k5_93;
         let t5: S = t1 * o4;
-        let o4: S = t2 * t11;
-        let t11: S = t15 + t11;
+        let o4: S = t2 * b.k5_91;
+        let t11: S = t15 + b.k5_91;
         let t15: S = -t11;
         let t11: S = o4 + t15;
         let t15: S = t6 * t11;
@@ -1071,7 +1514,7 @@ pub mod pw {
         let t25: S = t10 * t23 * b.a_2;
         let t5: S = t5 + t21 + t25;
         let t21: S = t5 * b.L;
-        let t25: S = t7 + t16 + t9;
+        let t25: S = t7 + t16 + b.k5_93;
         let t5: S = t25 * b.g;
         let t25: S = theta1_dot + t15;
         let t15: S = theta1_dot * t25;
@@ -1103,14 +1546,14 @@ pub mod pw {
         let t24: S = t16 * b.m_H;
         let t2: S = t22 + t24;
         let t1: S = t2 * b.L * b.g;
-        let t5: S = t7 * t4;
-        let t18: S = t16 * t4;
+        let t5: S = t7 * b.k5_79;
+        let t18: S = t16 * b.k5_79;
         let t25: S = t5 + t18;
         let t11: S = t25 * b.g;
         let t15: S = t1 + t11;
         let t21: S = -t15;
         let o3: S = t8 + t23 + t21;
-        let t22: S = t10 * t9;
+        let t22: S = t10 * b.k5_93;
         let t24: S = o4 + t22;
         let t2: S = t6 * t24;
         let t7: S = t0 + t2;
@@ -1130,7 +1573,7 @@ pub mod pw {
         m_out[0] = o0;
         m_out[1] = o1;
         m_out[2] = o1;
-        m_out[3] = S::cst(o2);
+        m_out[3] = S::cst(b.k5_90);
         h_out[0] = o3;
         h_out[1] = o4;
     }
@@ -1216,9 +1659,7 @@ pub mod pw {
         let t7: S = t6 * t5;
         let t9: S = t3 + t7;
         let t3: S = t9 * b.R_2;
-        let t7: f64 = -b.R_1;
-        let t9: f64 = b.L + t7;
-        let t9: S = t4 * t9;
+        let t9: S = t4 * b.k10_96;
         let t10: S = t5 * b.R_2;
         let t10: S = t10 + b.L;
         let t10: S = -t10;
@@ -1229,7 +1670,7 @@ pub mod pw {
         let t9: S = t3 * b.R_1;
         let o3: S = t6 * t6;
         let t4: S = -(o3 * b.R_2);
-        let t3: S = t8 * t7;
+        let t3: S = t8 * b.k10_95;
         let t6: S = t3 + b.R_1;
         let o3: S = -t6;
         let t7: S = o3 + b.L;
@@ -1254,9 +1695,7 @@ pub mod pw {
         let o8: S = o9 * o9;
         let o8: S = o8 - 1.0;
         let o8: S = o8 * b.R_2;
-        let o13: f64 = -b.R_1;
-        let o13: f64 = b.L + o13;
-        let o13: S = t3 * o13;
+        let o13: S = t3 * b.k11_98;
         let o12: S = o9 * b.R_2;
         let t8: S = o12 + b.L;
         let t8: S = -t8;
@@ -1314,15 +1753,13 @@ pub mod pw {
         let x: S = q[2];
         let y: S = q[3];
         let o0: S = theta1 * b.R_1;
-        let t1: f64 = -b.R_1;
-        let o1: f64 = b.L + t1;
         let t3: S = theta1.sin();
-        let o1: S = t3 * o1;
+        let o1: S = t3 * b.k12_100;
         let o0: S = x + o0 + o1;
         let o1: S = t3 * t3;
         let t3: S = o1 * b.R_1;
         let o1: S = theta1.cos();
-        let t1: S = o1 * t1;
+        let t1: S = o1 * b.k12_99;
         let t1: S = t1 + b.R_1;
         let t1: S = -t1;
         let t1: S = t1 + b.L;
@@ -1455,9 +1892,7 @@ pub mod pw {
         let t2: S = t6 + t4;
         let t4: S = t2 * b.R_2;
         let t6: S = t3 * t4;
-        let t7: f64 = -b.R_1;
-        let t8: f64 = b.L + t7;
-        let t8: S = t1 * t8;
+        let t8: S = t1 * b.k18_102;
         let t4: S = t4 + b.L;
         let t4: S = -t4;
         let t4: S = t4 + b.R_2;
@@ -1467,7 +1902,7 @@ pub mod pw {
         let t8: S = t6 * b.R_1;
         let o1: S = t3 * t3;
         let t1: S = -(o1 * b.R_2);
-        let t6: S = t5 * t7;
+        let t6: S = t5 * b.k18_101;
         let t3: S = t6 + b.R_1;
         let o1: S = -t3;
         let t7: S = o1 + b.L;
@@ -1489,9 +1924,7 @@ pub mod pw {
         let o1: S = o1 + o0;
         let o0: S = o1 * o1;
         let o0: S = o0 * b.R_2;
-        let o5: f64 = -b.R_1;
-        let o5: f64 = b.L + o5;
-        let o5: S = t3 * o5;
+        let o5: S = t3 * b.k19_104;
         let o4: S = o1 * b.R_2;
         let t8: S = o4 + b.L;
         let t8: S = -t8;
@@ -1606,15 +2039,13 @@ pub mod pw {
         let x: S = q[2];
         let y: S = q[3];
         let o0: S = theta1 * b.R_1;
-        let t1: f64 = -b.R_1;
-        let o1: f64 = b.a_1 + t1;
         let t3: S = theta1.sin();
-        let o1: S = t3 * o1;
+        let o1: S = t3 * b.k21_106;
         let o0: S = x + o0 + o1;
         let o1: S = t3 * t3;
         let t3: S = o1 * b.R_1;
         let o1: S = theta1.cos();
-        let t1: S = o1 * t1;
+        let t1: S = o1 * b.k21_105;
         let t1: S = t1 + b.R_1;
         let t1: S = -t1;
         let t1: S = t1 + b.a_1;
@@ -1688,27 +2119,23 @@ pub mod pw {
         let x: S = q[2];
         let y: S = q[3];
         let t0: S = theta1 * b.R_1;
-        let o1: f64 = -b.R_1;
-        let t2: f64 = b.L + o1;
         let t3: S = theta1.sin();
-        let t2: S = t3 * t2;
-        let t4: f64 = -b.L;
-        let t4: f64 = b.a_2 + t4;
+        let t2: S = t3 * b.k24_108;
         let t5: S = theta2.cos();
         let o0: S = t3 * t5;
         let t7: S = theta2.sin();
         let t8: S = theta1.cos();
         let t9: S = t7 * t8;
         let o0: S = o0 + t9;
-        let t9: S = o0 * t4;
+        let t9: S = o0 * b.k24_110;
         let o0: S = x + t0 + t2 + t9;
         let t0: S = t3 * t3;
         let t2: S = t0 * b.R_1;
         let t9: S = -(t3 * t7);
         let t0: S = t5 * t8;
         let t3: S = t9 + t0;
-        let t7: S = t3 * t4;
-        let t5: S = t8 * o1;
+        let t7: S = t3 * b.k24_110;
+        let t5: S = t8 * b.k24_107;
         let t0: S = t5 + b.R_1;
         let t9: S = -t0;
         let t3: S = t9 + b.L;
@@ -1720,26 +2147,22 @@ pub mod pw {
     pub fn point_leg_2_mass_jacobian<S: Scalar>(b: &Bound, q: &[S], out: &mut [S]) {
         let theta1: S = q[0];
         let theta2: S = q[1];
-        let o4: f64 = -b.R_1;
-        let o4: f64 = b.L + o4;
         let t1: S = theta1.cos();
-        let o4: S = t1 * o4;
-        let t2: f64 = -b.L;
-        let t2: f64 = b.a_2 + t2;
+        let o4: S = t1 * b.k25_112;
         let o5: S = theta1.sin();
         let t4: S = theta2.sin();
         let o0: S = -(o5 * t4);
         let t6: S = theta2.cos();
         let o1: S = t1 * t6;
         let o0: S = o0 + o1;
-        let o1: S = o0 * t2;
+        let o1: S = o0 * b.k25_114;
         let o0: S = o4 + o1 + b.R_1;
         let o4: S = t1 * b.R_1;
         let t8: S = o5 * o4;
         let t6: S = o5 * t6;
         let t1: S = t1 * t4;
         let t4: S = t6 + t1;
-        let t1: S = t4 * t2;
+        let t1: S = t4 * b.k25_114;
         let t6: S = -o4;
         let t2: S = t6 + b.R_1;
         let t4: S = -t2;
@@ -1775,14 +2198,12 @@ pub mod pw {
         let t0: S = theta1.sin();
         let t1: S = theta1.cos();
         let o0: S = t0 * t1 * b.R_1;
-        let t3: f64 = -b.L;
-        let t3: f64 = b.a_2 + t3;
         let t4: S = theta2.cos();
         let t5: S = t0 * t4;
         let t6: S = theta2.sin();
         let t7: S = t1 * t6;
         let t5: S = t5 + t7;
-        let t7: S = t5 * t3;
+        let t7: S = t5 * b.k26_116;
         let t5: S = -t1;
         let t8: S = t5 * b.R_1;
         let t8: S = t8 + b.R_1;
@@ -1807,7 +2228,7 @@ pub mod pw {
         let t10: S = t0 * t6;
         let t1: S = t4 * t5;
         let t7: S = t10 + t1;
-        let t0: S = t7 * t3;
+        let t0: S = t7 * b.k26_116;
         let t6: S = t5 * t8;
         let t4: S = o1 + t0 + t6;
         let t1: S = theta1_dot * t4;
@@ -1826,8 +2247,6 @@ pub mod pw {
         let theta2: S = q[1];
         let x: S = q[2];
         let y: S = q[3];
-        let t0: f64 = b.m_H + b.m_1 + b.m_2;
-        let t0: f64 = 1.0 / t0;
         let t1: S = theta1 * b.R_1;
         let t2: S = theta1.sin();
         let t3: S = theta1.cos();
@@ -1846,18 +2265,16 @@ pub mod pw {
         let t8: S = t2 * t4;
         let t1: S = x + t1 + t8;
         let t8: S = t1 * b.m_1;
-        let t1: f64 = -b.L;
-        let t1: f64 = b.a_2 + t1;
         let t9: S = theta2.cos();
         let o0: S = t2 * t9;
         let t11: S = theta2.sin();
         let t12: S = t3 * t11;
         let o0: S = o0 + t12;
-        let t12: S = o0 * t1;
+        let t12: S = o0 * b.k27_120;
         let o0: S = o1 + t12;
         let o1: S = o0 * b.m_2;
         let t12: S = t5 + t8 + o1;
-        let o0: S = t12 * t0;
+        let o0: S = t12 * b.k27_118;
         let t5: S = t2 * t2;
         let o1: S = t5 * b.R_1;
         let t8: S = t3 * t6;
@@ -1870,31 +2287,24 @@ pub mod pw {
         let o1: S = -(t2 * t11);
         let t12: S = t3 * t9;
         let t8: S = o1 + t12;
-        let t2: S = t8 * t1;
+        let t2: S = t8 * b.k27_120;
         let t11: S = t5 + t2;
         let t3: S = t11 * b.m_2;
         let t9: S = t6 + t4 + t3;
-        let o1: S = t9 * t0;
+        let o1: S = t9 * b.k27_118;
         out[0] = o0;
         out[1] = o1;
     }
     pub fn point_com_jacobian<S: Scalar>(b: &Bound, q: &[S], out: &mut [S]) {
         let theta1: S = q[0];
         let theta2: S = q[1];
-        let t0: f64 = b.m_H + b.m_1 + b.m_2;
-        let t0: f64 = 1.0 / t0;
-        let o0: f64 = -b.R_1;
-        let t2: f64 = b.L + o0;
         let t3: S = theta1.cos();
-        let t2: S = t3 * t2;
+        let t2: S = t3 * b.k28_124;
         let t2: S = t2 + b.R_1;
         let o1: S = t2 * b.m_H;
-        let o0: f64 = b.a_1 + o0;
-        let o0: S = t3 * o0;
+        let o0: S = t3 * b.k28_125;
         let o0: S = o0 + b.R_1;
         let o0: S = o0 * b.m_1;
-        let t5: f64 = -b.L;
-        let t5: f64 = b.a_2 + t5;
         let t6: S = theta1.sin();
         let t7: S = theta2.sin();
         let t8: S = -t6;
@@ -1902,13 +2312,12 @@ pub mod pw {
         let o5: S = theta2.cos();
         let t11: S = t3 * o5;
         let o4: S = o4 + t11;
-        let t11: S = o4 * t5;
+        let t11: S = o4 * b.k28_127;
         let o4: S = t2 + t11;
         let t2: S = o4 * b.m_2;
         let o4: S = o1 + o0 + t2;
-        let o0: S = o4 * t0;
-        let t2: f64 = b.m_2 * t0;
-        let o1: S = t11 * t2;
+        let o0: S = o4 * b.k28_122;
+        let o1: S = t11 * b.k28_128;
         let o4: S = t3 * b.R_1;
         let t11: S = t6 * o4;
         let o4: S = -o4;
@@ -1925,15 +2334,15 @@ pub mod pw {
         let o4: S = t6 * o5;
         let o5: S = t3 * t7;
         let t3: S = o4 + o5;
-        let t7: S = t3 * t5;
+        let t7: S = t3 * b.k28_127;
         let o4: S = t6 * t12;
         let o5: S = t7 + o4;
         let t3: S = -o5;
         let t5: S = t11 + t3;
         let t6: S = t5 * b.m_2;
         let t12: S = t13 + t8 + t6;
-        let o4: S = t12 * t0;
-        let o5: S = -(t7 * t2);
+        let o4: S = t12 * b.k28_122;
+        let o5: S = -(t7 * b.k28_128);
         let o2: f64 = 1.0;
         let o3: f64 = 0.0;
         let o6: f64 = 0.0;
@@ -1952,8 +2361,6 @@ pub mod pw {
         let theta2: S = q[1];
         let theta1_dot: S = qd[0];
         let theta2_dot: S = qd[1];
-        let t0: f64 = b.m_H + b.m_1 + b.m_2;
-        let t0: f64 = 1.0 / t0;
         let t1: S = theta1.sin();
         let t2: S = theta1.cos();
         let t3: S = t1 * t2 * b.R_1;
@@ -1970,25 +2377,22 @@ pub mod pw {
         let t9: S = -(t1 * t5);
         let t9: S = t3 + t9;
         let t9: S = t9 * b.m_1;
-        let t10: f64 = -b.L;
-        let t10: f64 = b.a_2 + t10;
         let t11: S = theta2.cos();
         let o0: S = t1 * t11;
         let o1: S = theta2.sin();
         let t14: S = t2 * o1;
         let o0: S = o0 + t14;
-        let t14: S = o0 * t10;
+        let t14: S = o0 * b.k29_132;
         let t7: S = t7 + t14;
         let t14: S = -t7;
         let t7: S = t3 + t14;
         let t3: S = t7 * b.m_2;
         let t14: S = t8 + t9 + t3;
-        let t7: S = theta1_dot * t0;
+        let t7: S = theta1_dot * b.k29_130;
         let t3: S = t14 * t7;
-        let t8: f64 = t0 * t10;
         let t9: S = o0 * b.m_2;
         let t14: S = -theta2_dot;
-        let t0: S = t9 * t8;
+        let t0: S = t9 * b.k29_133;
         let o0: S = t14 * t0;
         let t9: S = t3 + o0;
         let t3: S = theta1_dot * t9;
@@ -2008,13 +2412,13 @@ pub mod pw {
         let t5: S = t1 * o1;
         let t0: S = t4 * t11;
         let t14: S = t5 + t0;
-        let t6: S = t14 * t10;
+        let t6: S = t14 * b.k29_132;
         let t1: S = t9 + t6;
         let o1: S = t1 * b.m_2;
         let t4: S = t2 + t3 + o1;
         let t11: S = t7 * t4;
         let t0: S = t14 * b.m_2;
-        let t5: S = t0 * t8;
+        let t5: S = t0 * b.k29_133;
         let t10: S = theta2_dot * t5;
         let t6: S = t11 + t10;
         let t9: S = theta1_dot * t6;

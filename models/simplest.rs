@@ -155,14 +155,127 @@ pub mod simplest {
         pub gamma: f64,
         ///foot mass over hip mass (the model is the limit beta -> 0) [1]
         pub beta: f64,
+        #[doc(hidden)]
+        pub k0_0: f64,
+        #[doc(hidden)]
+        pub k0_1: f64,
+        #[doc(hidden)]
+        pub k2_2: f64,
+        #[doc(hidden)]
+        pub k2_3: f64,
+        #[doc(hidden)]
+        pub k2_4: f64,
+        #[doc(hidden)]
+        pub k2_5: f64,
+        #[doc(hidden)]
+        pub k2_6: f64,
+        #[doc(hidden)]
+        pub k2_7: f64,
+        #[doc(hidden)]
+        pub k2_8: f64,
+        #[doc(hidden)]
+        pub k2_9: f64,
+        #[doc(hidden)]
+        pub k4_10: f64,
+        #[doc(hidden)]
+        pub k4_11: f64,
+        #[doc(hidden)]
+        pub k5_12: f64,
+        #[doc(hidden)]
+        pub k5_13: f64,
+        #[doc(hidden)]
+        pub k21_14: f64,
+        #[doc(hidden)]
+        pub k21_15: f64,
+        #[doc(hidden)]
+        pub k21_16: f64,
+        #[doc(hidden)]
+        pub k21_17: f64,
+        #[doc(hidden)]
+        pub k22_18: f64,
+        #[doc(hidden)]
+        pub k22_19: f64,
+        #[doc(hidden)]
+        pub k22_20: f64,
+        #[doc(hidden)]
+        pub k22_21: f64,
+        #[doc(hidden)]
+        pub k22_22: f64,
+        #[doc(hidden)]
+        pub k23_23: f64,
+        #[doc(hidden)]
+        pub k23_24: f64,
+        #[doc(hidden)]
+        pub k23_25: f64,
+        #[doc(hidden)]
+        pub k23_26: f64,
     }
     impl Bound {
-        /// Binds raw parameters (in `INFO.parameters` order) to a leg assignment.
+        /// Binds raw parameters (in `INFO.parameters` order) to a leg assignment, and
+        /// precomputes the parameter-only subexpressions of the equations (`k*` fields).
         pub fn new(p: &[f64], legs: LegAssignment) -> Bound {
             assert_eq!(p.len(), NP, "expected {} parameter values", NP);
             let gamma = p[0];
             let beta = p[1];
-            Bound { gamma, beta }
+            let mut b = Bound {
+                gamma,
+                beta,
+                k0_0: 0.0,
+                k0_1: 0.0,
+                k2_2: 0.0,
+                k2_3: 0.0,
+                k2_4: 0.0,
+                k2_5: 0.0,
+                k2_6: 0.0,
+                k2_7: 0.0,
+                k2_8: 0.0,
+                k2_9: 0.0,
+                k4_10: 0.0,
+                k4_11: 0.0,
+                k5_12: 0.0,
+                k5_13: 0.0,
+                k21_14: 0.0,
+                k21_15: 0.0,
+                k21_16: 0.0,
+                k21_17: 0.0,
+                k22_18: 0.0,
+                k22_19: 0.0,
+                k22_20: 0.0,
+                k22_21: 0.0,
+                k22_22: 0.0,
+                k23_23: 0.0,
+                k23_24: 0.0,
+                k23_25: 0.0,
+                k23_26: 0.0,
+            };
+            b.k0_0 = b.beta * 2.0;
+            b.k0_1 = 1.0 + b.k0_0;
+            b.k2_2 = b.gamma.cos();
+            b.k2_3 = b.beta * b.k2_2;
+            b.k2_4 = b.gamma.sin();
+            b.k2_5 = b.beta * (-2.0);
+            b.k2_6 = b.k2_5 - 1.0;
+            b.k2_7 = b.k2_4 * b.k2_6;
+            b.k2_8 = 2.0 * b.k2_3;
+            b.k2_9 = b.k2_2 + b.k2_8;
+            b.k4_10 = b.gamma.sin();
+            b.k4_11 = b.gamma.cos();
+            b.k5_12 = b.gamma.cos();
+            b.k5_13 = b.gamma.sin();
+            b.k21_14 = b.beta * 2.0;
+            b.k21_15 = 1.0 + b.k21_14;
+            b.k21_16 = 1.0 / b.k21_15;
+            b.k21_17 = b.beta + 1.0;
+            b.k22_18 = b.beta * 2.0;
+            b.k22_19 = 1.0 + b.k22_18;
+            b.k22_20 = 1.0 / b.k22_19;
+            b.k22_21 = -b.k22_20;
+            b.k22_22 = b.beta * b.k22_21;
+            b.k23_23 = b.beta * 2.0;
+            b.k23_24 = 1.0 + b.k23_23;
+            b.k23_25 = 1.0 / b.k23_24;
+            b.k23_26 = b.beta * b.k23_25;
+            b
         }
     }
     /// Mass matrix M(q), row-major `nq × nq` (thesis 3.17).
@@ -196,11 +309,9 @@ pub mod simplest {
         let o5: S = -o6;
         let t7: S = -(t0 * o7);
         let o6: S = t5 + t7;
-        let t0: f64 = b.beta * 2.0;
-        let o7: f64 = 1.0 + t0;
         let o4: f64 = b.beta;
         let o8: f64 = 0.0;
-        let o9: f64 = o7;
+        let o9: f64 = b.k0_1;
         out[0] = o0;
         out[1] = o1;
         out[4] = o1;
@@ -213,7 +324,7 @@ pub mod simplest {
         out[9] = o5;
         out[7] = o6;
         out[13] = o6;
-        out[10] = S::cst(o7);
+        out[10] = S::cst(b.k0_1);
         out[11] = S::cst(o8);
         out[14] = S::cst(o8);
         out[15] = S::cst(o9);
@@ -301,9 +412,7 @@ pub mod simplest {
         let t0: S = phi.cos();
         let o3: S = t0 - 1.0;
         let t2: S = theta.sin();
-        let t3: f64 = b.gamma.cos();
-        let t4: f64 = b.beta * t3;
-        let o2: S = t2 * t4;
+        let o2: S = t2 * b.k2_3;
         let o3: S = o3 * o2;
         let t6: S = -t0;
         let t7: S = t6 + 1.0;
@@ -311,29 +420,23 @@ pub mod simplest {
         let t9: S = o0 * b.beta;
         let t7: S = t7 * t9;
         let t7: S = o0 + t7;
-        let t10: f64 = b.gamma.sin();
-        let t7: S = t7 * t10;
-        let o1: S = t2 * t3;
-        let t2: S = t2 * b.beta * t10;
-        let o0: S = o0 * t4;
+        let t7: S = t7 * b.k2_4;
+        let o1: S = t2 * b.k2_2;
+        let t2: S = t2 * b.beta * b.k2_4;
+        let o0: S = o0 * b.k2_3;
         let t2: S = t2 + o0;
         let o0: S = phi.sin();
         let t2: S = t2 * o0;
         let o0: S = o1 + t2;
         let o1: S = -o0;
         let o0: S = o3 + t7 + o1;
-        let o3: S = t0 * t9 * t10;
+        let o3: S = t0 * t9 * b.k2_4;
         let t7: S = o2 * t6;
         let o1: S = t2 + o3 + t7;
-        let t0: f64 = b.beta * (-2.0);
-        let t9: f64 = t0 - 1.0;
-        let o2: f64 = t10 * t9;
-        let t6: f64 = 2.0 * t4;
-        let o3: f64 = t3 + t6;
         out[0] = o0;
         out[1] = o1;
-        out[2] = S::cst(o2);
-        out[3] = S::cst(o3);
+        out[2] = S::cst(b.k2_7);
+        out[3] = S::cst(b.k2_9);
     }
     /// Kinetic energy ½ q̇ᵀ M(q) q̇ (thesis 3.15).
     pub fn kinetic_energy<S: Scalar>(b: &Bound, q: &[S], qd: &[S]) -> S {
@@ -407,19 +510,17 @@ pub mod simplest {
         let t5: S = theta.sin();
         let t6: S = t4 * t5;
         let t0: S = t0 + t3 + t6;
-        let t3: f64 = b.gamma.sin();
-        let t6: S = t0 * b.beta * t3;
+        let t6: S = t0 * b.beta * b.k4_10;
         let t0: S = -x;
         let t0: S = t5 + t0;
-        let t0: S = t0 * t3;
+        let t0: S = t0 * b.k4_10;
         let t3: S = y * 2.0;
         let o0: S = -(o0 * t5);
         let t5: S = t2 * t4;
         let t4: S = t3 + o0 + t5;
         let o0: S = t4 * b.beta;
         let t3: S = y + t2 + o0;
-        let t5: f64 = b.gamma.cos();
-        let t4: S = t3 * t5;
+        let t4: S = t3 * b.k4_11;
         let o0: S = t6 + t0 + t4;
         o0
     }
@@ -443,18 +544,16 @@ pub mod simplest {
         let t2: S = t0 - 1.0;
         let o1: S = t2 * b.beta;
         let t4: S = theta.sin();
-        let t5: f64 = b.gamma.cos();
-        let t6: S = t4 * t5;
+        let t6: S = t4 * b.k5_12;
         let t2: S = t2 * t6;
         let o4: S = -t0;
         let o3: S = o4 + 1.0;
-        let t9: f64 = b.gamma.sin();
         let t10: S = theta.cos();
-        let t11: S = t10 * t9;
+        let t11: S = t10 * b.k5_13;
         let o3: S = o3 * t11;
         let t12: S = theta_dot * phi_dot * 2.0;
-        let t4: S = t4 * t9;
-        let t9: S = t10 * t5;
+        let t4: S = t4 * b.k5_13;
+        let t9: S = t10 * b.k5_12;
         let t5: S = phi_dot * phi_dot;
         let t10: S = t4 + t9;
         let t4: S = t5 + t10;
@@ -784,11 +883,7 @@ pub mod simplest {
         let phi: S = q[1];
         let x: S = q[2];
         let y: S = q[3];
-        let t0: f64 = b.beta * 2.0;
-        let t0: f64 = 1.0 + t0;
-        let t0: f64 = 1.0 / t0;
-        let t1: f64 = b.beta + 1.0;
-        let t1: S = x * t1;
+        let t1: S = x * b.k21_17;
         let t2: S = phi.sin();
         let t3: S = theta.cos();
         let o0: S = -(t2 * t3);
@@ -800,7 +895,7 @@ pub mod simplest {
         let t6: S = o0 * b.beta;
         let o0: S = -t7;
         let t1: S = t1 + t6 + o0;
-        let o0: S = t1 * t0;
+        let o0: S = t1 * b.k21_16;
         let t6: S = y * 2.0;
         let t1: S = t2 * t7;
         let t2: S = t3 * o1;
@@ -809,16 +904,13 @@ pub mod simplest {
         let t1: S = t3 + t6 + o1;
         let t2: S = t1 * b.beta;
         let t7: S = y + t3 + t2;
-        let o1: S = t7 * t0;
+        let o1: S = t7 * b.k21_16;
         out[0] = o0;
         out[1] = o1;
     }
     pub fn point_com_jacobian<S: Scalar>(b: &Bound, q: &[S], out: &mut [S]) {
         let theta: S = q[0];
         let phi: S = q[1];
-        let t0: f64 = b.beta * 2.0;
-        let t0: f64 = 1.0 + t0;
-        let t0: f64 = 1.0 / t0;
         let o4: S = theta.sin();
         let t2: S = phi.sin();
         let o1: S = o4 * t2;
@@ -830,20 +922,18 @@ pub mod simplest {
         let o0: S = o5 + o1;
         let o0: S = o0 * b.beta;
         let o5: S = o5 + o0;
-        let o0: S = o5 * t0;
-        let o5: f64 = -t0;
-        let t0: f64 = b.beta * o5;
-        let o1: S = o1 * t0;
+        let o0: S = o5 * b.k22_20;
+        let o1: S = o1 * b.k22_22;
         let t6: S = o4 * t6;
         let t8: S = -t6;
         let t2: S = t2 * t4;
         let t4: S = o4 + t8 + t2;
         let t8: S = t4 * b.beta;
         let t4: S = o4 + t8;
-        let o4: S = t4 * o5;
+        let o4: S = t4 * b.k22_21;
         let t8: S = -t2;
         let t4: S = t6 + t8;
-        let o5: S = t4 * t0;
+        let o5: S = t4 * b.k22_22;
         let o2: f64 = 1.0;
         let o3: f64 = 0.0;
         let o6: f64 = 0.0;
@@ -862,9 +952,6 @@ pub mod simplest {
         let phi: S = q[1];
         let theta_dot: S = qd[0];
         let phi_dot: S = qd[1];
-        let t0: f64 = b.beta * 2.0;
-        let t0: f64 = 1.0 + t0;
-        let t0: f64 = 1.0 / t0;
         let t1: S = theta.sin();
         let o1: S = phi.cos();
         let t3: S = t1 * o1;
@@ -876,16 +963,15 @@ pub mod simplest {
         let t8: S = t1 + t4;
         let t8: S = t8 * b.beta;
         let t8: S = t1 + t8;
-        let t9: S = theta_dot * t0;
+        let t9: S = theta_dot * b.k23_25;
         let t8: S = t8 * t9;
         let o0: S = -o0;
         let t3: S = t3 + o0;
-        let o0: f64 = b.beta * t0;
-        let t0: S = phi_dot * o0;
+        let t0: S = phi_dot * b.k23_26;
         let t10: S = t3 * t0;
         let t8: S = t8 + t10;
         let t10: S = theta_dot * t8;
-        let t8: S = theta_dot * o0;
+        let t8: S = theta_dot * b.k23_26;
         let o0: S = t3 * t8;
         let t3: S = t4 * t0;
         let t4: S = o0 + t3;

@@ -4,6 +4,7 @@
 //! committed copies in `models/` without the `derive` feature) and live in [`models`].
 
 pub mod app;
+pub mod bench;
 pub mod commands;
 pub mod units;
 

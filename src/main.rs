@@ -56,6 +56,14 @@ enum Command {
         #[arg(long, default_value_t = 500)]
         attempts: usize,
     },
+    /// Time the step map (with ratios to one evaluation of the equations, measured in the same run).
+    Bench {
+        #[command(flatten)]
+        model: ModelArgs,
+        /// Calls per timing block.
+        #[arg(long, default_value_t = 200)]
+        reps: usize,
+    },
     /// Simulate N steps from the spec's initial state.
     Simulate {
         #[command(flatten)]
@@ -141,6 +149,10 @@ fn run(cli: Cli) -> Result<(), AppError> {
             let name = app::resolve_spec(&model.spec)?;
             let opts = walk_options(&model, &search, seed, attempts)?;
             commands::walk(name, &model.set, &opts, json, &mut out)?;
+        }
+        Command::Bench { model, reps } => {
+            let name = app::resolve_spec(&model.spec)?;
+            gaitlab::bench::bench(name, &model.set, model.tol, reps, &mut out)?;
         }
         Command::Simulate {
             model,

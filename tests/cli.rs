@@ -3,45 +3,109 @@
 use std::process::Command;
 
 fn gaitlab(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_gaitlab")).args(args).current_dir(env!("CARGO_MANIFEST_DIR")).output().unwrap();
-    (out.status.code().unwrap_or(-1), String::from_utf8(out.stdout).unwrap(), String::from_utf8(out.stderr).unwrap())
+    let out = Command::new(env!("CARGO_BIN_EXE_gaitlab"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8(out.stdout).unwrap(),
+        String::from_utf8(out.stderr).unwrap(),
+    )
 }
 
 #[test]
 fn walk_json_is_one_object_with_the_documented_keys() {
     let (code, out, err) = gaitlab(&["walk", "specs/pw.toml", "--json"]);
     assert_eq!(code, 0, "{err}");
-    let v: serde_json::Value = serde_json::from_str(&out).expect("stdout is exactly one JSON document");
+    let v: serde_json::Value =
+        serde_json::from_str(&out).expect("stdout is exactly one JSON document");
     let o = v.as_object().unwrap();
     let keys: Vec<&str> = o.keys().map(|k| k.as_str()).collect();
-    assert_eq!(keys, ["model", "parameters", "period", "stable", "floquet", "fixed_point", "steps"]);
+    assert_eq!(
+        keys,
+        [
+            "model",
+            "parameters",
+            "period",
+            "stable",
+            "floquet",
+            "fixed_point",
+            "steps"
+        ]
+    );
     assert_eq!(o["model"], "pw");
-    let params: Vec<&str> = o["parameters"].as_object().unwrap().keys().map(|k| k.as_str()).collect();
-    assert_eq!(params, ["L", "M", "mu_A", "mu_B", "beta_A", "beta_B", "R_A", "R_B", "gamma", "g"]);
+    let params: Vec<&str> = o["parameters"]
+        .as_object()
+        .unwrap()
+        .keys()
+        .map(|k| k.as_str())
+        .collect();
+    assert_eq!(
+        params,
+        [
+            "L", "M", "mu_A", "mu_B", "beta_A", "beta_B", "R_A", "R_B", "gamma", "g"
+        ]
+    );
     assert_eq!(o["parameters"]["M"], 80.0);
     assert_eq!(o["period"], 1);
     assert_eq!(o["stable"], true);
     for m in o["floquet"].as_array().unwrap() {
         assert_eq!(m.as_array().unwrap().len(), 2);
     }
-    let fp: Vec<&str> = o["fixed_point"].as_object().unwrap().keys().map(|k| k.as_str()).collect();
+    let fp: Vec<&str> = o["fixed_point"]
+        .as_object()
+        .unwrap()
+        .keys()
+        .map(|k| k.as_str())
+        .collect();
     assert_eq!(fp, ["theta1", "theta2", "theta1_dot", "theta2_dot"]);
     let steps = o["steps"].as_array().unwrap();
     assert_eq!(steps.len(), 2);
     for (s, leg) in steps.iter().zip(["A", "B"]) {
         let keys: Vec<&str> = s.as_object().unwrap().keys().map(|k| k.as_str()).collect();
-        assert_eq!(keys, ["stance_leg", "interleg_angle", "step_time", "stance_time", "step_length", "speed", "energy_loss_fraction"]);
+        assert_eq!(
+            keys,
+            [
+                "stance_leg",
+                "interleg_angle",
+                "step_time",
+                "stance_time",
+                "step_length",
+                "speed",
+                "energy_loss_fraction"
+            ]
+        );
         assert_eq!(s["stance_leg"], leg);
-        let (len, t, v) = (s["step_length"].as_f64().unwrap(), s["step_time"].as_f64().unwrap(), s["speed"].as_f64().unwrap());
-        assert!((v - len / t).abs() < 1e-12, "speed = step length / step time");
-        assert!(s["energy_loss_fraction"].as_f64().unwrap() > 0.0 && s["energy_loss_fraction"].as_f64().unwrap() < 1.0);
+        let (len, t, v) = (
+            s["step_length"].as_f64().unwrap(),
+            s["step_time"].as_f64().unwrap(),
+            s["speed"].as_f64().unwrap(),
+        );
+        assert!(
+            (v - len / t).abs() < 1e-12,
+            "speed = step length / step time"
+        );
+        assert!(
+            s["energy_loss_fraction"].as_f64().unwrap() > 0.0
+                && s["energy_loss_fraction"].as_f64().unwrap() < 1.0
+        );
     }
 }
 
 #[test]
 fn set_accepts_units_and_unequal_legs_give_a_two_step_gait() {
     let (_, a, _) = gaitlab(&["walk", "pw", "--json"]);
-    let (code, b, err) = gaitlab(&["walk", "pw", "--json", "--set", "gamma=2deg", "--set", "L=100cm"]);
+    let (code, b, err) = gaitlab(&[
+        "walk",
+        "pw",
+        "--json",
+        "--set",
+        "gamma=2deg",
+        "--set",
+        "L=100cm",
+    ]);
     assert_eq!(code, 0, "{err}");
     assert_eq!(a, b, "2 deg and 100 cm are the defaults");
     let (code, out, err) = gaitlab(&["walk", "pw", "--json", "--set", "mu_B=4.5"]);
@@ -55,19 +119,34 @@ fn set_accepts_units_and_unequal_legs_give_a_two_step_gait() {
 fn bad_input_fails_clearly() {
     let (code, _, err) = gaitlab(&["walk", "pw", "--set", "mu_C=3"]);
     assert_eq!(code, 2);
-    assert!(err.contains("no parameter `mu_C`") && err.contains("mu_A"), "{err}");
+    assert!(
+        err.contains("no parameter `mu_C`") && err.contains("mu_A"),
+        "{err}"
+    );
     let (code, _, err) = gaitlab(&["walk", "pw", "--set", "M=-5"]);
     assert_eq!(code, 2);
-    assert!(err.contains("total mass must be positive") && err.contains("M = -5"), "{err}");
+    assert!(
+        err.contains("total mass must be positive") && err.contains("M = -5"),
+        "{err}"
+    );
     let (code, _, err) = gaitlab(&["walk", "pw", "--set", "R_B=1.5"]);
     assert_eq!(code, 2);
-    assert!(err.contains("R_B = 1.5") && err.contains("smaller than the leg length"), "{err}");
+    assert!(
+        err.contains("R_B = 1.5") && err.contains("smaller than the leg length"),
+        "{err}"
+    );
     let (code, _, err) = gaitlab(&["walk", "pw", "--set", "gamma=2kg"]);
     assert_eq!(code, 2);
-    assert!(err.contains("gamma") && err.contains("not a unit of angle"), "{err}");
+    assert!(
+        err.contains("gamma") && err.contains("not a unit of angle"),
+        "{err}"
+    );
     let (code, _, err) = gaitlab(&["walk", "specs/nope.toml"]);
     assert_eq!(code, 2);
-    assert!(err.contains("not compiled into this gaitlab") && err.contains("cargo build"), "{err}");
+    assert!(
+        err.contains("not compiled into this gaitlab") && err.contains("cargo build"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -81,7 +160,8 @@ fn a_walker_that_falls_says_so() {
 fn a_changed_spec_is_not_silently_used() {
     let dir = std::env::temp_dir().join(format!("gaitlab-cli-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/specs/pw.toml")).unwrap();
+    let text =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/specs/pw.toml")).unwrap();
     let path = dir.join("pw.toml");
     std::fs::write(&path, text.replace("value = 80.0", "value = 81.0")).unwrap();
     let (code, _, err) = gaitlab(&["walk", path.to_str().unwrap()]);
@@ -95,9 +175,24 @@ fn a_changed_spec_is_not_silently_used() {
 #[test]
 fn simulate_writes_a_time_series() {
     let path = std::env::temp_dir().join(format!("gaitlab-sim-{}.csv", std::process::id()));
-    let (code, out, err) = gaitlab(&["simulate", "compass", "--steps", "3", "--csv", path.to_str().unwrap(), "--dt", "0.01"]);
+    let (code, out, err) = gaitlab(&[
+        "simulate",
+        "compass",
+        "--steps",
+        "3",
+        "--csv",
+        path.to_str().unwrap(),
+        "--dt",
+        "0.01",
+    ]);
     assert_eq!(code, 0, "{err}");
-    assert_eq!(out.lines().filter(|l| l.trim_start().starts_with(char::is_numeric)).count(), 3, "{out}");
+    assert_eq!(
+        out.lines()
+            .filter(|l| l.trim_start().starts_with(char::is_numeric))
+            .count(),
+        3,
+        "{out}"
+    );
     let csv = std::fs::read_to_string(&path).unwrap();
     let mut lines = csv.lines();
     assert_eq!(
@@ -107,7 +202,10 @@ fn simulate_writes_a_time_series() {
     let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
     assert!(rows.len() > 150, "three steps of ~0.73 s at 0.01 s");
     let t: Vec<f64> = rows.iter().map(|r| r[0].parse().unwrap()).collect();
-    assert!(t.windows(2).all(|w| (w[1] - w[0] - 0.01).abs() < 1e-9), "uniform sampling");
+    assert!(
+        t.windows(2).all(|w| (w[1] - w[0] - 0.01).abs() < 1e-9),
+        "uniform sampling"
+    );
     assert_eq!(rows[0][12], "A");
     assert!(rows.iter().any(|r| r[12] == "B"));
     // Energy is constant within a step and drops at each heel strike.
@@ -115,7 +213,11 @@ fn simulate_writes_a_time_series() {
     let steps: Vec<usize> = rows.iter().map(|r| r[13].parse().unwrap()).collect();
     for w in 1..e.len() {
         if steps[w] == steps[w - 1] {
-            assert!((e[w] - e[w - 1]).abs() < 1e-8 * e[w].abs(), "energy within step {}", steps[w]);
+            assert!(
+                (e[w] - e[w - 1]).abs() < 1e-8 * e[w].abs(),
+                "energy within step {}",
+                steps[w]
+            );
         } else {
             assert!(e[w] < e[w - 1], "heel strike loses energy");
         }
@@ -132,11 +234,22 @@ fn equations_and_check() {
     assert_eq!(code, 0);
     assert!(out.contains("ok"));
     let bad = std::env::temp_dir().join(format!("bad_{}.toml", std::process::id()));
-    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/specs/compass.toml")).unwrap();
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/specs/compass.toml"))
+        .unwrap();
     let name = bad.file_stem().unwrap().to_str().unwrap().to_string();
-    std::fs::write(&bad, text.replace("name = \"compass\"", &format!("name = \"{name}\"")).replace("mass = \"mH\"", "mass = \"mHH\"")).unwrap();
+    std::fs::write(
+        &bad,
+        text.replace("name = \"compass\"", &format!("name = \"{name}\""))
+            .replace("mass = \"mH\"", "mass = \"mHH\""),
+    )
+    .unwrap();
     let (code, _, err) = gaitlab(&["check", bad.to_str().unwrap()]);
     assert_eq!(code, 2);
-    assert!(err.contains("bodies.hip.mass") && err.contains("unknown symbol `mHH`") && err.contains("did you mean `mH`"), "{err}");
+    assert!(
+        err.contains("bodies.hip.mass")
+            && err.contains("unknown symbol `mHH`")
+            && err.contains("did you mean `mH`"),
+        "{err}"
+    );
     let _ = std::fs::remove_file(&bad);
 }

@@ -44,6 +44,10 @@ fn lit(v: f64) -> TokenStream {
 
 struct Ctx<'a> {
     m: &'a Model,
+    /// Parameter-only subexpressions moved into the bound parameter struct: they are computed
+    /// once per parameter set instead of at every evaluation.
+    hoisted: std::cell::RefCell<Vec<(Ident, TokenStream)>>,
+    programs: std::cell::Cell<usize>,
 }
 
 impl Ctx<'_> {
@@ -60,7 +64,13 @@ impl Ctx<'_> {
     }
 
     /// Emits a program: input bindings, instructions, and returns the output slot tokens.
-    fn program(&self, p: &Program) -> Result<(TokenStream, Vec<(TokenStream, Ty)>), String> {
+    fn program(
+        &self,
+        p: &Program,
+        hoist: bool,
+    ) -> Result<(TokenStream, Vec<(TokenStream, Ty)>), String> {
+        let prog_id = self.programs.get();
+        self.programs.set(prog_id + 1);
         let mut body = TokenStream::new();
         // Bind used coordinate and velocity inputs to readable names.
         let mut used = std::collections::BTreeSet::new();
@@ -83,23 +93,23 @@ impl Ctx<'_> {
                 body.extend(quote!(let #name: S = qd[#idx];));
             }
         }
-        let mut temps: std::collections::HashMap<(bool, usize), Ty> = Default::default();
+        // Current value of each temporary/output slot: its tokens and type.
+        let mut temps: std::collections::HashMap<(bool, usize), (TokenStream, Ty)> =
+            Default::default();
         let val = |s: &Slot,
-                   temps: &std::collections::HashMap<(bool, usize), Ty>|
+                   temps: &std::collections::HashMap<(bool, usize), (TokenStream, Ty)>|
          -> Result<(TokenStream, Ty), String> {
             Ok(match s {
                 Slot::Input(i) => self.input(*i),
                 Slot::Lit(v) => (lit(*v), Ty::F),
-                Slot::Temp(t) => (
-                    format_ident!("t{}", t).into_token_stream(),
-                    *temps
-                        .get(&(false, *t))
-                        .ok_or("temporary read before write")?,
-                ),
-                Slot::Out(t) => (
-                    format_ident!("o{}", t).into_token_stream(),
-                    *temps.get(&(true, *t)).ok_or("output read before write")?,
-                ),
+                Slot::Temp(t) => temps
+                    .get(&(false, *t))
+                    .cloned()
+                    .ok_or("temporary read before write")?,
+                Slot::Out(t) => temps
+                    .get(&(true, *t))
+                    .cloned()
+                    .ok_or("output read before write")?,
             })
         };
         for ins in &p.instrs {
@@ -214,19 +224,27 @@ impl Ctx<'_> {
                 Slot::Out(t) => (format_ident!("o{}", t), (true, t)),
                 _ => return Err("instruction writes to an input".into()),
             };
-            temps.insert(k, ty);
-            if ty == Ty::S {
+            let is_trivial = matches!(ins.op, Op::Assign(_));
+            if ty == Ty::F && hoist && !is_trivial {
+                let mut h = self.hoisted.borrow_mut();
+                let field = format_ident!("k{}_{}", prog_id, h.len());
+                h.push((field.clone(), expr));
+                temps.insert(k, (quote!(b.#field), Ty::F));
+            } else if ty == Ty::S {
+                temps.insert(k, (name.clone().into_token_stream(), ty));
                 body.extend(quote!(let #name: S = #expr;));
             } else {
+                temps.insert(k, (name.clone().into_token_stream(), ty));
                 body.extend(quote!(let #name: f64 = #expr;));
             }
         }
         let mut outs = Vec::new();
         for i in 0..p.n_out {
-            let ty = *temps
+            let o = temps
                 .get(&(true, i))
+                .cloned()
                 .ok_or_else(|| format!("output {i} never written"))?;
-            outs.push((format_ident!("o{}", i).into_token_stream(), ty));
+            outs.push(o);
         }
         Ok((body, outs))
     }
@@ -410,7 +428,11 @@ pub fn emit(
     br: &Bridge,
     source_name: &str,
 ) -> Result<Emitted, CodegenError> {
-    let ctx = Ctx { m };
+    let ctx = Ctx {
+        m,
+        hoisted: Default::default(),
+        programs: Default::default(),
+    };
     let n = m.nq();
     let err = |what: &str, e: String| CodegenError::Derivation {
         spec: m.name.clone(),
@@ -421,7 +443,14 @@ pub fn emit(
                    atoms: &[Atom]|
      -> Result<(TokenStream, Vec<(TokenStream, Ty)>), CodegenError> {
         let p = br.compile(atoms).map_err(|e| err(what, e))?;
-        ctx.program(&p).map_err(|e| err(what, e))
+        ctx.program(&p, true).map_err(|e| err(what, e))
+    };
+    // Parameter-only functions are evaluated rarely: nothing to hoist.
+    let compile_f = |what: &str,
+                     atoms: &[Atom]|
+     -> Result<(TokenStream, Vec<(TokenStream, Ty)>), CodegenError> {
+        let p = br.compile(atoms).map_err(|e| err(what, e))?;
+        ctx.program(&p, false).map_err(|e| err(what, e))
     };
     // Writes outputs into `out[..]` (as S).
     let write = |outs: &[(TokenStream, Ty)], idx: &dyn Fn(usize) -> Vec<usize>| -> TokenStream {
@@ -686,7 +715,7 @@ pub fn emit(
     // Parameter-only functions: masses, total mass, gravity, checks.
     let cfun =
         |what: &str, atoms: &[Atom]| -> Result<(TokenStream, Vec<TokenStream>), CodegenError> {
-            let (body, outs) = compile(what, atoms)?;
+            let (body, outs) = compile_f(what, atoms)?;
             Ok((body, outs.iter().map(as_f).collect()))
         };
     let (mbody, mouts) = cfun("masses", &eq.masses)?;
@@ -742,6 +771,9 @@ pub fn emit(
         })
         .collect();
     let np = Literal::usize_unsuffixed(m.params.len());
+    let hoisted = ctx.hoisted.borrow().clone();
+    let hfields: Vec<Ident> = hoisted.iter().map(|(f, _)| f.clone()).collect();
+    let hexprs: Vec<TokenStream> = hoisted.iter().map(|(_, e)| e.clone()).collect();
 
     // Static metadata.
     let info = info_tokens(m);
@@ -768,14 +800,18 @@ pub fn emit(
             #[derive(Clone, Debug, PartialEq)]
             pub struct Bound {
                 #(#[doc = #field_docs] pub #fields: f64,)*
+                #(#[doc(hidden)] pub #hfields: f64,)*
             }
 
             impl Bound {
-                /// Binds raw parameters (in `INFO.parameters` order) to a leg assignment.
+                /// Binds raw parameters (in `INFO.parameters` order) to a leg assignment, and
+                /// precomputes the parameter-only subexpressions of the equations (`k*` fields).
                 pub fn new(p: &[f64], legs: LegAssignment) -> Bound {
                     assert_eq!(p.len(), NP, "expected {} parameter values", NP);
                     #bind
-                    Bound { #(#fields),* }
+                    let mut b = Bound { #(#fields,)* #(#hfields: 0.0,)* };
+                    #(b.#hfields = #hexprs;)*
+                    b
                 }
             }
 

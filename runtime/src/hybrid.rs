@@ -50,11 +50,11 @@ pub struct SimOptions {
 
 impl Default for SimOptions {
     fn default() -> Self {
+        // Guards are compared at step ends only (no dense output unless a sign changes): the
+        // walkers' guards start away from zero after a reset, or leave zero monotonically
+        // (a spring that was at rest length), which the integrator handles.
         SimOptions {
-            ode: ode::Options {
-                guard_samples: 2,
-                ..ode::Options::default()
-            },
+            ode: ode::Options::default(),
             max_step_time: None,
         }
     }
@@ -220,6 +220,12 @@ pub struct Simulator<'w, M: Model> {
     pub walker: &'w Walker<M>,
     pub opts: SimOptions,
     solver: Solver,
+    /// Per mode, the step size the controller proposed at the end of the last segment in that
+    /// mode: the next segment of the same mode starts with it (no rejected first steps).
+    h_hint: Vec<f64>,
+    /// One right-hand side (with its work buffers) and guard set per mode, reused.
+    rhs: Vec<ModeRhs<'w, M, f64>>,
+    guards: Vec<Guards>,
     /// Accumulated integrator statistics.
     pub stats: ode::Stats,
 }
@@ -230,6 +236,13 @@ impl<'w, M: Model> Simulator<'w, M> {
             walker,
             opts,
             solver: Solver::new(2 * walker.nq()),
+            h_hint: vec![f64::NAN; walker.info.modes.len()],
+            rhs: (0..walker.info.modes.len())
+                .map(|m| ModeRhs::new(walker, m, LegAssignment::A_STANCE, walker.info.guess_q))
+                .collect(),
+            guards: (0..walker.info.modes.len())
+                .map(|m| Guards::new(walker, m))
+                .collect(),
             stats: ode::Stats::default(),
         }
     }
@@ -277,14 +290,21 @@ impl<'w, M: Model> Simulator<'w, M> {
         let info = w.info;
         let md = &info.modes[state.mode];
         let nf = md.free.len();
-        let mut rhs: ModeRhs<'_, M, f64> = ModeRhs::new(w, state.mode, state.legs, &state.q);
+        let rhs = &mut self.rhs[state.mode];
+        rhs.legs = state.legs;
+        rhs.q_locked.copy_from_slice(&state.q);
+        let guards = &mut self.guards[state.mode];
         let mut y = vec![0.0; 2 * nf];
         for (k, &i) in md.free.iter().enumerate() {
             y[k] = state.q[i];
             y[nf + k] = state.qd[i];
         }
-        let mut guards = Guards::new(w, state.mode);
         let step_idx = state.step;
+        let hint = self.h_hint[state.mode];
+        let mut ode_opts = self.opts.ode.clone();
+        if ode_opts.h0.is_none() && hint.is_finite() && hint > 0.0 {
+            ode_opts.h0 = Some(hint);
+        }
         let out = if O::SEGMENTS {
             let seg = Segment {
                 walker: w,
@@ -294,25 +314,11 @@ impl<'w, M: Model> Simulator<'w, M> {
                 step: step_idx,
             };
             let mut cb = |d: &DenseStep| obs.segment(&seg, d);
-            self.solver.integrate(
-                &mut rhs,
-                &mut guards,
-                state.t,
-                &y,
-                t_limit,
-                &self.opts.ode,
-                Some(&mut cb),
-            )
+            self.solver
+                .integrate(rhs, guards, state.t, &y, t_limit, &ode_opts, Some(&mut cb))
         } else {
-            self.solver.integrate(
-                &mut rhs,
-                &mut guards,
-                state.t,
-                &y,
-                t_limit,
-                &self.opts.ode,
-                None,
-            )
+            self.solver
+                .integrate(rhs, guards, state.t, &y, t_limit, &ode_opts, None)
         };
         let out = out.map_err(|e| match e {
             IntegrateError::Rhs { t, source } => SimError::Dynamics {
@@ -327,6 +333,9 @@ impl<'w, M: Model> Simulator<'w, M> {
             },
         })?;
         add_stats(&mut self.stats, &out.stats);
+        if out.h_next.is_finite() && out.h_next > 0.0 {
+            self.h_hint[state.mode] = out.h_next;
+        }
         let Some(hit) = out.event else {
             let gait = info.gait.expect("gait");
             let g = &info.modes[gait.section.0].guards[gait.section.1];

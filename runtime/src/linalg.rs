@@ -70,6 +70,56 @@ pub fn solve<S: Scalar>(a: &mut [S], n: usize, b: &mut [S], m: usize) -> Result<
     Ok(())
 }
 
+/// Solves `A x = b` for symmetric positive definite `A` (row-major `n × n`, destroyed) by an
+/// LDLᵀ factorisation, in place. Invariant under symmetric diagonal scaling, so badly scaled
+/// mass matrices (light legs next to a heavy hip) lose no accuracy. A pivot that is not
+/// positive (relative to the largest diagonal entry) means `A` is singular or indefinite.
+pub fn ldlt_solve<S: Scalar>(a: &mut [S], n: usize, b: &mut [S]) -> Result<(), Singular> {
+    debug_assert!(a.len() >= n * n && b.len() >= n);
+    let mut dmax = 0.0f64;
+    for i in 0..n {
+        dmax = dmax.max(a[i * n + i].re().abs());
+    }
+    for j in 0..n {
+        // d_j = a_jj − Σ_k l_jk² d_k ; l_ij = (a_ij − Σ_k l_ik l_jk d_k) / d_j
+        let mut d = a[j * n + j];
+        for k in 0..j {
+            let l = a[j * n + k];
+            d -= l * l * a[k * n + k];
+        }
+        if !(d.re() > 1e-15 * dmax) {
+            return Err(Singular { column: j });
+        }
+        a[j * n + j] = d;
+        let inv = d.recip();
+        for i in j + 1..n {
+            let mut s = a[i * n + j];
+            for k in 0..j {
+                s -= a[i * n + k] * a[j * n + k] * a[k * n + k];
+            }
+            a[i * n + j] = s * inv;
+        }
+    }
+    for i in 0..n {
+        let mut s = b[i];
+        for k in 0..i {
+            s -= a[i * n + k] * b[k];
+        }
+        b[i] = s;
+    }
+    for i in 0..n {
+        b[i] = b[i] / a[i * n + i];
+    }
+    for i in (0..n).rev() {
+        let mut s = b[i];
+        for k in i + 1..n {
+            s -= a[k * n + i] * b[k];
+        }
+        b[i] = s;
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -90,6 +140,23 @@ mod tests {
         for i in 0..3 {
             assert!((b[i] - x[i]).abs() < 1e-14);
         }
+    }
+
+    #[test]
+    fn ldlt_solves_badly_scaled_spd_systems() {
+        // A heavy and a nearly massless coordinate (the simplest walker's structure).
+        let beta = 1e-10;
+        let a0 = [1.0 + 2.0 * beta * 0.3, beta * 0.7, beta * 0.7, beta];
+        let x = [0.4, -1.3];
+        let b0 = [a0[0] * x[0] + a0[1] * x[1], a0[2] * x[0] + a0[3] * x[1]];
+        let (mut a, mut b) = (a0, b0);
+        ldlt_solve(&mut a, 2, &mut b).unwrap();
+        assert!(
+            (b[0] - x[0]).abs() < 1e-15 && (b[1] - x[1]).abs() < 1e-13,
+            "{b:?}"
+        );
+        let mut s = [1.0, 2.0, 2.0, 4.0];
+        assert!(ldlt_solve(&mut s, 2, &mut [1.0, 1.0]).is_err());
     }
 
     #[test]

@@ -182,6 +182,19 @@ impl<M: Model> Walker<M> {
         for i in 0..nf {
             w.rhs[i] = -w.h[i];
         }
+        if rows == 0 {
+            linalg::ldlt_solve(&mut w.m[..nf * nf], nf, &mut w.rhs[..nf]).map_err(|s| {
+                DynamicsError::Singular {
+                    mode: md.name.into(),
+                    what: "mass matrix",
+                    column: s.column,
+                }
+            })?;
+            for (i, &fi) in md.free.iter().enumerate() {
+                w.qdd[fi] = w.rhs[i];
+            }
+            return Ok(());
+        }
         for r in 0..rows {
             w.rhs[nf + r] = -w.gb[r];
         }

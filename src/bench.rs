@@ -1,0 +1,171 @@
+//! `gaitlab bench`: timings of the step map, reported with ratios to a baseline measured in
+//! the same run (one evaluation of the equations of motion), so that figures from a noisy
+//! machine stay comparable.
+
+use std::io::Write;
+use std::time::Instant;
+
+use gaitlab_runtime::gait::{SectionPoint, period_map, section_state};
+use gaitlab_runtime::hybrid::{ModeRhs, Quiet, SimOptions, Simulator};
+use gaitlab_runtime::model::Model;
+use gaitlab_runtime::ode::{Method, OdeRhs};
+use gaitlab_runtime::walker::Walker;
+
+use crate::app::{self, AppError, WalkOptions};
+use crate::models::{self, ModelVisitor};
+
+/// Minimum and median time per call over `blocks` blocks of `per_block` calls.
+fn time<F: FnMut()>(mut f: F, blocks: usize, per_block: usize) -> (f64, f64) {
+    let mut v = Vec::with_capacity(blocks);
+    for _ in 0..blocks {
+        let t = Instant::now();
+        for _ in 0..per_block {
+            f();
+        }
+        v.push(t.elapsed().as_secs_f64() / per_block as f64);
+    }
+    v.sort_by(|a, b| a.partial_cmp(b).unwrap());
+    (v[0], v[v.len() / 2])
+}
+
+struct Bench<'a> {
+    sets: &'a [String],
+    tol: f64,
+    reps: usize,
+    out: &'a mut dyn Write,
+}
+
+impl ModelVisitor for Bench<'_> {
+    type Output = Result<(), AppError>;
+    fn visit<M: Model>(self, m: M) -> Result<(), AppError> {
+        let info = m.info();
+        let params = app::parameters(info, self.sets)?;
+        let walker = Walker::new(m, params)?;
+        let mut wo = WalkOptions::default();
+        wo.sim.ode.rtol = self.tol;
+        wo.sim.ode.atol = self.tol;
+        let gait = app::find_gait(&walker, &wo)?;
+        let p: SectionPoint = gait.fixed_point.point.clone();
+        let st0 = section_state(&walker, &p, info.guess_q);
+        let out = self.out;
+        let blocks = 15;
+        let n = self.reps.max(1);
+
+        // Baseline: one evaluation of the start mode's equations of motion.
+        let g = info.gait.unwrap();
+        let mut rhs: ModeRhs<'_, M, f64> = ModeRhs::new(&walker, g.start_mode, p.legs, &st0.q);
+        let mut dy = vec![0.0; p.x.len()];
+        let y = p.x.clone();
+        let (rhs_min, rhs_med) = time(
+            || {
+                rhs.rhs(0.0, std::hint::black_box(&y), &mut dy).unwrap();
+                std::hint::black_box(&dy);
+            },
+            blocks,
+            20_000,
+        );
+
+        let mut rows: Vec<(String, (f64, f64), Option<usize>)> = vec![(
+            "equations of motion, one evaluation (baseline)".into(),
+            (rhs_min, rhs_med),
+            None,
+        )];
+        for method in [Method::Dop853, Method::Dopri5] {
+            let mut so: SimOptions = wo.sim.clone();
+            so.ode.method = method;
+            let mut sim = Simulator::new(&walker, so.clone());
+            let mut evals = 0;
+            {
+                let mut st = st0.clone();
+                let before = sim.stats.rhs_evals;
+                sim.step(&mut st, &mut Quiet)
+                    .map_err(|e| AppError::Gait(e.into()))?;
+                evals = evals.max(sim.stats.rhs_evals - before);
+            }
+            let t = time(
+                || {
+                    let mut st = st0.clone();
+                    std::hint::black_box(sim.step(&mut st, &mut Quiet).unwrap());
+                },
+                blocks,
+                n,
+            );
+            rows.push((
+                format!("step map, {method:?}, tol {:e}", self.tol),
+                t,
+                Some(evals),
+            ));
+            if method == Method::Dop853 {
+                let t = time(
+                    || {
+                        drop(std::hint::black_box(
+                            period_map(&walker, &p, 1, &so, false).unwrap(),
+                        ))
+                    },
+                    blocks,
+                    n,
+                );
+                rows.push((
+                    "step map, DOP853, fresh simulator each call".into(),
+                    t,
+                    None,
+                ));
+                let t = time(
+                    || {
+                        drop(std::hint::black_box(
+                            period_map(&walker, &p, 1, &so, true).unwrap(),
+                        ))
+                    },
+                    blocks,
+                    (n / 5).max(1),
+                );
+                rows.push((
+                    "step map with its Jacobian (variational + saltation)".into(),
+                    t,
+                    None,
+                ));
+            }
+        }
+        let _ = writeln!(
+            out,
+            "gaitlab bench: {} at its periodic gait, {blocks} blocks, minimum (median) per call",
+            info.name
+        );
+        let _ = writeln!(
+            out,
+            "{:<56} {:>12} {:>12} {:>14} {:>10}",
+            "what", "min [us]", "median [us]", "x baseline", "rhs evals"
+        );
+        for (what, (mn, md), ev) in rows {
+            let _ = writeln!(
+                out,
+                "{what:<56} {:>12.3} {:>12.3} {:>14.1} {:>10}",
+                mn * 1e6,
+                md * 1e6,
+                mn / rhs_min,
+                ev.map(|e| e.to_string()).unwrap_or_default()
+            );
+        }
+        Ok(())
+    }
+}
+
+/// Runs the benchmark of one model.
+pub fn bench(
+    name: &str,
+    sets: &[String],
+    tol: f64,
+    reps: usize,
+    out: &mut dyn Write,
+) -> Result<(), AppError> {
+    models::visit(
+        name,
+        Bench {
+            sets,
+            tol,
+            reps,
+            out,
+        },
+    )
+    .expect("resolved model")
+}
