@@ -303,11 +303,8 @@ pub fn floquet<M: Model>(walker: &Walker<M>, fp: &FixedPoint) -> Vec<(f64, f64)>
     let n = j.nrows();
     let m = if target_energy(walker).is_some() {
         let g = energy_gradient(walker, &fp.point);
-        // Orthonormal basis of g⊥ from the SVD of gᵀ.
-        let gt = DMatrix::from_row_slice(1, n, g.as_slice());
-        let svd = gt.svd(false, true);
-        let vt = svd.v_t.unwrap();
-        let t = vt.rows(1, n - 1).transpose();
+        let t = orthonormal_complement(&g);
+        debug_assert_eq!(t.ncols(), n - 1);
         t.transpose() * j * &t
     } else {
         j.clone()
@@ -324,6 +321,28 @@ pub fn floquet<M: Model>(walker: &Walker<M>, fp: &FixedPoint) -> Vec<(f64, f64)>
             .then(b.1.partial_cmp(&a.1).unwrap())
     });
     ev
+}
+
+/// An orthonormal basis (as columns) of the complement of `g`, by Gram–Schmidt from the
+/// coordinate directions.
+fn orthonormal_complement(g: &DVector<f64>) -> DMatrix<f64> {
+    let n = g.len();
+    let mut basis: Vec<DVector<f64>> = vec![g / g.norm()];
+    for k in 0..n {
+        let mut v = DVector::zeros(n);
+        v[k] = 1.0;
+        for _ in 0..2 {
+            for b in &basis {
+                let c = b.dot(&v);
+                v -= b * c;
+            }
+        }
+        let nv = v.norm();
+        if nv > 1e-8 && basis.len() < n {
+            basis.push(v / nv);
+        }
+    }
+    DMatrix::from_columns(&basis[1..])
 }
 
 /// The smallest p in {1, 2, 4, ..., 32} (even only when the legs differ) such that the last
