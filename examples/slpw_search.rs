@@ -19,14 +19,35 @@ fn main() {
                     for &t1d in &[0.5, 0.8, 1.1, 1.4] {
                         for &t2d in &[-3.0, -2.0, -1.0, 0.0, 1.0] {
                             let x = vec![t1, -2.0 * t1 * f, r1, t1d, t2d, rd];
-                            let sp = match with_energy(&w, &SectionPoint { x, legs: LegAssignment::A_STANCE }, e) { Ok(s) => s, Err(_) => continue };
+                            let sp = match with_energy(
+                                &w,
+                                &SectionPoint {
+                                    x,
+                                    legs: LegAssignment::A_STANCE,
+                                },
+                                e,
+                            ) {
+                                Ok(s) => s,
+                                Err(_) => continue,
+                            };
                             let mut n = 0;
                             let mut cur = sp.clone();
                             for k in 0..40 {
-                                match simulate_steps(&w, &cur, 1, &opts) { Ok(r) => { cur = r.points[1].clone(); n = k + 1; } Err(_) => break }
+                                match simulate_steps(&w, &cur, 1, &opts) {
+                                    Ok(r) => {
+                                        cur = r.points[1].clone();
+                                        n = k + 1;
+                                    }
+                                    Err(_) => break,
+                                }
                             }
-                            if n > best.0 { best = (n, sp.x.clone()); println!("{n} steps from {:?}", sp.x); }
-                            if n == 40 { return; }
+                            if n > best.0 {
+                                best = (n, sp.x.clone());
+                                println!("{n} steps from {:?}", sp.x);
+                            }
+                            if n == 40 {
+                                return;
+                            }
                         }
                     }
                 }

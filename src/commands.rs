@@ -153,9 +153,9 @@ struct Sampler<'a> {
     qd: Vec<f64>,
 }
 
-impl Observer for Sampler<'_> {
+impl<M: Model> Observer<M> for Sampler<'_> {
     const SEGMENTS: bool = true;
-    fn segment<M: Model>(&mut self, seg: &Segment<'_, M>, dense: &DenseStep) {
+    fn segment(&mut self, seg: &Segment<'_, M>, dense: &DenseStep) {
         let n = seg.walker.nq();
         self.y.resize(dense.dim(), 0.0);
         self.q.resize(n, 0.0);

@@ -4,7 +4,8 @@
 use nalgebra::{DMatrix, DVector};
 
 use crate::error::{GaitError, SimError};
-use crate::hybrid::{EventRecord, HybridState, Quiet, SimOptions, Simulator};
+use crate::grf::{GrfRecorder, peaks};
+use crate::hybrid::{EventRecord, HybridState, Observer, Quiet, SimOptions, Simulator};
 use crate::model::{LegAssignment, Model};
 use crate::variational::{free_state, step_with_jacobian};
 use crate::walker::Walker;
@@ -75,6 +76,17 @@ pub fn simulate_steps<M: Model>(
     n: usize,
     opts: &SimOptions,
 ) -> Result<Steps, SimError> {
+    simulate_steps_observed(walker, start, n, opts, &mut Quiet)
+}
+
+/// [`simulate_steps`] with an observer of the trajectory.
+pub fn simulate_steps_observed<M: Model, O: Observer<M>>(
+    walker: &Walker<M>,
+    start: &SectionPoint,
+    n: usize,
+    opts: &SimOptions,
+    obs: &mut O,
+) -> Result<Steps, SimError> {
     let info = walker.info;
     let mut sim = Simulator::new(walker, opts.clone());
     let mut st = section_state(walker, start, info.guess_q);
@@ -85,7 +97,7 @@ pub fn simulate_steps<M: Model>(
         times: vec![0.0],
     };
     for _ in 0..n {
-        let ev = sim.step(&mut st, &mut Quiet)?;
+        let ev = sim.step(&mut st, obs)?;
         out.events.extend(ev);
         out.times.push(st.t);
         out.points.push(SectionPoint {
@@ -232,17 +244,15 @@ pub fn find_fixed_point<M: Model>(
             }
         };
         let jac = jac.unwrap();
-        let mut f: Vec<f64> = (0..n).map(|i| px.x[i] - p.x[i]).collect();
-        let mut a = &jac - DMatrix::identity(n, n);
-        if let Some(e) = e_target {
-            f.push(energy_at(walker, &p) - e);
-            let g = energy_gradient(walker, &p);
-            a = a.insert_row(n, 0.0);
-            for c in 0..n {
-                a[(n, c)] = g[c] / e.abs().max(1.0);
-            }
-            f[n] /= e.abs().max(1.0);
-        }
+        // Far from the solution: least squares on all of P(x) − x = 0 and E(x) = E*; close to it
+        // the square projected system (see `newton_system`), which converges to full precision.
+        let (f_ls, a_ls) = newton_system(walker, &p, &px, &jac, e_target, false);
+        let res = f_ls.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let (f, a) = if e_target.is_some() && res < 1e-7 {
+            newton_system(walker, &p, &px, &jac, e_target, true)
+        } else {
+            (f_ls, a_ls)
+        };
         let res = f.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         if res < nopts.tol {
             return Ok(FixedPoint {
@@ -254,10 +264,25 @@ pub fn find_fixed_point<M: Model>(
             });
         }
         let rhs = DVector::from_vec(f.iter().map(|v| -v).collect());
-        let dx = match a.clone().svd(true, true).solve(&rhs, 1e-13) {
+        let dx = match a.clone().svd(true, true).solve(&rhs, 1e-14) {
             Ok(d) => d,
             Err(e) => return Err(GaitError::NoGait(format!("singular Newton system: {e}"))),
         };
+        // At the precision floor of the map the step stops shrinking the residual: accept.
+        if dx
+            .iter()
+            .zip(&p.x)
+            .all(|(d, x)| d.abs() <= 1e-12 * (1.0 + x.abs()))
+            && res < 1e3 * nopts.tol
+        {
+            return Ok(FixedPoint {
+                point: p,
+                steps: k,
+                monodromy: jac,
+                residual: res,
+                iterations: it,
+            });
+        }
         // Backtracking: accept the first step that keeps the walker walking and does not
         // increase the residual much.
         let mut lambda = 1.0;
@@ -273,6 +298,7 @@ pub fn find_fixed_point<M: Model>(
                     if let Some(e) = e_target {
                         tres = tres.max(((energy_at(walker, &trial) - e) / e.abs().max(1.0)).abs());
                     }
+                    let _ = &tx;
                     if tres < 2.0 * res || lambda < 0.01 {
                         p = trial;
                         accepted = true;
@@ -293,6 +319,53 @@ pub fn find_fixed_point<M: Model>(
         "Newton iteration did not converge in {} iterations",
         nopts.max_iter
     )))
+}
+
+/// The Newton residual and its Jacobian at `p` (with `px` = P^k(p), `jac` = DP^k(p)).
+///
+/// For conservative walkers the fixed points form a one-parameter family over the energy, and
+/// the integrated map conserves energy only to the tolerance; requiring both P(x) = x and
+/// E(x) = E* would then be inconsistent at that level. Instead the component of P(x) − x along
+/// ∇E is replaced by the energy condition: a square, consistent system.
+fn newton_system<M: Model>(
+    walker: &Walker<M>,
+    p: &SectionPoint,
+    px: &SectionPoint,
+    jac: &DMatrix<f64>,
+    e_target: Option<f64>,
+    projected: bool,
+) -> (Vec<f64>, DMatrix<f64>) {
+    let n = p.x.len();
+    let f = DVector::from_iterator(n, (0..n).map(|i| px.x[i] - p.x[i]));
+    let a = jac - DMatrix::identity(n, n);
+    match e_target {
+        None => (f.iter().copied().collect(), a),
+        Some(e) if !projected => {
+            let scale = e.abs().max(1.0);
+            let g = energy_gradient(walker, p);
+            let mut fv: Vec<f64> = f.iter().copied().collect();
+            fv.push((energy_at(walker, p) - e) / scale);
+            let mut m = a.insert_row(n, 0.0);
+            for c in 0..n {
+                m[(n, c)] = g[c] / scale;
+            }
+            (fv, m)
+        }
+        Some(e) => {
+            let scale = e.abs().max(1.0);
+            let g = energy_gradient(walker, p);
+            let t = orthonormal_complement(&g);
+            let ft = t.transpose() * &f;
+            let at = t.transpose() * &a;
+            let mut fv: Vec<f64> = ft.iter().copied().collect();
+            fv.push((energy_at(walker, p) - e) / scale);
+            let mut m = at.insert_row(n - 1, 0.0);
+            for c in 0..n {
+                m[(n - 1, c)] = g[c] / scale;
+            }
+            (fv, m)
+        }
+    }
 }
 
 /// Floquet multipliers: eigenvalues of the k-step map's Jacobian, sorted by decreasing
@@ -380,6 +453,19 @@ pub struct StepCharacteristics {
     pub energy_loss_fraction: f64,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub double_support_time: Option<f64>,
+    /// First and second peak of the stance leg's vertical GRF [N] (with exactly two peaks; with
+    /// another count, the first and the last peak).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fy1: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fy2: Option<f64>,
+    /// Number of peaks of the stance leg's vertical GRF over its stance.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub grf_peaks: Option<usize>,
+    /// Net horizontal impulse of the stance leg over its stance [N s] (thesis 4.14),
+    /// including any impulse at its touchdown.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub impulse_x: Option<f64>,
 }
 
 /// Characteristics of `nsteps` consecutive steps starting at a section point with leg A in
@@ -394,8 +480,20 @@ pub fn characteristics<M: Model>(
     let info = walker.info;
     let gait = info.gait.expect("gait");
     let legs_names = info.legs.map(|l| l.names).unwrap_or(["A", "B"]);
-    // Simulate enough steps to see every step's touchdown, lift-off and the next touchdown.
-    let run = simulate_steps(walker, start, nsteps + 3, opts)?;
+    // Simulate enough steps to see every step's touchdown, lift-off and the next touchdown;
+    // walkers with double support also record their ground reaction forces.
+    let with_grf = gait.liftoff.is_some();
+    let mut rec = GrfRecorder::new(walker);
+    let run = if with_grf {
+        simulate_steps_observed(walker, start, nsteps + 3, opts, &mut rec)?
+    } else {
+        simulate_steps(walker, start, nsteps + 3, opts)?
+    };
+    let weight = {
+        let b = walker.bound(start.legs);
+        let g = walker.model.gravity(b);
+        walker.model.total_mass(b) * g[0].hypot(g[1])
+    };
     let b0 = walker.bound(start.legs);
     let is_td = |e: &EventRecord| (e.mode, e.guard) == gait.touchdown;
     let is_lo = |e: &EventRecord| gait.liftoff.is_some_and(|l| (e.mode, e.guard) == l);
@@ -444,6 +542,8 @@ pub fn characteristics<M: Model>(
         } else {
             0.0
         };
+        // Energy-conserving resets give round-off only: report an exact zero.
+        let loss = if loss.abs() < 1e-12 { 0.0 } else { loss };
         // Stance time: touchdown of `leg` to its lift-off (for walkers with double support).
         let (stance_time, ds) = if gait.liftoff.is_some() {
             let lo_own = run
@@ -464,6 +564,47 @@ pub fn characteristics<M: Model>(
             (t1 - t0, None)
         };
         let step_length = x1 - x0;
+        let (mut fy1, mut fy2, mut npk, mut imp) = (None, None, None, None);
+        if with_grf && stance_time.is_finite() {
+            let t_end = t0 + stance_time;
+            let (ts, fy): (Vec<f64>, Vec<f64>) = rec
+                .samples
+                .iter()
+                .filter(|s| s.t >= t0 && s.t <= t_end && s.contact[leg])
+                .map(|s| (s.t, s.force[leg][1]))
+                .unzip();
+            let pk = peaks(&ts, &fy, 0.01 * weight);
+            npk = Some(pk.len());
+            // Replace each sampled peak by the maximum located on the dense output, if any.
+            let refined: Vec<f64> = pk
+                .iter()
+                .map(|&(tp, v)| {
+                    // The largest maximum located on the dense output near the sampled peak (the
+                    // parabola through three samples can overshoot).
+                    let near = rec.maxima.iter().filter(|m| {
+                        m.1 == leg && (m.0 - tp).abs() < 2.0 * stance_time / ts.len().max(1) as f64
+                    });
+                    near.map(|m| m.2).reduce(f64::max).unwrap_or(v)
+                })
+                .collect();
+            if let (Some(a), Some(b)) = (refined.first(), refined.last()) {
+                fy1 = Some(*a);
+                fy2 = Some(if refined.len() >= 2 { *b } else { f64::NAN });
+            }
+            let mut ix = rec
+                .pieces
+                .iter()
+                .filter(|p| p.0 >= t0 - 1e-12 && p.1 <= t_end + 1e-12)
+                .map(|p| p.2[leg][0])
+                .sum::<f64>();
+            ix += rec
+                .impulses
+                .iter()
+                .filter(|i| i.leg == leg && i.t >= t0 - 1e-9 && i.t <= t_end + 1e-9)
+                .map(|i| i.impulse[0])
+                .sum::<f64>();
+            imp = Some(ix);
+        }
         out.push(StepCharacteristics {
             stance_leg: legs_names[leg].to_string(),
             interleg_angle: interleg,
@@ -473,6 +614,10 @@ pub fn characteristics<M: Model>(
             speed: step_length / (t1 - t0),
             energy_loss_fraction: loss,
             double_support_time: ds,
+            fy1,
+            fy2,
+            grf_peaks: npk,
+            impulse_x: imp,
         });
     }
     Ok(out)

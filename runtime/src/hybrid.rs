@@ -38,6 +38,9 @@ pub struct EventRecord {
     /// Kinetic energy just before and just after (potential energy is continuous).
     pub ke_minus: f64,
     pub ke_plus: f64,
+    /// Impulses carried by the reset's contact constraints (the new contact's impulse, in the
+    /// slope frame, for a rolling contact); empty without contact constraints.
+    pub contact_impulse: Vec<f64>,
 }
 
 /// Simulation settings.
@@ -203,17 +206,17 @@ impl<M: Model> Segment<'_, M> {
 }
 
 /// Receives the trajectory: each accepted integrator step with its dense output, and events.
-pub trait Observer {
+pub trait Observer<M: Model> {
     /// Whether [`Observer::segment`] wants dense output (costs three extra evaluations per
     /// DOP853 step).
     const SEGMENTS: bool = false;
-    fn segment<M: Model>(&mut self, _seg: &Segment<'_, M>, _dense: &DenseStep) {}
+    fn segment(&mut self, _seg: &Segment<'_, M>, _dense: &DenseStep) {}
     fn event(&mut self, _rec: &EventRecord) {}
 }
 
 /// Observes nothing.
 pub struct Quiet;
-impl Observer for Quiet {}
+impl<M: Model> Observer<M> for Quiet {}
 
 /// Integrates hybrid steps.
 pub struct Simulator<'w, M: Model> {
@@ -255,7 +258,7 @@ impl<'w, M: Model> Simulator<'w, M> {
     }
 
     /// Runs from `state` until the gait's section event (one step), recording every event.
-    pub fn step<O: Observer>(
+    pub fn step<O: Observer<M>>(
         &mut self,
         state: &mut HybridState,
         obs: &mut O,
@@ -280,7 +283,7 @@ impl<'w, M: Model> Simulator<'w, M> {
     }
 
     /// Integrates the current mode until a guard fires (or `t_limit`), applies its transition.
-    pub fn run_mode<O: Observer>(
+    pub fn run_mode<O: Observer<M>>(
         &mut self,
         state: &mut HybridState,
         t_limit: f64,
@@ -366,6 +369,7 @@ impl<'w, M: Model> Simulator<'w, M> {
             })?;
         let q_plus = rhs.work.q.clone();
         let qd_plus = rhs.work.qd.clone();
+        let contact_impulse = rhs.work.lambda[..rhs.work.impulse_rows].to_vec();
         let (ke_plus, _) = w.energies(legs_after, &q_plus, &qd_plus);
         let rec = EventRecord {
             t: hit.t,
@@ -381,6 +385,7 @@ impl<'w, M: Model> Simulator<'w, M> {
             legs_after,
             ke_minus,
             ke_plus,
+            contact_impulse,
         };
         state.t = hit.t;
         state.mode = next;

@@ -5,6 +5,7 @@
 
 pub mod error;
 pub mod gait;
+pub mod grf;
 pub mod hybrid;
 pub mod linalg;
 pub mod ode;

@@ -361,6 +361,7 @@ pub fn step_with_jacobian<M: Model>(
             legs_after,
             ke_minus,
             ke_plus,
+            contact_impulse: Vec::new(),
         });
         let proj = if done {
             // Time is not continued past the section: x⁺ = R(φ(τ(x₀), x₀)).

@@ -20,6 +20,8 @@ pub struct Work<S> {
     pub qd: Vec<S>,
     pub qdd: Vec<S>,
     pub lambda: Vec<S>,
+    /// Rows of `lambda` holding contact impulses after the last impact (0 if none).
+    pub impulse_rows: usize,
     full: Vec<S>,
     full2: Vec<S>,
 }
@@ -42,6 +44,7 @@ impl<S: Scalar> Work<S> {
             qd: vec![z; n],
             qdd: vec![z; n],
             lambda: vec![z; r],
+            impulse_rows: 0,
             full: vec![z; n * n],
             full2: vec![z; n],
         }
@@ -255,6 +258,7 @@ impl<M: Model> Walker<M> {
         let n = info.nq();
         let b = self.bound(legs);
         let mut legs_after = legs;
+        w.impulse_rows = 0;
         if let Some(r) = reset {
             let ri = &info.resets[r];
             if !ri.set.is_empty() {
@@ -392,7 +396,16 @@ impl<M: Model> Walker<M> {
             for a in 0..nf {
                 v[a] = va[a] + vb[a] * sigma;
             }
+            // Contact impulses of the combined solution.
+            for r in 0..rows {
+                w.lambda[r] = rhs[(nf + r) * 2] + rhs[(nf + r) * 2 + 1] * sigma;
+            }
+        } else {
+            for r in 0..rows {
+                w.lambda[r] = rhs[(nf + r) * 2];
+            }
         }
+        w.impulse_rows = rows;
         for x in w.qd.iter_mut() {
             *x = S::zero();
         }
