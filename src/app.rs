@@ -204,6 +204,70 @@ fn max_modulus(m: &[(f64, f64)]) -> f64 {
     m.iter().map(|(a, b)| a.hypot(*b)).fold(0.0, f64::max)
 }
 
+/// Natural-parameter continuation from the spec's default parameters (where its guess walks)
+/// to this walker's: Newton at each intermediate parameter set from the previous fixed point,
+/// halving the step on failure. Returns the fixed point and the number of steps taken.
+fn continue_from_defaults<M: Model>(
+    walker: &Walker<M>,
+    opts: &WalkOptions,
+) -> Result<(FixedPoint, usize), String> {
+    let info = walker.info;
+    let p0 = info.default_params();
+    if p0 == walker.params {
+        return Err("the parameters are the defaults".into());
+    }
+    let w0 = Walker::new(walker.model.clone(), p0.clone()).map_err(|e| e.to_string())?;
+    let nopts = NewtonOptions::default();
+    let start = guess_point(&w0).map_err(|e| e.to_string())?;
+    let k0 = if legs_symmetric(&w0) { 1 } else { 2 };
+    let k = if legs_symmetric(walker) && k0 == 1 {
+        1
+    } else {
+        2
+    };
+    // A period-1 gait at the defaults is also a fixed point of the two-step map.
+    let mut fp = find_fixed_point(&w0, &start, k0, &opts.sim, &nopts)
+        .map_err(|e| format!("at the defaults: {e}"))?;
+    let (mut s, mut ds) = (0.0f64, 0.1f64);
+    let mut steps = 0;
+    while s < 1.0 {
+        let s1 = (s + ds).min(1.0);
+        let p: Vec<f64> = p0
+            .iter()
+            .zip(&walker.params)
+            .map(|(a, b)| a + s1 * (b - a))
+            .collect();
+        let w = Walker::new(walker.model.clone(), p)
+            .map_err(|e| format!("at {:.0}% of the way: {e}", 100.0 * s1))?;
+        // The guess may need the target energy of this intermediate walker.
+        let mut guess = fp.point.clone();
+        if let Some(e) = gait::target_energy(&w) {
+            guess = with_energy(&w, &guess, e).unwrap_or(guess);
+        }
+        match find_fixed_point(&w, &guess, k, &opts.sim, &nopts) {
+            Ok(f) => {
+                fp = f;
+                s = s1;
+                steps += 1;
+                ds = (ds * 1.5).min(0.25);
+            }
+            Err(e) => {
+                ds *= 0.5;
+                if ds < 1e-3 {
+                    return Err(format!(
+                        "the gait is lost at {:.1}% of the way to these parameters: {e}",
+                        100.0 * s1
+                    ));
+                }
+            }
+        }
+    }
+    // Refine at the target itself (same parameters; this also recomputes the monodromy).
+    let fp =
+        find_fixed_point(walker, &fp.point, k, &opts.sim, &nopts).map_err(|e| e.to_string())?;
+    Ok((fp, steps))
+}
+
 /// Simulates `steps` steps from `start` and refines the gait it settles into by Newton.
 fn settle<M: Model>(
     walker: &Walker<M>,
@@ -321,12 +385,21 @@ pub fn find_gait<M: Model>(walker: &Walker<M>, opts: &WalkOptions) -> Result<Gai
                         );
                         fp
                     }
-                    (None, Err(e)) => {
-                        return Err(AppError::Gait(GaitError::NoGait(format!(
-                            "{e}; {}. Try `--search random`",
-                            why.join("; ")
-                        ))));
-                    }
+                    (None, Err(e)) => match continue_from_defaults(walker, opts) {
+                        Ok((fp, n)) => {
+                            method = format!(
+                                "continuation in {n} steps from the spec's default parameters, then Newton on the {}-step map",
+                                fp.steps
+                            );
+                            fp
+                        }
+                        Err(c) => {
+                            return Err(AppError::Gait(GaitError::NoGait(format!(
+                                "{e}; {}; continuation from the default parameters: {c}. Try `--search random`",
+                                why.join("; ")
+                            ))));
+                        }
+                    },
                 }
             }
         }

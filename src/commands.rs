@@ -342,3 +342,168 @@ pub fn simulate(
     )
     .expect("resolved model")
 }
+
+/// One period of a gait's ground reaction forces, by leg, from a touchdown of leg A.
+pub struct GrfCurves {
+    pub period: f64,
+    pub weight: f64,
+    /// (time from the touchdown of A, leg index, Fx, Fy) for legs in contact.
+    pub rows: Vec<(f64, usize, f64, f64)>,
+    pub leg_names: [&'static str; 2],
+}
+
+struct Grf<'a> {
+    sets: &'a [String],
+    opts: &'a WalkOptions,
+}
+
+impl ModelVisitor for Grf<'_> {
+    type Output = Result<GrfCurves, AppError>;
+    fn visit<M: Model>(self, m: M) -> Result<GrfCurves, AppError> {
+        use gaitlab_runtime::gait::simulate_steps_observed;
+        use gaitlab_runtime::grf::GrfRecorder;
+        let info = m.info();
+        let params = app::parameters(info, self.sets)?;
+        let walker = Walker::new(m, params)?;
+        let g = info.gait.unwrap();
+        if g.liftoff.is_none() {
+            return Err(AppError::Spec(format!(
+                "`{}` has no double support: its ground reaction force is impulsive at heel strike; `grf` is for the spring-legged walkers",
+                info.name
+            )));
+        }
+        let gait = app::find_gait(&walker, self.opts)?;
+        let stride = if gait.period % 2 == 1 {
+            2 * gait.period
+        } else {
+            gait.period
+        };
+        let mut rec = GrfRecorder::new(&walker);
+        rec.per_step = 32;
+        let run = simulate_steps_observed(
+            &walker,
+            &gait.fixed_point.point,
+            stride + 2,
+            &self.opts.sim,
+            &mut rec,
+        )
+        .map_err(|e| AppError::Gait(e.into()))?;
+        // Window: from the first touchdown of leg A, one stride long.
+        let tds: Vec<(f64, usize)> = run
+            .events
+            .iter()
+            .filter(|e| (e.mode, e.guard) == g.touchdown)
+            .map(|e| (e.t, e.legs.leg_in_role(1)))
+            .collect();
+        let t0 = tds.iter().find(|t| t.1 == 0).map(|t| t.0).unwrap_or(0.0);
+        let t_end = tds
+            .iter()
+            .filter(|t| t.0 > t0)
+            .nth(stride - 1)
+            .map(|t| t.0)
+            .unwrap_or(f64::INFINITY);
+        let b = walker.bound(gait.fixed_point.point.legs);
+        let weight = walker.model.total_mass(b) * walker.model.gravity(b)[1].abs();
+        let mut rows = Vec::new();
+        for s in &rec.samples {
+            if s.t < t0 - 1e-12 || s.t > t_end + 1e-12 {
+                continue;
+            }
+            for leg in 0..2 {
+                if s.contact[leg] {
+                    rows.push((s.t - t0, leg, s.force[leg][0], s.force[leg][1]));
+                }
+            }
+        }
+        let leg_names = info.legs.map(|l| l.names).unwrap_or(["A", "B"]);
+        Ok(GrfCurves {
+            period: t_end - t0,
+            weight,
+            rows,
+            leg_names,
+        })
+    }
+}
+
+/// `gaitlab grf`: the GRF curves of both legs over one stride, as CSV and/or a figure.
+pub fn grf(
+    name: &str,
+    sets: &[String],
+    opts: &WalkOptions,
+    csv: Option<&str>,
+    plot: Option<&str>,
+    out: &mut dyn Write,
+) -> Result<(), AppError> {
+    let c = models::visit(name, Grf { sets, opts }).expect("resolved model")?;
+    if let Some(path) = csv {
+        let mut s = String::from("time,t_normalised,leg,fx,fy,fx_bw,fy_bw\n");
+        for &(t, leg, fx, fy) in &c.rows {
+            s.push_str(&format!(
+                "{t:.9},{:.9},{},{fx:.9e},{fy:.9e},{:.9e},{:.9e}\n",
+                t / c.period,
+                c.leg_names[leg],
+                fx / c.weight,
+                fy / c.weight
+            ));
+        }
+        std::fs::write(path, s).map_err(|e| AppError::Io(format!("cannot write {path}: {e}")))?;
+        let _ = writeln!(
+            out,
+            "wrote {path}: {} samples over one stride of {:.4} s",
+            c.rows.len(),
+            c.period
+        );
+    }
+    if let Some(path) = plot {
+        use gaitlab_plot::{Color, Panel, Series, Style, figure};
+        let mut panel = Panel::new(
+            format!("{name}: ground reaction forces over one stride"),
+            "time / stride",
+            "force / body weight",
+        );
+        for (leg, color) in [(0usize, Color::Blue), (1, Color::Red)] {
+            // Split each leg's samples into its stance intervals so lines do not join across swing.
+            let mut vertical = Vec::new();
+            let mut horizontal = Vec::new();
+            let mut last_t = f64::NEG_INFINITY;
+            for &(t, l, fx, fy) in c.rows.iter().filter(|r| r.1 == leg) {
+                let _ = l;
+                if t - last_t > 0.05 * c.period {
+                    vertical.push((f64::NAN, f64::NAN));
+                    horizontal.push((f64::NAN, f64::NAN));
+                }
+                vertical.push((t / c.period, fy / c.weight));
+                horizontal.push((t / c.period, fx / c.weight));
+                last_t = t;
+            }
+            let name = c.leg_names[leg];
+            panel = panel
+                .with_series(Series::new(
+                    format!("leg {name} vertical"),
+                    color,
+                    Style::Solid,
+                    vertical,
+                ))
+                .with_series(Series::new(
+                    format!("leg {name} horizontal"),
+                    color,
+                    Style::Dotted,
+                    horizontal,
+                ));
+        }
+        figure(
+            std::path::Path::new(path),
+            "",
+            &[panel.with_x_range(0.0, 1.0)],
+            1,
+        )
+        .map_err(|e| AppError::Io(e.to_string()))?;
+        let _ = writeln!(out, "wrote {path}");
+    }
+    if csv.is_none() && plot.is_none() {
+        return Err(AppError::Spec(
+            "`grf` needs --csv FILE and/or --plot FILE.svg".into(),
+        ));
+    }
+    Ok(())
+}

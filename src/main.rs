@@ -64,6 +64,17 @@ enum Command {
         #[arg(long, default_value_t = 200)]
         reps: usize,
     },
+    /// Ground reaction forces of both legs over one stride of the periodic gait.
+    Grf {
+        #[command(flatten)]
+        model: ModelArgs,
+        /// Write the curves (time, leg, Fx, Fy, normalised time and body-weight units) to CSV.
+        #[arg(long)]
+        csv: Option<String>,
+        /// Draw them (vertical solid, horizontal dotted, one colour per leg) to .svg or .png.
+        #[arg(long)]
+        plot: Option<String>,
+    },
     /// Simulate N steps from the spec's initial state.
     Simulate {
         #[command(flatten)]
@@ -149,6 +160,18 @@ fn run(cli: Cli) -> Result<(), AppError> {
             let name = app::resolve_spec(&model.spec)?;
             let opts = walk_options(&model, &search, seed, attempts)?;
             commands::walk(name, &model.set, &opts, json, &mut out)?;
+        }
+        Command::Grf { model, csv, plot } => {
+            let name = app::resolve_spec(&model.spec)?;
+            let opts = walk_options(&model, "guess", 0, 0)?;
+            commands::grf(
+                name,
+                &model.set,
+                &opts,
+                csv.as_deref(),
+                plot.as_deref(),
+                &mut out,
+            )?;
         }
         Command::Bench { model, reps } => {
             let name = app::resolve_spec(&model.spec)?;

@@ -252,7 +252,7 @@ impl ModelInfo {
 
 /// A generated walker model. All array arguments are full-length (every coordinate); matrices
 /// are row-major `nq × nq`. `B` is the parameter set bound to a leg assignment.
-pub trait Model: Send + Sync + 'static {
+pub trait Model: Clone + Send + Sync + 'static {
     /// Parameters bound to a leg assignment, with every derived parameter evaluated.
     type Bound: Clone + Send + Sync + std::fmt::Debug;
 
