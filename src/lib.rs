@@ -6,6 +6,7 @@
 pub mod app;
 pub mod bench;
 pub mod commands;
+pub mod study;
 pub mod units;
 
 pub mod models {

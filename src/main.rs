@@ -30,6 +30,43 @@ pub struct ModelArgs {
     pub tol: f64,
 }
 
+#[derive(clap::Args, Clone, Debug)]
+pub struct StudyArgs {
+    /// Output directory (CSV, figure and manifest.json).
+    #[arg(long)]
+    pub out: String,
+    /// Seed of every random choice (results do not depend on the thread count).
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Run only the K-th of N deterministic slices (then `gaitlab merge` the N outputs).
+    #[arg(long)]
+    pub shard: Option<String>,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Never show a progress bar.
+    #[arg(long)]
+    pub no_progress: bool,
+}
+
+fn study_ctx(a: &StudyArgs) -> Result<gaitlab::study::StudyCtx, AppError> {
+    if let Some(n) = a.threads {
+        let _ = rayon::ThreadPoolBuilder::new()
+            .num_threads(n.max(1))
+            .build_global();
+    }
+    Ok(gaitlab::study::StudyCtx {
+        out: a.out.clone().into(),
+        seed: a.seed,
+        shard: a
+            .shard
+            .as_deref()
+            .map(gaitlab::study::Shard::parse)
+            .transpose()?,
+        progress: !a.no_progress,
+    })
+}
+
 #[derive(Subcommand)]
 enum Command {
     /// List the bundled models.
@@ -74,6 +111,35 @@ enum Command {
         /// Draw them (vertical solid, horizontal dotted, one colour per leg) to .svg or .png.
         #[arg(long)]
         plot: Option<String>,
+    },
+    /// How the gait changes as one parameter varies: CSV and figure (bifurcation diagrams).
+    Sweep {
+        #[command(flatten)]
+        model: ModelArgs,
+        /// The varied parameter: NAME=START:STOP:COUNT (values may carry units).
+        #[arg(long)]
+        vary: String,
+        /// `continuation` (follow the periodic orbits, switching to doubled branches) or
+        /// `brute` (run --steps steps at each value and keep the last --keep).
+        #[arg(long, default_value = "continuation")]
+        method: String,
+        #[arg(long, default_value_t = 300)]
+        steps: usize,
+        #[arg(long, default_value_t = 32)]
+        keep: usize,
+        #[command(flatten)]
+        study: StudyArgs,
+        /// Figure file name inside --out (.svg or .png).
+        #[arg(long, default_value = "sweep.svg")]
+        figure: String,
+    },
+    /// Join the outputs of `--shard K/N` runs into the outputs of a single run.
+    Merge {
+        /// The shards' output directories.
+        dirs: Vec<String>,
+        /// Where to write the merged outputs.
+        #[arg(long)]
+        out: String,
     },
     /// Simulate N steps from the spec's initial state.
     Simulate {
@@ -172,6 +238,53 @@ fn run(cli: Cli) -> Result<(), AppError> {
                 plot.as_deref(),
                 &mut out,
             )?;
+        }
+        Command::Sweep {
+            model,
+            vary,
+            method,
+            steps,
+            keep,
+            study,
+            figure,
+        } => {
+            let name = app::resolve_spec(&model.spec)?;
+            let info = app::info(name).unwrap();
+            let method = match method.as_str() {
+                "continuation" => gaitlab::study::sweep::Method::Continuation,
+                "brute" => gaitlab::study::sweep::Method::Brute,
+                other => {
+                    return Err(AppError::Spec(format!(
+                        "unknown --method `{other}` (expected `continuation` or `brute`)"
+                    )));
+                }
+            };
+            let settings = gaitlab::study::sweep::SweepSettings {
+                vary: gaitlab::study::Vary::parse(info, &vary)?,
+                method,
+                steps,
+                keep,
+                sets: model.set.clone(),
+                tol: model.tol,
+                figure,
+            };
+            let ctx = study_ctx(&study)?;
+            gaitlab::study::sweep::sweep(name, &settings, &ctx, &mut out)?;
+        }
+        Command::Merge { dirs, out: dir } => {
+            let dirs: Vec<std::path::PathBuf> = dirs.iter().map(Into::into).collect();
+            if dirs.is_empty() {
+                return Err(AppError::Spec("`merge` needs the shard directories".into()));
+            }
+            let m = gaitlab::study::read_manifest(&dirs[0])?;
+            match m.command.as_str() {
+                "sweep" => gaitlab::study::sweep::merge_sweeps(
+                    &dirs,
+                    std::path::Path::new(&dir),
+                    &mut out,
+                )?,
+                other => return Err(AppError::Spec(format!("cannot merge `{other}` outputs"))),
+            }
         }
         Command::Bench { model, reps } => {
             let name = app::resolve_spec(&model.spec)?;

@@ -1,0 +1,261 @@
+//! Studies: sweeps, parameter domains, basins of attraction — parallel, deterministic,
+//! interruptible, shardable.
+//!
+//! Every study evaluates independent *tasks* (a parameter value, a grid cell, ...) whose
+//! results depend only on their inputs and the seed, never on the thread count or on which
+//! shard runs them. Results are written as CSV rows in task order; figures are drawn from those
+//! rows, so `gaitlab merge` of shards reproduces a single run exactly.
+
+pub mod sweep;
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Mutex, OnceLock};
+use std::time::Instant;
+
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::app::AppError;
+use gaitlab_runtime::model::ModelInfo;
+
+/// One varied parameter: `NAME=START:STOP:COUNT` (values may carry units).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Vary {
+    pub name: String,
+    pub start: f64,
+    pub stop: f64,
+    pub count: usize,
+}
+
+impl Vary {
+    pub fn parse(info: &ModelInfo, s: &str) -> Result<Vary, AppError> {
+        let bad = || {
+            AppError::Spec(format!(
+                "`--vary {s}`: expected NAME=START:STOP:COUNT, e.g. --vary mu_B=3:5:200"
+            ))
+        };
+        let (name, rest) = s.split_once('=').ok_or_else(bad)?;
+        let name = name.trim();
+        let i = info.param_index(name).ok_or_else(|| {
+            let known: Vec<&str> = info.parameters.iter().map(|p| p.name).collect();
+            AppError::Params(gaitlab_runtime::error::ParamError::Unknown {
+                model: info.name.into(),
+                name: name.into(),
+                hint: String::new(),
+                known: known.join(", "),
+            })
+        })?;
+        let parts: Vec<&str> = rest.split(':').collect();
+        if parts.len() != 3 {
+            return Err(bad());
+        }
+        let unit = info.parameters[i].unit;
+        let parse = |t: &str| {
+            crate::units::parse_value(t, unit)
+                .map_err(|e| AppError::Spec(format!("`--vary {s}`: {e}")))
+        };
+        let (start, stop) = (parse(parts[0])?, parse(parts[1])?);
+        let count: usize = parts[2].trim().parse().map_err(|_| bad())?;
+        if count == 0 {
+            return Err(AppError::Spec(format!(
+                "`--vary {s}`: COUNT must be at least 1"
+            )));
+        }
+        Ok(Vary {
+            name: name.into(),
+            start,
+            stop,
+            count,
+        })
+    }
+
+    /// The values, evenly spaced, both ends included.
+    pub fn values(&self) -> Vec<f64> {
+        if self.count == 1 {
+            return vec![self.start];
+        }
+        (0..self.count)
+            .map(|i| self.start + (self.stop - self.start) * i as f64 / (self.count - 1) as f64)
+            .collect()
+    }
+}
+
+/// The K-th of N deterministic slices of a study (1-based K).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Shard {
+    pub k: usize,
+    pub n: usize,
+}
+
+impl Shard {
+    pub fn parse(s: &str) -> Result<Shard, AppError> {
+        let bad = || {
+            AppError::Spec(format!(
+                "`--shard {s}`: expected K/N with 1 <= K <= N, e.g. --shard 2/8"
+            ))
+        };
+        let (k, n) = s.split_once('/').ok_or_else(bad)?;
+        let (k, n): (usize, usize) = (
+            k.trim().parse().map_err(|_| bad())?,
+            n.trim().parse().map_err(|_| bad())?,
+        );
+        if n == 0 || k == 0 || k > n {
+            return Err(bad());
+        }
+        Ok(Shard { k, n })
+    }
+
+    /// The contiguous range of task indices of this shard out of `total`.
+    pub fn slice(&self, total: usize) -> std::ops::Range<usize> {
+        let lo = (self.k - 1) * total / self.n;
+        let hi = self.k * total / self.n;
+        lo..hi
+    }
+}
+
+/// Settings common to all studies.
+#[derive(Clone, Debug)]
+pub struct StudyCtx {
+    pub out: PathBuf,
+    pub seed: u64,
+    pub shard: Option<Shard>,
+    /// Show a progress bar (default: when stderr is a terminal).
+    pub progress: bool,
+}
+
+static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+static HANDLER: OnceLock<()> = OnceLock::new();
+
+/// Installs the Ctrl-C handler (once): the first Ctrl-C stops scheduling new tasks, keeps what
+/// is done and writes it; a second one exits at once.
+pub fn install_interrupt_handler() {
+    HANDLER.get_or_init(|| {
+        let _ = ctrlc::set_handler(|| {
+            if INTERRUPTED.swap(true, Ordering::SeqCst) {
+                std::process::exit(130);
+            }
+            eprintln!("\ngaitlab: interrupted — finishing the running tasks and writing what is done (Ctrl-C again to abort)");
+        });
+    });
+}
+
+pub fn interrupted() -> bool {
+    INTERRUPTED.load(Ordering::SeqCst)
+}
+
+/// Runs `f(i)` for every task index in `tasks` in parallel (rayon), with a progress bar, and
+/// returns the results in task order; tasks not started because of an interrupt are `None`.
+pub fn run_tasks<T: Send>(
+    tasks: &[usize],
+    label: &str,
+    progress: bool,
+    f: impl Fn(usize) -> T + Sync + Send,
+) -> Vec<Option<T>> {
+    let bar = if progress && std::io::stderr().is_terminal() {
+        let b = indicatif::ProgressBar::new(tasks.len() as u64);
+        b.set_style(
+            indicatif::ProgressStyle::with_template("{prefix} [{bar:40}] {pos}/{len} ({eta} left)")
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+                .progress_chars("=> "),
+        );
+        b.set_prefix(label.to_string());
+        Some(b)
+    } else {
+        None
+    };
+    let out: Vec<Option<T>> = tasks
+        .par_iter()
+        .map(|&i| {
+            if interrupted() {
+                return None;
+            }
+            let r = f(i);
+            if let Some(b) = &bar {
+                b.inc(1);
+            }
+            Some(r)
+        })
+        .collect();
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    out
+}
+
+/// The record of a study run, written next to its outputs as `manifest.json`.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct Manifest {
+    pub command: String,
+    pub spec: String,
+    pub spec_hash: String,
+    pub parameters: serde_json::Map<String, serde_json::Value>,
+    /// The study's own settings (ranges, method, steps, grid, ...), enough to rerun it.
+    pub settings: serde_json::Value,
+    pub tool_version: String,
+    pub seed: u64,
+    pub shard: Option<Shard>,
+    /// Task indices covered (start..end of the whole study's task list).
+    pub tasks: (usize, usize),
+    pub total_tasks: usize,
+    pub complete: bool,
+    pub threads: usize,
+    pub seconds: f64,
+    pub outputs: Vec<String>,
+}
+
+pub fn write_manifest(dir: &Path, m: &Manifest) -> Result<(), AppError> {
+    let s = serde_json::to_string_pretty(m).map_err(|e| AppError::Io(e.to_string()))?;
+    std::fs::write(dir.join("manifest.json"), s + "\n")
+        .map_err(|e| AppError::Io(format!("cannot write {}/manifest.json: {e}", dir.display())))
+}
+
+pub fn read_manifest(dir: &Path) -> Result<Manifest, AppError> {
+    let p = dir.join("manifest.json");
+    let s = std::fs::read_to_string(&p)
+        .map_err(|e| AppError::Io(format!("cannot read {}: {e}", p.display())))?;
+    serde_json::from_str(&s).map_err(|e| AppError::Io(format!("{}: {e}", p.display())))
+}
+
+pub fn create_dir(dir: &Path) -> Result<(), AppError> {
+    std::fs::create_dir_all(dir)
+        .map_err(|e| AppError::Io(format!("cannot create {}: {e}", dir.display())))
+}
+
+/// A timer and bookkeeping for one study run.
+pub struct Run {
+    pub started: Instant,
+}
+
+impl Run {
+    pub fn start() -> Self {
+        install_interrupt_handler();
+        Run {
+            started: Instant::now(),
+        }
+    }
+    pub fn seconds(&self) -> f64 {
+        self.started.elapsed().as_secs_f64()
+    }
+}
+
+/// Parameters as a JSON map (in spec order).
+pub fn params_json(info: &ModelInfo, p: &[f64]) -> serde_json::Map<String, serde_json::Value> {
+    info.parameters
+        .iter()
+        .zip(p)
+        .map(|(d, v)| (d.name.to_string(), (*v).into()))
+        .collect()
+}
+
+/// Per-task deterministic seed (independent of threads and shards).
+pub fn task_seed(seed: u64, task: usize) -> u64 {
+    let mut z = seed ^ (task as u64).wrapping_mul(0x9E3779B97F4A7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58476D1CE4E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D049BB133111EB);
+    z ^ (z >> 31)
+}
+
+/// Serialises writes of progress messages from worker threads.
+pub static LOG: Mutex<()> = Mutex::new(());
