@@ -234,6 +234,7 @@ pub fn find_fixed_point<M: Model>(
     let e_target = target_energy(walker);
     let mut p = guess.clone();
     let mut last_err = String::new();
+    let mut prev_res = f64::INFINITY;
     for it in 0..nopts.max_iter {
         let (px, jac, _) = match period_map(walker, &p, k, opts, true) {
             Ok(r) => r,
@@ -254,7 +255,11 @@ pub fn find_fixed_point<M: Model>(
             (f_ls, a_ls)
         };
         let res = f.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-        if res < nopts.tol {
+        // Converged: below the tolerance, or at the precision floor of the integrated map
+        // (small, and no longer shrinking quadratically).
+        let stalled = res < 1e3 * nopts.tol && res > 0.25 * prev_res;
+        prev_res = res;
+        if res < nopts.tol || stalled {
             return Ok(FixedPoint {
                 point: p,
                 steps: k,

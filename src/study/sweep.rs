@@ -143,13 +143,12 @@ pub fn csv_header(param: &str, info: &ModelInfo) -> String {
 struct Branch {
     id: usize,
     k: usize,
+    /// +1: followed up the grid, −1: down.
+    dir: isize,
     /// Solutions at the grid values visited (index, fixed point).
     points: Vec<(usize, FixedPoint)>,
 }
 
-fn multipliers_at<M: Model>(w: &Walker<M>, fp: &FixedPoint) -> Vec<(f64, f64)> {
-    floquet(w, fp)
-}
 
 /// Real eigenvector of `j` for the eigenvalue nearest `target` (by inverse iteration).
 fn eigenvector(j: &DMatrix<f64>, target: f64) -> Option<nalgebra::DVector<f64>> {
@@ -168,14 +167,16 @@ fn eigenvector(j: &DMatrix<f64>, target: f64) -> Option<nalgebra::DVector<f64>> 
     Some(v)
 }
 
-/// Follows branches over the grid values `0..=last` (sequential; deterministic). Returns for
-/// each grid index the solutions found: (branch id, fixed point).
+/// Follows branches over all grid values (sequential; deterministic, and computed in full by
+/// every shard so that branch numbers agree). The main branch starts at the grid value closest
+/// to the spec's default of the varied parameter (where the gait is easiest to find) and is
+/// followed up and down the grid; doubled branches are followed onwards in the direction in
+/// which they were found. Returns for each grid index the solutions: (branch id, fixed point).
 fn continuation<M: Model>(
     model: &M,
     base: &[f64],
     pi: usize,
     values: &[f64],
-    last: usize,
     opts: &WalkOptions,
 ) -> Result<Vec<Vec<(usize, FixedPoint)>>, AppError> {
     let nopts = NewtonOptions::default();
@@ -184,83 +185,82 @@ fn continuation<M: Model>(
         p[pi] = v;
         Ok(Walker::new(model.clone(), p)?)
     };
-    let mut out: Vec<Vec<(usize, FixedPoint)>> = vec![Vec::new(); last + 1];
-    // The first solution: the walker's gait at the first value.
-    let w0 = walker_at(values[0])?;
+    let n = values.len();
+    let mut out: Vec<Vec<(usize, FixedPoint)>> = vec![Vec::new(); n];
+    let default = model.info().parameters[pi].default;
+    let anchor = (0..n)
+        .min_by(|&a, &b| (values[a] - default).abs().partial_cmp(&(values[b] - default).abs()).unwrap())
+        .unwrap_or(0);
+    let w0 = walker_at(values[anchor])?;
     let g0 = app::find_gait(&w0, opts)?;
-    let mut branches = vec![Branch {
-        id: 0,
-        k: g0.fixed_point.steps,
-        points: vec![(0, g0.fixed_point)],
-    }];
+    // Where the legs differ somewhere on the grid (a per-leg parameter varies, or the base
+    // parameters differ), a gait repeats every two steps at least: follow the two-step map
+    // (a period-1 orbit at a symmetric point is a fixed point of it too).
+    let per_leg = model.info().parameters[pi].leg.is_some() || !legs_symmetric(&w0);
+    let mut g0 = g0;
+    if per_leg && g0.fixed_point.steps % 2 == 1 {
+        // The same orbit seen through the doubled map: P^2k(x*) = x*, D(P^2k) = (DP^k)^2 for
+        // equal legs.
+        let fp = &g0.fixed_point;
+        g0.fixed_point = FixedPoint { steps: 2 * fp.steps, monodromy: &fp.monodromy * &fp.monodromy, ..fp.clone() };
+    }
+    let k0 = g0.fixed_point.steps;
+    out[anchor].push((0, g0.fixed_point.clone()));
+    let mut branches = vec![
+        Branch { id: 0, k: k0, dir: 1, points: vec![(anchor, g0.fixed_point.clone())] },
+        Branch { id: 0, k: k0, dir: -1, points: vec![(anchor, g0.fixed_point)] },
+    ];
     let mut next_id = 1;
     let mut bi = 0;
+    let count = |m: &[(f64, f64)]| m.iter().filter(|(a, b)| b.abs() < 1e-9 && *a < -1.0).count();
     while bi < branches.len() {
+        let dir = branches[bi].dir;
         let mut i = branches[bi].points.last().unwrap().0;
-        out[i].push((
-            branches[bi].id,
-            branches[bi].points.last().unwrap().1.clone(),
-        ));
+        if bi >= 2 {
+            out[i].push((branches[bi].id, branches[bi].points.last().unwrap().1.clone()));
+        }
         let mut pending_flip = false;
-        while i < last {
-            let i1 = i + 1;
+        loop {
+            let i1 = i as isize + dir;
+            if i1 < 0 || i1 >= n as isize {
+                break;
+            }
+            let i1 = i1 as usize;
             let w1 = walker_at(values[i1])?;
             let b = &branches[bi];
             let cur = b.points.last().unwrap().1.clone();
-            let cur = &cur;
             // Secant predictor from the last two solutions of this branch.
             let mut guess = cur.point.clone();
             if b.points.len() >= 2 {
                 let (ip, prev) = &b.points[b.points.len() - 2];
-                let r = (values[i1] - values[i])
-                    / (values[i] - values[*ip])
-                        .max(f64::MIN_POSITIVE)
-                        .copysign(values[i] - values[*ip]);
-                for (g, (a, c)) in guess
-                    .x
-                    .iter_mut()
-                    .zip(prev.point.x.iter().zip(&cur.point.x))
-                {
-                    *g = c + r * (c - a);
+                let r = (values[i1] - values[i]) / (values[i] - values[*ip]);
+                if r.is_finite() {
+                    for (g, (a, c)) in guess.x.iter_mut().zip(prev.point.x.iter().zip(&cur.point.x)) {
+                        *g = c + r * (c - a);
+                    }
                 }
             }
             if let Some(e) = gait::target_energy(&w1) {
                 guess = with_energy(&w1, &guess, e).unwrap_or(guess);
             }
             let k = b.k;
-            let next = find_fixed_point(&w1, &guess, k, &opts.sim, &nopts)
-                .or_else(|_| find_fixed_point(&w1, &cur.point, k, &opts.sim, &nopts));
+            let next = find_fixed_point(&w1, &guess, k, &opts.sim, &nopts).or_else(|_| find_fixed_point(&w1, &cur.point, k, &opts.sim, &nopts));
             let Ok(fp1) = next else {
                 break; // the branch ends (a fold, or the gait is lost)
             };
-            // Period doubling: a real multiplier crosses −1 between i and i1.
-            let (m0, m1) = (
-                multipliers_at(&walker_at(values[i])?, cur),
-                multipliers_at(&w1, &fp1),
-            );
-            let count = |m: &[(f64, f64)], below: bool| {
-                m.iter()
-                    .filter(|(a, b)| b.abs() < 1e-9 && if below { *a < -1.0 } else { *a > 1.0 })
-                    .count()
-            };
-            if count(&m0, true) != count(&m1, true) {
+            let (m0, m1) = (floquet(&walker_at(values[i])?, &cur), floquet(&w1, &fp1));
+            if count(&m0) != count(&m1) {
                 pending_flip = true;
             }
             let id = branches[bi].id;
             branches[bi].points.push((i1, fp1.clone()));
             out[i1].push((id, fp1.clone()));
             // Past a period doubling (a multiplier crossed −1) the doubled branch is sought on
-            // the side where this branch is unstable: Newton on the 2k-step map from the orbit
-            // displaced along the critical eigenvector, else a run that settles into it. Near
-            // the bifurcation the doubled orbit is close and weakly attracting, so the search
-            // is repeated at the next values until it succeeds.
-            if pending_flip && count(&m1, true) > 0 && branches.len() < 8 {
+            // the side where this branch is unstable, repeatedly at the next values until it is
+            // found (near the bifurcation the doubled orbit is close and weakly attracting).
+            if pending_flip && count(&m1) > 0 && branches.len() < 10 {
                 if let Some(fp2) = doubled_branch(&w1, &fp1, k, opts, &nopts) {
-                    branches.push(Branch {
-                        id: next_id,
-                        k: 2 * k,
-                        points: vec![(i1, fp2)],
-                    });
+                    branches.push(Branch { id: next_id, k: 2 * k, dir, points: vec![(i1, fp2)] });
                     next_id += 1;
                     pending_flip = false;
                 }
@@ -268,6 +268,9 @@ fn continuation<M: Model>(
             i = i1;
         }
         bi += 1;
+    }
+    for o in out.iter_mut() {
+        o.sort_by_key(|x| x.0);
     }
     Ok(out)
 }
@@ -352,11 +355,7 @@ impl ModelVisitor for Sweep<'_> {
         };
         // Continuation over the prefix up to this shard's end: sequential and cheap; it gives
         // the gaits of `continuation` and the starting states of `brute`.
-        let cont = if range.is_empty() {
-            vec![]
-        } else {
-            continuation(&m, &base, pi, &values, range.end - 1, &wopts).unwrap_or_default()
-        };
+        let cont = if range.is_empty() { vec![] } else { continuation(&m, &base, pi, &values, &wopts).unwrap_or_default() };
         let tasks: Vec<usize> = range.clone().collect();
         let rows: Vec<Option<Vec<Row>>> = match s.method {
             Method::Continuation => run_tasks(&tasks, "continuation", self.ctx.progress, |i| {
