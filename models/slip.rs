@@ -413,15 +413,15 @@ pub mod slip {
         #[doc(hidden)]
         pub k3_3: f64,
         #[doc(hidden)]
-        pub k4_4: f64,
+        pub k3_4: f64,
         #[doc(hidden)]
-        pub k5_5: f64,
+        pub k4_5: f64,
         #[doc(hidden)]
-        pub k6_6: f64,
+        pub k5_6: f64,
         #[doc(hidden)]
-        pub k8_7: f64,
+        pub k6_7: f64,
         #[doc(hidden)]
-        pub k10_8: f64,
+        pub k8_8: f64,
         #[doc(hidden)]
         pub k10_9: f64,
         #[doc(hidden)]
@@ -433,21 +433,23 @@ pub mod slip {
         #[doc(hidden)]
         pub k10_13: f64,
         #[doc(hidden)]
-        pub k12_14: f64,
+        pub k10_14: f64,
         #[doc(hidden)]
-        pub k15_15: f64,
+        pub k12_15: f64,
         #[doc(hidden)]
-        pub k19_16: f64,
+        pub k15_16: f64,
         #[doc(hidden)]
-        pub k20_17: f64,
+        pub k19_17: f64,
         #[doc(hidden)]
-        pub k21_18: f64,
+        pub k20_18: f64,
         #[doc(hidden)]
-        pub k27_19: f64,
+        pub k21_19: f64,
         #[doc(hidden)]
-        pub k29_20: f64,
+        pub k27_20: f64,
         #[doc(hidden)]
-        pub k30_21: f64,
+        pub k29_21: f64,
+        #[doc(hidden)]
+        pub k30_22: f64,
     }
     impl Bound {
         /// Binds raw parameters (in `INFO.parameters` order) to a leg assignment, and
@@ -491,47 +493,49 @@ pub mod slip {
                 k0_1: 0.0,
                 k2_2: 0.0,
                 k3_3: 0.0,
-                k4_4: 0.0,
-                k5_5: 0.0,
-                k6_6: 0.0,
-                k8_7: 0.0,
-                k10_8: 0.0,
+                k3_4: 0.0,
+                k4_5: 0.0,
+                k5_6: 0.0,
+                k6_7: 0.0,
+                k8_8: 0.0,
                 k10_9: 0.0,
                 k10_10: 0.0,
                 k10_11: 0.0,
                 k10_12: 0.0,
                 k10_13: 0.0,
-                k12_14: 0.0,
-                k15_15: 0.0,
-                k19_16: 0.0,
-                k20_17: 0.0,
-                k21_18: 0.0,
-                k27_19: 0.0,
-                k29_20: 0.0,
-                k30_21: 0.0,
+                k10_14: 0.0,
+                k12_15: 0.0,
+                k15_16: 0.0,
+                k19_17: 0.0,
+                k20_18: 0.0,
+                k21_19: 0.0,
+                k27_20: 0.0,
+                k29_21: 0.0,
+                k30_22: 0.0,
             };
             b.k0_0 = b.L0 * 2.0;
             b.k0_1 = b.L0 * b.L0;
             b.k2_2 = b.m * b.g;
-            b.k3_3 = b.L0 * 0.5;
-            b.k4_4 = -b.R_1;
-            b.k5_5 = b.R_1 * b.R_1;
-            b.k6_6 = b.R_1 * b.R_1;
-            b.k8_7 = -b.R_1;
-            b.k10_8 = -b.R_2;
-            b.k10_9 = b.L0 + b.k10_8;
-            b.k10_10 = b.alpha_2.cos();
-            b.k10_11 = b.k10_9 * b.k10_10;
-            b.k10_12 = b.R_2 + b.k10_11;
-            b.k10_13 = -b.k10_12;
-            b.k12_14 = b.L0 * (-0.5);
-            b.k15_15 = b.L0 * (-0.5);
-            b.k19_16 = -b.R_1;
-            b.k20_17 = -b.R_1;
-            b.k21_18 = -b.R_1;
-            b.k27_19 = -b.R_1;
-            b.k29_20 = -b.R_1;
-            b.k30_21 = -b.R_1;
+            b.k3_3 = b.L0 * b.L0;
+            b.k3_4 = 0.5 * b.k3_3;
+            b.k4_5 = -b.R_1;
+            b.k5_6 = b.R_1 * b.R_1;
+            b.k6_7 = b.R_1 * b.R_1;
+            b.k8_8 = -b.R_1;
+            b.k10_9 = -b.R_2;
+            b.k10_10 = b.L0 + b.k10_9;
+            b.k10_11 = b.alpha_2.cos();
+            b.k10_12 = b.k10_10 * b.k10_11;
+            b.k10_13 = b.R_2 + b.k10_12;
+            b.k10_14 = -b.k10_13;
+            b.k12_15 = b.L0 * (-0.5);
+            b.k15_16 = b.L0 * (-0.5);
+            b.k19_17 = -b.R_1;
+            b.k20_18 = -b.R_1;
+            b.k21_19 = -b.R_1;
+            b.k27_20 = -b.R_1;
+            b.k29_21 = -b.R_1;
+            b.k30_22 = -b.R_1;
             b
         }
     }
@@ -540,24 +544,24 @@ pub mod slip {
         debug_assert!(q.len() == 6 && out.len() == 6 * 6);
         let theta1: S = q[0];
         let r1: S = q[1];
-        let t0: S = theta1.cos();
-        let o5: S = t0 * (-2.0);
-        let o5: S = o5 + 2.0;
-        let o5: S = o5 * b.R_1;
+        let o0: S = r1 + b.k0_0;
+        let o0: S = r1 * o0;
+        let t1: S = theta1.cos();
+        let o1: S = t1 * (-2.0);
+        let o1: S = o1 + 2.0;
+        let o1: S = o1 * b.R_1;
         let o10: S = r1 + b.L0;
-        let o0: S = o10 * (-2.0);
-        let o10: S = t0 * o10;
-        let t4: S = o10 * 2.0;
-        let o5: S = o5 + o0 + t4;
-        let o0: S = o5 * b.R_1;
-        let o5: S = r1 + b.k0_0;
-        let t4: S = r1 * o5;
-        let o5: S = o0 + t4 + b.k0_1;
-        let o0: S = o5 * b.m;
+        let t4: S = o10 * (-2.0);
+        let o10: S = t1 * o10;
+        let o5: S = o10 * 2.0;
+        let o1: S = o1 + t4 + o5;
+        let t4: S = o1 * b.R_1;
+        let o1: S = o0 + t4 + b.k0_1;
+        let o0: S = o1 * b.m;
         let t4: S = theta1.sin();
         let o5: S = t4 * b.R_1;
         let o1: S = o5 * b.m;
-        let o4: S = -t0;
+        let o4: S = -t1;
         let o4: S = o4 + 1.0;
         let o4: S = o4 * b.R_1;
         let o10: S = o10 + o4;
@@ -569,7 +573,7 @@ pub mod slip {
         let o10: S = o5 + o9;
         let o5: S = o10 * b.m;
         let o9: S = t4 * b.m;
-        let o10: S = t0 * b.m;
+        let o10: S = t1 * b.m;
         let o2: f64 = 0.0;
         let o3: f64 = 0.0;
         let o6: f64 = b.m;
@@ -629,24 +633,24 @@ pub mod slip {
         let r1: S = q[1];
         let theta1_dot: S = qd[0];
         let r1_dot: S = qd[1];
-        let o24: S = theta1_dot * b.R_1;
-        let t1: S = r1 + b.L0;
-        let o6: S = theta1_dot * t1;
-        let t3: S = -o6;
-        let o24: S = o24 + t3;
-        let t3: S = theta1.sin();
-        let o25: S = o24 * t3;
-        let t5: S = o25 * b.R_1;
         let o30: S = theta1.cos();
-        let o0: S = o30 - 1.0;
-        let o0: S = o0 * b.R_1;
-        let o0: S = t1 + o0;
-        let o0: S = r1_dot * o0;
-        let t5: S = t5 + o0;
-        let o0: S = t5 * b.m;
-        let t5: S = -theta1_dot;
+        let t1: S = o30 - 1.0;
+        let t1: S = t1 * b.R_1;
+        let t2: S = r1 + b.L0;
+        let t1: S = t1 + t2;
+        let t1: S = r1_dot * t1;
+        let o24: S = theta1_dot * b.R_1;
+        let o6: S = theta1_dot * t2;
+        let t5: S = -o6;
+        let o24: S = o24 + t5;
+        let t5: S = theta1.sin();
+        let o25: S = o24 * t5;
+        let o0: S = o25 * b.R_1;
+        let t1: S = t1 + o0;
+        let o0: S = t1 * b.m;
+        let t1: S = -theta1_dot;
         let o31: S = theta1_dot * o30;
-        let o1: S = t5 + o31;
+        let o1: S = t1 + o31;
         let o1: S = o1 * b.R_1;
         let o6: S = o6 + o1;
         let o1: S = o6 * b.m;
@@ -656,13 +660,13 @@ pub mod slip {
         let o24: S = o30 * b.m;
         let o25: S = o31 * b.m;
         let o30: S = o31 * b.R_1;
-        let t1: S = t1 * o31;
-        let o31: S = r1_dot * t3;
-        let t1: S = t1 + o31;
-        let o31: S = -t1;
-        let t1: S = o30 + o31;
-        let o30: S = t1 * b.m;
-        let o31: S = t3 * t5 * b.m;
+        let t2: S = t2 * o31;
+        let o31: S = r1_dot * t5;
+        let t2: S = t2 + o31;
+        let o31: S = -t2;
+        let t2: S = o30 + o31;
+        let o30: S = t2 * b.m;
+        let o31: S = t5 * t1 * b.m;
         let o2: f64 = 0.0;
         let o3: f64 = 0.0;
         let o4: f64 = 0.0;
@@ -739,9 +743,9 @@ pub mod slip {
         let o0: S = o0 + b.R_1;
         let o1: S = theta1.sin();
         let o0: S = o0 * o1 * b.k2_2;
-        let o1: S = theta1.cos();
-        let o1: S = o1 * b.k2_2;
-        let o3: S = r1 * b.k_1;
+        let o1: S = r1 * b.k_1;
+        let o3: S = theta1.cos();
+        let o3: S = o3 * b.k2_2;
         let o1: S = o1 + o3;
         let o3: S = r2 * b.k_2;
         let o2: f64 = 0.0;
@@ -761,45 +765,47 @@ pub mod slip {
         let r1_dot: S = qd[1];
         let x_dot: S = qd[4];
         let y_dot: S = qd[5];
-        let t0: S = theta1.cos();
-        let t1: S = -t0;
-        let t1: S = t1 + 1.0;
-        let t2: S = t1 * b.R_1;
-        let t3: S = r1 + b.L0;
-        let t4: S = -t3;
-        let t3: S = t0 * t3;
-        let t2: S = t2 + t4 + t3;
-        let t4: S = t2 * b.R_1;
-        let t2: S = r1 + b.k3_3;
-        let t2: S = t2 * b.L0;
-        let o0: S = r1 * r1;
-        let o0: S = o0 * 0.5;
-        let t2: S = t4 + t2 + o0;
-        let t4: S = theta1_dot * t2;
-        let o0: S = x_dot * t3;
-        let t2: S = x_dot * t1;
-        let t3: S = r1_dot + y_dot;
-        let t1: S = theta1.sin();
-        let t3: S = t3 * t1;
-        let t2: S = t2 + t3;
-        let t3: S = t2 * b.R_1;
-        let t2: S = y_dot * t1;
-        let t6: S = r1 * t2;
-        let t2: S = t2 * b.L0;
-        let t2: S = t6 + t2;
-        let t6: S = -t2;
-        let t2: S = t4 + o0 + t3 + t6;
-        let t3: S = theta1_dot * t2;
-        let t4: S = x_dot * 0.5;
-        let o0: S = r1_dot * t1;
-        let t6: S = t4 + o0;
-        let t2: S = x_dot * t6;
-        let t1: S = r1_dot * y_dot * t0;
-        let t4: S = y_dot * y_dot;
+        let t0: S = r1 * 0.5;
+        let t0: S = t0 + b.L0;
+        let t0: S = r1 * t0;
+        let t1: S = theta1.cos();
+        let t2: S = -t1;
+        let t3: S = t2 + 1.0;
+        let t3: S = t3 * b.R_1;
+        let t4: S = r1 + b.L0;
+        let o0: S = -t4;
+        let t4: S = t1 * t4;
+        let t3: S = t3 + o0 + t4;
+        let t4: S = t3 * b.R_1;
+        let o0: S = t0 + t4 + b.k3_4;
+        let t0: S = theta1_dot * o0;
+        let t3: S = x_dot * t2;
+        let t4: S = r1_dot + y_dot;
+        let o0: S = theta1.sin();
+        let t2: S = t4 * o0;
+        let t4: S = x_dot + t3 + t2;
+        let t2: S = t4 * b.R_1;
+        let t3: S = r1 * x_dot;
+        let t4: S = x_dot * b.L0;
+        let t3: S = t3 + t4;
+        let t4: S = t1 * t3;
+        let t3: S = y_dot * o0;
+        let t6: S = r1 * t3;
+        let t3: S = t3 * b.L0;
+        let t3: S = t6 + t3;
+        let t6: S = -t3;
+        let t3: S = t0 + t2 + t4 + t6;
+        let t0: S = theta1_dot * t3;
+        let t2: S = r1_dot * y_dot * t1;
+        let t4: S = r1_dot * o0;
+        let t6: S = x_dot * 0.5;
+        let t3: S = t4 + t6;
+        let t1: S = x_dot * t3;
         let o0: S = r1_dot * r1_dot;
-        let t6: S = t4 + o0;
-        let t0: S = t6 * 0.5;
-        let t4: S = t3 + t2 + t1 + t0;
+        let t4: S = y_dot * y_dot;
+        let t6: S = o0 + t4;
+        let t3: S = t6 * 0.5;
+        let t4: S = t0 + t2 + t1 + t3;
         let o0: S = t4 * b.m;
         o0
     }
@@ -809,7 +815,7 @@ pub mod slip {
         let r1: S = q[1];
         let r2: S = q[3];
         let y: S = q[5];
-        let t0: S = r1 + b.L0 + b.k4_4;
+        let t0: S = r1 + b.L0 + b.k4_5;
         let o0: S = theta1.cos();
         let t0: S = t0 * o0;
         let o0: S = y + t0 + b.R_1;
@@ -835,49 +841,47 @@ pub mod slip {
         let r1: S = q[1];
         let theta1_dot: S = qd[0];
         let r1_dot: S = qd[1];
-        let t0: S = theta1.cos();
-        let t1: S = t0 * 2.0;
-        let o0: S = t1 - 2.0;
-        let o0: S = o0 * b.R_1;
-        let o3: S = r1 + o0;
-        let o3: S = r1 * o3;
+        let o4: S = theta1.cos();
+        let t1: S = o4 * 2.0;
+        let t1: S = t1 - 2.0;
+        let o0: S = t1 * b.R_1;
+        let t3: S = r1 + o0;
+        let t3: S = r1 * t3;
         let o1: S = r1 * 2.0;
         let o0: S = o0 + o1 + b.L0;
         let o1: S = o0 * b.L0;
-        let o4: S = t0 * (-2.0);
-        let o4: S = o4 + 2.0;
-        let o0: S = o4 * b.k5_5;
-        let o4: S = o3 + o1 + o0;
-        let o0: S = o4 * b.m;
-        let o3: S = theta1.sin();
-        let o1: S = o3 * b.m * b.R_1;
-        let o4: S = r1_dot * (-2.0);
-        let t1: S = r1_dot * t1;
-        let t1: S = o4 + t1;
-        let o4: S = theta1_dot * t1;
-        let t1: S = o3 * b.g;
-        let t6: S = theta1_dot * theta1_dot;
-        let t7: S = t6 * b.R_1;
-        let o3: S = o3 * t7;
-        let t1: S = t1 + o3;
-        let o3: S = o4 + t1;
-        let o4: S = o3 * b.R_1;
-        let o3: S = theta1_dot * r1_dot * 2.0;
-        let t1: S = -t1;
-        let t1: S = o3 + t1;
-        let o3: S = r1 * t1;
-        let t1: S = t1 * b.L0;
-        let t1: S = o4 + o3 + t1;
-        let o3: S = t1 * b.m;
-        let o4: S = t0 * b.g;
-        let t1: S = r1 * t6;
-        let t0: S = t6 * b.L0;
-        let t6: S = t1 + t0;
-        let t0: S = -t6;
-        let t1: S = t7 + o4 + t0;
-        let t6: S = t1 * b.m;
-        let t0: S = r1 * b.k_1;
-        let o4: S = t6 + t0;
+        let o3: S = o4 * (-2.0);
+        let o3: S = o3 + 2.0;
+        let o0: S = o3 * b.k5_6;
+        let o3: S = t3 + o1 + o0;
+        let o0: S = o3 * b.m;
+        let t3: S = theta1.sin();
+        let o1: S = t3 * b.m * b.R_1;
+        let o3: S = theta1_dot * r1_dot;
+        let t6: S = o3 * 2.0;
+        let t7: S = t3 * b.g;
+        let t8: S = theta1_dot * theta1_dot;
+        let t9: S = t8 * b.R_1;
+        let t3: S = t3 * t9;
+        let t3: S = t7 + t3;
+        let t7: S = -t3;
+        let t6: S = t6 + t7;
+        let t7: S = r1 * t6;
+        let t6: S = t6 * b.L0;
+        let t1: S = t1 * o3;
+        let o3: S = t3 + t1;
+        let t1: S = o3 * b.R_1;
+        let t3: S = t7 + t6 + t1;
+        let o3: S = t3 * b.m;
+        let t1: S = r1 * b.k_1;
+        let t6: S = o4 * b.g;
+        let t7: S = r1 * t8;
+        let t3: S = t8 * b.L0;
+        let o4: S = t7 + t3;
+        let t8: S = -o4;
+        let t3: S = t9 + t6 + t8;
+        let t7: S = t3 * b.m;
+        let o4: S = t1 + t7;
         let o2: f64 = b.m;
         m_out[0] = o0;
         m_out[1] = o1;
@@ -899,49 +903,47 @@ pub mod slip {
         let r2: S = q[3];
         let theta1_dot: S = qd[0];
         let r1_dot: S = qd[1];
-        let t0: S = theta1.cos();
-        let t1: S = t0 * 2.0;
-        let o0: S = t1 - 2.0;
-        let o0: S = o0 * b.R_1;
-        let o10: S = r1 + o0;
-        let o10: S = r1 * o10;
+        let o11: S = theta1.cos();
+        let t1: S = o11 * 2.0;
+        let t1: S = t1 - 2.0;
+        let o0: S = t1 * b.R_1;
+        let t3: S = r1 + o0;
+        let t3: S = r1 * t3;
         let o1: S = r1 * 2.0;
         let o0: S = o0 + o1 + b.L0;
         let o1: S = o0 * b.L0;
-        let o11: S = t0 * (-2.0);
-        let o11: S = o11 + 2.0;
-        let o0: S = o11 * b.k6_6;
-        let o11: S = o10 + o1 + o0;
-        let o0: S = o11 * b.m;
-        let o10: S = theta1.sin();
-        let o1: S = o10 * b.m * b.R_1;
-        let o11: S = r1_dot * (-2.0);
-        let t1: S = r1_dot * t1;
-        let t1: S = o11 + t1;
-        let o11: S = theta1_dot * t1;
-        let t1: S = o10 * b.g;
-        let t6: S = theta1_dot * theta1_dot;
-        let o13: S = t6 * b.R_1;
-        let o10: S = o10 * o13;
-        let t1: S = t1 + o10;
-        let o10: S = o11 + t1;
-        let o11: S = o10 * b.R_1;
-        let o10: S = theta1_dot * r1_dot * 2.0;
-        let t1: S = -t1;
-        let t1: S = o10 + t1;
-        let o10: S = r1 * t1;
-        let t1: S = t1 * b.L0;
-        let t1: S = o11 + o10 + t1;
-        let o10: S = t1 * b.m;
-        let o11: S = t0 * b.g;
-        let t1: S = r1 * t6;
-        let t0: S = t6 * b.L0;
-        let t6: S = t1 + t0;
-        let t0: S = -t6;
-        let t1: S = o13 + o11 + t0;
-        let t6: S = t1 * b.m;
-        let t0: S = r1 * b.k_1;
-        let o11: S = t6 + t0;
+        let o10: S = o11 * (-2.0);
+        let o10: S = o10 + 2.0;
+        let o0: S = o10 * b.k6_7;
+        let o10: S = t3 + o1 + o0;
+        let o0: S = o10 * b.m;
+        let t3: S = theta1.sin();
+        let o1: S = t3 * b.m * b.R_1;
+        let o10: S = theta1_dot * r1_dot;
+        let o13: S = o10 * 2.0;
+        let t7: S = t3 * b.g;
+        let t8: S = theta1_dot * theta1_dot;
+        let t9: S = t8 * b.R_1;
+        let t3: S = t3 * t9;
+        let t3: S = t7 + t3;
+        let t7: S = -t3;
+        let o13: S = o13 + t7;
+        let t7: S = r1 * o13;
+        let o13: S = o13 * b.L0;
+        let t1: S = t1 * o10;
+        let o10: S = t3 + t1;
+        let t1: S = o10 * b.R_1;
+        let t3: S = t7 + o13 + t1;
+        let o10: S = t3 * b.m;
+        let t1: S = r1 * b.k_1;
+        let o13: S = o11 * b.g;
+        let t7: S = r1 * t8;
+        let t3: S = t8 * b.L0;
+        let o11: S = t7 + t3;
+        let t8: S = -o11;
+        let t3: S = t9 + o13 + t8;
+        let t7: S = t3 * b.m;
+        let o11: S = t1 + t7;
         let o13: S = r2 * b.k_2;
         let o2: f64 = 0.0;
         let o3: f64 = 0.0;
@@ -1045,7 +1047,7 @@ pub mod slip {
         let o6: S = o6 + b.R_2;
         let o0: S = t2 * o6;
         let o9: S = r1 + b.L0;
-        let t9: S = o9 + b.k8_7;
+        let t9: S = o9 + b.k8_8;
         let t9: S = o7 * t9;
         let o2: S = o2 + o0;
         let o0: S = t9 + o2 + b.R_1;
@@ -1190,7 +1192,7 @@ pub mod slip {
         let o0: S = -o0;
         let o0: S = r1 + o0 + b.L0;
         let t2: S = t2 * o0;
-        let o0: S = y + t0 + t2 + b.k10_13;
+        let o0: S = y + t0 + t2 + b.k10_14;
         o0
     }
     fn guard_1<S: Scalar>(b: &Bound, q: &[S], qd: &[S]) -> S {
@@ -1202,16 +1204,16 @@ pub mod slip {
         let theta1: S = q[0];
         let r1: S = q[1];
         let y: S = q[5];
-        let t0: S = theta1.sin();
-        let t0: S = t0 * t0;
-        let t0: S = t0 * b.R_1;
+        let t1: S = theta1.sin();
+        let t1: S = t1 * t1;
+        let t1: S = t1 * b.R_1;
         let t2: S = theta1.cos();
         let o0: S = -(t2 * b.R_1);
         let o0: S = o0 + b.R_1;
         let o0: S = -o0;
         let o0: S = r1 + o0 + b.L0;
         let t2: S = t2 * o0;
-        let o0: S = y + t0 + t2 + b.k12_14;
+        let o0: S = y + t1 + t2 + b.k12_15;
         o0
     }
     fn guard_3<S: Scalar>(b: &Bound, q: &[S], qd: &[S]) -> S {
@@ -1228,16 +1230,16 @@ pub mod slip {
         let theta1: S = q[0];
         let r1: S = q[1];
         let y: S = q[5];
-        let t0: S = theta1.sin();
-        let t0: S = t0 * t0;
-        let t0: S = t0 * b.R_1;
+        let t1: S = theta1.sin();
+        let t1: S = t1 * t1;
+        let t1: S = t1 * b.R_1;
         let t2: S = theta1.cos();
         let o0: S = -(t2 * b.R_1);
         let o0: S = o0 + b.R_1;
         let o0: S = -o0;
         let o0: S = r1 + o0 + b.L0;
         let t2: S = t2 * o0;
-        let o0: S = y + t0 + t2 + b.k15_15;
+        let o0: S = y + t1 + t2 + b.k15_16;
         o0
     }
     fn condition_0(b: &Bound, q: &[f64], qd: &[f64]) -> f64 {
@@ -1340,7 +1342,7 @@ pub mod slip {
         let o30: S = o30 + b.R_2;
         let o24: S = t2 * o30;
         let o33: S = r1 + b.L0;
-        let t9: S = o33 + b.k19_16;
+        let t9: S = o33 + b.k19_17;
         let t9: S = o31 * t9;
         let o26: S = o26 + o24;
         let o24: S = t9 + o26 + b.R_1;
@@ -1434,14 +1436,14 @@ pub mod slip {
         let y: S = q[5];
         let o0: S = theta1 * b.R_1;
         let t2: S = r1 + b.L0;
-        let t3: S = t2 + b.k20_17;
+        let t3: S = t2 + b.k20_18;
         let t4: S = theta1.sin();
         let t3: S = t3 * t4;
         let o0: S = x + o0 + t3;
         let t3: S = t4 * t4;
         let t4: S = t3 * b.R_1;
         let t3: S = theta1.cos();
-        let o1: S = t3 * b.k20_17;
+        let o1: S = t3 * b.k20_18;
         let o1: S = o1 + b.R_1;
         let o1: S = -o1;
         let o1: S = t2 + o1;
@@ -1454,7 +1456,7 @@ pub mod slip {
         let theta1: S = q[0];
         let r1: S = q[1];
         let o6: S = r1 + b.L0;
-        let o0: S = o6 + b.k21_18;
+        let o0: S = o6 + b.k21_19;
         let o7: S = theta1.cos();
         let o0: S = o0 * o7;
         let o0: S = o0 + b.R_1;
@@ -1642,7 +1644,7 @@ pub mod slip {
         let o6: S = o6 + b.R_2;
         let o0: S = t2 * o6;
         let o9: S = r1 + b.L0;
-        let t9: S = o9 + b.k27_19;
+        let t9: S = o9 + b.k27_20;
         let t9: S = o7 * t9;
         let o2: S = o2 + o0;
         let o0: S = t9 + o2 + b.R_1;
@@ -1781,14 +1783,14 @@ pub mod slip {
         let y: S = q[5];
         let o0: S = theta1 * b.R_1;
         let t2: S = r1 + b.L0;
-        let t3: S = t2 + b.k29_20;
+        let t3: S = t2 + b.k29_21;
         let t4: S = theta1.sin();
         let t3: S = t3 * t4;
         let o0: S = x + o0 + t3;
         let t3: S = t4 * t4;
         let t4: S = t3 * b.R_1;
         let t3: S = theta1.cos();
-        let o1: S = t3 * b.k29_20;
+        let o1: S = t3 * b.k29_21;
         let o1: S = o1 + b.R_1;
         let o1: S = -o1;
         let o1: S = t2 + o1;
@@ -1801,7 +1803,7 @@ pub mod slip {
         let theta1: S = q[0];
         let r1: S = q[1];
         let o6: S = r1 + b.L0;
-        let o0: S = o6 + b.k30_21;
+        let o0: S = o6 + b.k30_22;
         let o7: S = theta1.cos();
         let o0: S = o0 * o7;
         let o0: S = o0 + b.R_1;
@@ -1938,15 +1940,15 @@ pub mod slip {
                 }
                 10 => {
                     let b = &Bound::new(params, LegAssignment::A_STANCE);
-                    let o0: f64 = ::core::f64::consts::PI * 0.5;
-                    let t1: f64 = -b.alpha_A;
+                    let o0: f64 = -b.alpha_A;
+                    let t1: f64 = ::core::f64::consts::PI * 0.5;
                     let o0: f64 = o0 + t1;
                     o0
                 }
                 11 => {
                     let b = &Bound::new(params, LegAssignment::A_STANCE);
-                    let o0: f64 = ::core::f64::consts::PI * 0.5;
-                    let t1: f64 = -b.alpha_B;
+                    let o0: f64 = -b.alpha_B;
+                    let t1: f64 = ::core::f64::consts::PI * 0.5;
                     let o0: f64 = o0 + t1;
                     o0
                 }
@@ -1954,8 +1956,8 @@ pub mod slip {
                     let b = &Bound::new(params, LegAssignment::A_STANCE);
                     let o0: f64 = b.m * b.L0 * b.g;
                     let t1: f64 = b.m * b.m;
-                    let t2: f64 = b.g * b.g;
-                    let t3: f64 = 1.0 / b.k_A;
+                    let t2: f64 = 1.0 / b.k_A;
+                    let t3: f64 = b.g * b.g;
                     let t1: f64 = (-0.5) * t1 * t2 * t3;
                     let t2: f64 = o0 + t1;
                     let t3: f64 = -t2;
@@ -1966,8 +1968,8 @@ pub mod slip {
                     let b = &Bound::new(params, LegAssignment::A_STANCE);
                     let o0: f64 = b.m * b.L0 * b.g;
                     let t1: f64 = b.m * b.m;
-                    let t2: f64 = b.g * b.g;
-                    let t3: f64 = 1.0 / b.k_B;
+                    let t2: f64 = 1.0 / b.k_B;
+                    let t3: f64 = b.g * b.g;
                     let t1: f64 = (-0.5) * t1 * t2 * t3;
                     let t2: f64 = o0 + t1;
                     let t3: f64 = -t2;

@@ -81,7 +81,15 @@ pub struct Bridge {
 
 impl Bridge {
     pub fn new(m: &Model) -> Bridge {
-        let mk = |n: &str| symbol!(format!("gaitlab::{n}"));
+        // One symbolica namespace per spec: symbolica orders the terms it prints by the order in
+        // which symbols were first created, so sharing symbols between specs would make one
+        // spec's generated code depend on which specs were derived before it in the process.
+        let ns: String = m
+            .name
+            .chars()
+            .map(|c| if c.is_ascii_alphanumeric() { c } else { '_' })
+            .collect();
+        let mk = |n: &str| symbol!(format!("gaitlab_{ns}::{n}"));
         let coords: Vec<Symbol> = m.coords.iter().map(|c| mk(&c.name)).collect();
         let vels: Vec<Symbol> = (0..m.nq()).map(|i| mk(&m.vel_name(i))).collect();
         let consts: Vec<Symbol> = m.consts.iter().map(|c| mk(c)).collect();
