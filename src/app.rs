@@ -87,7 +87,45 @@ pub fn resolve_spec(arg: &str) -> Result<&'static str, AppError> {
     Ok(info.name)
 }
 
-/// Parameter values: the defaults with `NAME=VALUE` overrides (values may carry units).
+/// The parameters a name stands for: the parameter of that name, or — for the base name of a
+/// per-leg parameter (`k` for `k_A` and `k_B`) — the parameters of both legs, so that
+/// `--set k=20kN/m` or `--vary alpha=16deg:24deg:9` keeps the legs equal.
+pub fn param_targets(info: &ModelInfo, name: &str) -> Option<Vec<usize>> {
+    if let Some(i) = info.param_index(name) {
+        return Some(vec![i]);
+    }
+    let legs = info.legs?;
+    if !legs.per_leg.contains(&name) {
+        return None;
+    }
+    legs.names
+        .iter()
+        .map(|l| info.param_index(&format!("{name}_{l}")))
+        .collect()
+}
+
+/// The error for a parameter name the model does not have.
+pub fn unknown_param(info: &ModelInfo, name: &str) -> AppError {
+    let mut known: Vec<String> = info.parameters.iter().map(|p| p.name.to_string()).collect();
+    if let Some(l) = info.legs {
+        known.extend(l.per_leg.iter().map(|b| format!("{b} (both legs)")));
+    }
+    let hint = known
+        .iter()
+        .find(|k| k.eq_ignore_ascii_case(name))
+        .map(|k| format!(" (did you mean `{k}`?)"))
+        .unwrap_or_default();
+    ParamError::Unknown {
+        model: info.name.into(),
+        name: name.into(),
+        hint,
+        known: known.join(", "),
+    }
+    .into()
+}
+
+/// Parameter values: the defaults with `NAME=VALUE` overrides (values may carry units). NAME
+/// may be the base name of a per-leg parameter, which sets both legs ([`param_targets`]).
 pub fn parameters(info: &ModelInfo, sets: &[String]) -> Result<Vec<f64>, AppError> {
     let mut p = info.default_params();
     for s in sets {
@@ -97,28 +135,19 @@ pub fn parameters(info: &ModelInfo, sets: &[String]) -> Result<Vec<f64>, AppErro
             ))
         })?;
         let name = name.trim();
-        let Some(i) = info.param_index(name) else {
-            let known: Vec<&str> = info.parameters.iter().map(|p| p.name).collect();
-            let hint = known
-                .iter()
-                .find(|k| k.eq_ignore_ascii_case(name))
-                .map(|k| format!(" (did you mean `{k}`?)"))
-                .unwrap_or_default();
-            return Err(ParamError::Unknown {
-                model: info.name.into(),
-                name: name.into(),
-                hint,
-                known: known.join(", "),
-            }
-            .into());
+        let Some(targets) = param_targets(info, name) else {
+            return Err(unknown_param(info, name));
         };
-        p[i] = crate::units::parse_value(value, info.parameters[i].unit).map_err(|reason| {
-            ParamError::Invalid {
+        let v = crate::units::parse_value(value, info.parameters[targets[0]].unit).map_err(
+            |reason| ParamError::Invalid {
                 name: name.into(),
                 value: value.into(),
                 reason,
-            }
-        })?;
+            },
+        )?;
+        for i in targets {
+            p[i] = v;
+        }
     }
     Ok(p)
 }

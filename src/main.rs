@@ -133,6 +133,75 @@ enum Command {
         #[arg(long, default_value = "sweep.svg")]
         figure: String,
     },
+    /// The stable-walking region over 2 or 3 parameters, classified by the number of vertical
+    /// GRF peaks (thesis figs 4-8, 5-6): CSV and heat map (one per slice for 3 parameters).
+    Domain {
+        #[command(flatten)]
+        model: ModelArgs,
+        /// A varied parameter NAME=START:STOP:COUNT; give it 2 or 3 times. A per-leg base name
+        /// (`k`, `alpha`) varies both legs together.
+        #[arg(long, required = true)]
+        vary: Vec<String>,
+        #[command(flatten)]
+        study: StudyArgs,
+        /// Figure file name inside --out (.svg or .png).
+        #[arg(long, default_value = "domain.svg")]
+        figure: String,
+    },
+    /// The basin of attraction of the gait over a 2-D slice of initial states through its fixed
+    /// point: per cell, converges (after how many steps), falls or wanders.
+    Basin {
+        #[command(flatten)]
+        model: ModelArgs,
+        /// A grid axis NAME=START:STOP:COUNT over a free state component at the section
+        /// (`theta1`, `theta1_dot`, ...); give it twice.
+        #[arg(long, required = true)]
+        grid: Vec<String>,
+        /// Steps simulated from each initial state.
+        #[arg(long, default_value_t = gaitlab::study::basin::DEFAULT_MAX_STEPS)]
+        max_steps: usize,
+        #[command(flatten)]
+        study: StudyArgs,
+        /// Figure file name inside --out (.svg or .png).
+        #[arg(long, default_value = "basin.svg")]
+        figure: String,
+    },
+    /// The phase portrait of the periodic gait: each leg's angle against its rate (thesis figs
+    /// 3-7, 3-8, 5-5), plus leg lengths for spring legs.
+    Phase {
+        #[command(flatten)]
+        model: ModelArgs,
+        /// Strides to draw.
+        #[arg(long, default_value_t = 1)]
+        periods: usize,
+        /// Output directory (phase.csv, figure, manifest.json).
+        #[arg(long)]
+        out: String,
+        /// Figure file name inside --out (.svg or .png).
+        #[arg(long, default_value = "phase.svg")]
+        figure: String,
+    },
+    /// A stick-figure animation of the walker over a few steps of its gait (.svg or .gif).
+    Animate {
+        #[command(flatten)]
+        model: ModelArgs,
+        /// Steps to animate.
+        #[arg(long, default_value_t = 4)]
+        steps: usize,
+        /// Frames per second (real time).
+        #[arg(long, default_value_t = 25.0)]
+        fps: f64,
+        /// Output file (.svg: animated SVG; .gif).
+        #[arg(long, default_value = "walk.svg")]
+        out: String,
+    },
+    /// Run a study file (one per thesis figure in studies/): a sweep, domain or basin.
+    Study {
+        /// The study file, e.g. studies/fig3-12.toml.
+        file: String,
+        #[command(flatten)]
+        study: StudyArgs,
+    },
     /// Join the outputs of `--shard K/N` runs into the outputs of a single run.
     Merge {
         /// The shards' output directories.
@@ -271,6 +340,94 @@ fn run(cli: Cli) -> Result<(), AppError> {
             let ctx = study_ctx(&study)?;
             gaitlab::study::sweep::sweep(name, &settings, &ctx, &mut out)?;
         }
+        Command::Domain {
+            model,
+            vary,
+            study,
+            figure,
+        } => {
+            let name = app::resolve_spec(&model.spec)?;
+            let info = app::info(name).unwrap();
+            let settings = gaitlab::study::domain::DomainSettings {
+                vary: vary
+                    .iter()
+                    .map(|v| gaitlab::study::Vary::parse(info, v))
+                    .collect::<Result<_, _>>()?,
+                sets: model.set.clone(),
+                tol: model.tol,
+                figure,
+            };
+            let ctx = study_ctx(&study)?;
+            gaitlab::study::domain::domain(name, &settings, &ctx, &mut out)?;
+        }
+        Command::Basin {
+            model,
+            grid,
+            max_steps,
+            study,
+            figure,
+        } => {
+            let name = app::resolve_spec(&model.spec)?;
+            let info = app::info(name).unwrap();
+            if grid.len() != 2 {
+                return Err(AppError::Spec(format!(
+                    "`basin` needs exactly two --grid axes, got {}",
+                    grid.len()
+                )));
+            }
+            let axis = |s: &str| gaitlab::study::basin::BasinAxis::parse(info, s);
+            let settings = gaitlab::study::basin::BasinSettings {
+                axes: [axis(&grid[0])?, axis(&grid[1])?],
+                max_steps,
+                sets: model.set.clone(),
+                tol: model.tol,
+                figure,
+            };
+            let ctx = study_ctx(&study)?;
+            gaitlab::study::basin::basin(name, &settings, &ctx, &mut out)?;
+        }
+        Command::Phase {
+            model,
+            periods,
+            out: dir,
+            figure,
+        } => {
+            let name = app::resolve_spec(&model.spec)?;
+            let settings = gaitlab::study::phase::PhaseSettings {
+                sets: model.set.clone(),
+                tol: model.tol,
+                figure,
+                periods,
+            };
+            let ctx = gaitlab::study::StudyCtx {
+                out: dir.into(),
+                seed: 0,
+                shard: None,
+                progress: false,
+            };
+            gaitlab::study::phase::phase(name, &settings, &ctx, &mut out)?;
+        }
+        Command::Animate {
+            model,
+            steps,
+            fps,
+            out: file,
+        } => {
+            let name = app::resolve_spec(&model.spec)?;
+            let settings = gaitlab::study::animate::AnimateSettings {
+                sets: model.set.clone(),
+                tol: model.tol,
+                steps,
+                fps,
+                file: file.into(),
+            };
+            gaitlab::study::animate::animate(name, &settings, &mut out)?;
+        }
+        Command::Study { file, study } => {
+            let s = gaitlab::study::file::load(std::path::Path::new(&file))?;
+            let ctx = study_ctx(&study)?;
+            gaitlab::study::file::run(&s, &ctx, &mut out)?;
+        }
         Command::Merge { dirs, out: dir } => {
             let dirs: Vec<std::path::PathBuf> = dirs.iter().map(Into::into).collect();
             if dirs.is_empty() {
@@ -279,6 +436,16 @@ fn run(cli: Cli) -> Result<(), AppError> {
             let m = gaitlab::study::read_manifest(&dirs[0])?;
             match m.command.as_str() {
                 "sweep" => gaitlab::study::sweep::merge_sweeps(
+                    &dirs,
+                    std::path::Path::new(&dir),
+                    &mut out,
+                )?,
+                "domain" => gaitlab::study::domain::merge_domains(
+                    &dirs,
+                    std::path::Path::new(&dir),
+                    &mut out,
+                )?,
+                "basin" => gaitlab::study::basin::merge_basins(
                     &dirs,
                     std::path::Path::new(&dir),
                     &mut out,

@@ -6,6 +6,11 @@
 //! shard runs them. Results are written as CSV rows in task order; figures are drawn from those
 //! rows, so `gaitlab merge` of shards reproduces a single run exactly.
 
+pub mod animate;
+pub mod basin;
+pub mod domain;
+pub mod file;
+pub mod phase;
 pub mod sweep;
 
 use std::io::IsTerminal;
@@ -20,7 +25,8 @@ use serde::{Deserialize, Serialize};
 use crate::app::AppError;
 use gaitlab_runtime::model::ModelInfo;
 
-/// One varied parameter: `NAME=START:STOP:COUNT` (values may carry units).
+/// One varied parameter: `NAME=START:STOP:COUNT` (values may carry units). NAME may be the base
+/// name of a per-leg parameter (`k`), which varies both legs together ([`crate::app::param_targets`]).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Vary {
     pub name: String,
@@ -38,15 +44,9 @@ impl Vary {
         };
         let (name, rest) = s.split_once('=').ok_or_else(bad)?;
         let name = name.trim();
-        let i = info.param_index(name).ok_or_else(|| {
-            let known: Vec<&str> = info.parameters.iter().map(|p| p.name).collect();
-            AppError::Params(gaitlab_runtime::error::ParamError::Unknown {
-                model: info.name.into(),
-                name: name.into(),
-                hint: String::new(),
-                known: known.join(", "),
-            })
-        })?;
+        let targets = crate::app::param_targets(info, name)
+            .ok_or_else(|| crate::app::unknown_param(info, name))?;
+        let i = targets[0];
         let parts: Vec<&str> = rest.split(':').collect();
         if parts.len() != 3 {
             return Err(bad());
@@ -69,6 +69,11 @@ impl Vary {
             stop,
             count,
         })
+    }
+
+    /// The indices of the parameters this varies (one, or both legs' for a base name).
+    pub fn targets(&self, info: &ModelInfo) -> Vec<usize> {
+        crate::app::param_targets(info, &self.name).unwrap_or_default()
     }
 
     /// The values, evenly spaced, both ends included.

@@ -149,7 +149,6 @@ struct Branch {
     points: Vec<(usize, FixedPoint)>,
 }
 
-
 /// Real eigenvector of `j` for the eigenvalue nearest `target` (by inverse iteration).
 fn eigenvector(j: &DMatrix<f64>, target: f64) -> Option<nalgebra::DVector<f64>> {
     let n = j.nrows();
@@ -175,49 +174,80 @@ fn eigenvector(j: &DMatrix<f64>, target: f64) -> Option<nalgebra::DVector<f64>> 
 fn continuation<M: Model>(
     model: &M,
     base: &[f64],
-    pi: usize,
+    pis: &[usize],
     values: &[f64],
     opts: &WalkOptions,
+    switch_branches: bool,
 ) -> Result<Vec<Vec<(usize, FixedPoint)>>, AppError> {
     let nopts = NewtonOptions::default();
     let walker_at = |v: f64| -> Result<Walker<M>, AppError> {
         let mut p = base.to_vec();
-        p[pi] = v;
+        for &i in pis {
+            p[i] = v;
+        }
         Ok(Walker::new(model.clone(), p)?)
     };
     let n = values.len();
     let mut out: Vec<Vec<(usize, FixedPoint)>> = vec![Vec::new(); n];
-    let default = model.info().parameters[pi].default;
+    let default = base[pis[0]];
     let anchor = (0..n)
-        .min_by(|&a, &b| (values[a] - default).abs().partial_cmp(&(values[b] - default).abs()).unwrap())
+        .min_by(|&a, &b| {
+            (values[a] - default)
+                .abs()
+                .partial_cmp(&(values[b] - default).abs())
+                .unwrap()
+        })
         .unwrap_or(0);
     let w0 = walker_at(values[anchor])?;
     let g0 = app::find_gait(&w0, opts)?;
     // Where the legs differ somewhere on the grid (a per-leg parameter varies, or the base
     // parameters differ), a gait repeats every two steps at least: follow the two-step map
     // (a period-1 orbit at a symmetric point is a fixed point of it too).
-    let per_leg = model.info().parameters[pi].leg.is_some() || !legs_symmetric(&w0);
+    // (Varying both legs' parameters together keeps the legs equal.)
+    let per_leg =
+        (pis.len() == 1 && model.info().parameters[pis[0]].leg.is_some()) || !legs_symmetric(&w0);
     let mut g0 = g0;
     if per_leg && g0.fixed_point.steps % 2 == 1 {
         // The same orbit seen through the doubled map: P^2k(x*) = x*, D(P^2k) = (DP^k)^2 for
         // equal legs.
         let fp = &g0.fixed_point;
-        g0.fixed_point = FixedPoint { steps: 2 * fp.steps, monodromy: &fp.monodromy * &fp.monodromy, ..fp.clone() };
+        g0.fixed_point = FixedPoint {
+            steps: 2 * fp.steps,
+            monodromy: &fp.monodromy * &fp.monodromy,
+            ..fp.clone()
+        };
     }
     let k0 = g0.fixed_point.steps;
     out[anchor].push((0, g0.fixed_point.clone()));
     let mut branches = vec![
-        Branch { id: 0, k: k0, dir: 1, points: vec![(anchor, g0.fixed_point.clone())] },
-        Branch { id: 0, k: k0, dir: -1, points: vec![(anchor, g0.fixed_point)] },
+        Branch {
+            id: 0,
+            k: k0,
+            dir: 1,
+            points: vec![(anchor, g0.fixed_point.clone())],
+        },
+        Branch {
+            id: 0,
+            k: k0,
+            dir: -1,
+            points: vec![(anchor, g0.fixed_point)],
+        },
     ];
     let mut next_id = 1;
     let mut bi = 0;
-    let count = |m: &[(f64, f64)]| m.iter().filter(|(a, b)| b.abs() < 1e-9 && *a < -1.0).count();
+    let count = |m: &[(f64, f64)]| {
+        m.iter()
+            .filter(|(a, b)| b.abs() < 1e-9 && *a < -1.0)
+            .count()
+    };
     while bi < branches.len() {
         let dir = branches[bi].dir;
         let mut i = branches[bi].points.last().unwrap().0;
         if bi >= 2 {
-            out[i].push((branches[bi].id, branches[bi].points.last().unwrap().1.clone()));
+            out[i].push((
+                branches[bi].id,
+                branches[bi].points.last().unwrap().1.clone(),
+            ));
         }
         let mut pending_flip = false;
         loop {
@@ -235,7 +265,11 @@ fn continuation<M: Model>(
                 let (ip, prev) = &b.points[b.points.len() - 2];
                 let r = (values[i1] - values[i]) / (values[i] - values[*ip]);
                 if r.is_finite() {
-                    for (g, (a, c)) in guess.x.iter_mut().zip(prev.point.x.iter().zip(&cur.point.x)) {
+                    for (g, (a, c)) in guess
+                        .x
+                        .iter_mut()
+                        .zip(prev.point.x.iter().zip(&cur.point.x))
+                    {
                         *g = c + r * (c - a);
                     }
                 }
@@ -244,7 +278,8 @@ fn continuation<M: Model>(
                 guess = with_energy(&w1, &guess, e).unwrap_or(guess);
             }
             let k = b.k;
-            let next = find_fixed_point(&w1, &guess, k, &opts.sim, &nopts).or_else(|_| find_fixed_point(&w1, &cur.point, k, &opts.sim, &nopts));
+            let next = find_fixed_point(&w1, &guess, k, &opts.sim, &nopts)
+                .or_else(|_| find_fixed_point(&w1, &cur.point, k, &opts.sim, &nopts));
             let Ok(fp1) = next else {
                 break; // the branch ends (a fold, or the gait is lost)
             };
@@ -258,9 +293,14 @@ fn continuation<M: Model>(
             // Past a period doubling (a multiplier crossed −1) the doubled branch is sought on
             // the side where this branch is unstable, repeatedly at the next values until it is
             // found (near the bifurcation the doubled orbit is close and weakly attracting).
-            if pending_flip && count(&m1) > 0 && branches.len() < 10 {
+            if switch_branches && pending_flip && count(&m1) > 0 && branches.len() < 10 {
                 if let Some(fp2) = doubled_branch(&w1, &fp1, k, opts, &nopts) {
-                    branches.push(Branch { id: next_id, k: 2 * k, dir, points: vec![(i1, fp2)] });
+                    branches.push(Branch {
+                        id: next_id,
+                        k: 2 * k,
+                        dir,
+                        points: vec![(i1, fp2)],
+                    });
                     next_id += 1;
                     pending_flip = false;
                 }
@@ -339,7 +379,7 @@ impl ModelVisitor for Sweep<'_> {
         let info = m.info();
         let s = self.settings;
         let base = app::parameters(info, &s.sets)?;
-        let pi = info.param_index(&s.vary.name).unwrap();
+        let pis = s.vary.targets(info);
         let values = s.vary.values();
         let total = values.len();
         let range = self.ctx.shard.map(|sh| sh.slice(total)).unwrap_or(0..total);
@@ -350,12 +390,20 @@ impl ModelVisitor for Sweep<'_> {
         create_dir(&self.ctx.out)?;
         let walker_at = |v: f64| -> Result<Walker<M>, AppError> {
             let mut p = base.clone();
-            p[pi] = v;
+            for &i in &pis {
+                p[i] = v;
+            }
             Ok(Walker::new(m.clone(), p)?)
         };
-        // Continuation over the prefix up to this shard's end: sequential and cheap; it gives
-        // the gaits of `continuation` and the starting states of `brute`.
-        let cont = if range.is_empty() { vec![] } else { continuation(&m, &base, pi, &values, &wopts).unwrap_or_default() };
+        // Continuation over the whole grid (so that every shard sees the same gaits): it gives
+        // the gaits of `continuation` and the starting states of `brute`, for which the base
+        // branch suffices (no branch switching; the runs themselves show the doublings).
+        let cont = if range.is_empty() {
+            vec![]
+        } else {
+            let switch = s.method == Method::Continuation;
+            continuation(&m, &base, &pis, &values, &wopts, switch).unwrap_or_default()
+        };
         let tasks: Vec<usize> = range.clone().collect();
         let rows: Vec<Option<Vec<Row>>> = match s.method {
             Method::Continuation => run_tasks(&tasks, "continuation", self.ctx.progress, |i| {

@@ -1,0 +1,599 @@
+//! `gaitlab basin`: the basin of attraction of the walker's gait over a 2-D slice of initial
+//! states (thesis future work; Schwab & Wisse 2001).
+//!
+//! * The gait is found first ([`app::find_gait`]): its fixed point x* (leg A in stance) and its
+//!   periodic orbit (the section points of one full stride, both stance legs).
+//! * The slice goes through x*: the two named components of the start mode's free state
+//!   (`theta1`, `theta1_dot`, ...) take the grid values, all others stay at x*. For
+//!   conservative walkers (an energy parameter, e.g. slip's `E`) the velocities of each
+//!   initial state are rescaled to the walker's energy ([`with_energy`]); where that is
+//!   impossible (the configuration's potential energy exceeds it, or no velocity to scale) the
+//!   cell is `invalid`. The CSV lists the grid values, before any rescaling.
+//! * Tasks are the cells in row-major order (the second axis fastest). Each cell is simulated
+//!   step by step with its own [`Simulator`] (reused over the cell's steps; not across cells,
+//!   whose results would then depend on which cells a thread ran before, through the step-size
+//!   hint the simulator keeps), up to `max_steps` steps:
+//!   `converges` when a section state comes within 1e-6 of a point of the periodic orbit with
+//!   the same stance leg — ‖x − x_orbit‖∞ ≤ 1e-6 · max(1, ‖x_orbit‖∞), checked from the
+//!   initial state on (step 0) — recording the number of steps; `falls` when the simulation
+//!   fails, recording the step it failed in (from 1) and the kind (`fell`, `step too long`,
+//!   `other`); `wanders` otherwise.
+//! * `basin.csv`: `<coord1>,<coord2>,outcome,steps,detail` (`detail`: the kind of fall, or the
+//!   reason a cell is invalid).
+//! * The figure, drawn from the CSV text: a heat map (first axis on x) with the categories
+//!   `converges in 0-5 steps`, `6-10`, `11-20`, `> 20` (greens, darker is faster), `falls`
+//!   (white), `wanders` (orange) and `invalid` (grey); only categories that occur are listed.
+
+use std::io::Write;
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::path::{Path, PathBuf};
+
+use gaitlab_plot::{Category, Color};
+use gaitlab_runtime::error::{GaitError, SimError};
+use gaitlab_runtime::gait::{self, SectionPoint, section_state, simulate_steps, with_energy};
+use gaitlab_runtime::hybrid::{HybridState, Quiet, SimOptions, Simulator};
+use gaitlab_runtime::model::{LegAssignment, Model, ModelInfo};
+use gaitlab_runtime::walker::Walker;
+use serde::{Deserialize, Serialize};
+
+use super::domain::{
+    check_axis, check_figure_name, increasing, merge_shards, model_of, sanitize, unravel,
+};
+use super::{Manifest, Run, StudyCtx, Vary, create_dir, params_json, run_tasks, write_manifest};
+use crate::app::{self, AppError, WalkOptions};
+use crate::models::{self, ModelVisitor};
+
+/// Default number of steps simulated from each initial state.
+pub const DEFAULT_MAX_STEPS: usize = 50;
+/// Relative distance (max-norm) to the periodic orbit at which a state has converged.
+pub const CONVERGED: f64 = 1e-6;
+pub const CSV_NAME: &str = "basin.csv";
+
+/// One axis of the grid of initial states: `NAME=START:STOP:COUNT`, NAME a free coordinate of
+/// the gait's start mode or its velocity `<coord>_dot`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct BasinAxis {
+    pub coord: String,
+    pub start: f64,
+    pub stop: f64,
+    pub count: usize,
+}
+
+/// The names of the free state components at the section (positions, then velocities).
+pub fn state_components(info: &ModelInfo) -> Vec<String> {
+    let Some(g) = info.gait else { return vec![] };
+    let free = info.modes[g.start_mode].free;
+    let names = free.iter().map(|&i| info.coordinates[i].name.to_string());
+    names
+        .clone()
+        .chain(names.map(|n| format!("{n}_dot")))
+        .collect()
+}
+
+/// Index of a named component in the section's free state, or an error listing the valid names.
+pub fn component_index(info: &ModelInfo, name: &str) -> Result<usize, AppError> {
+    let names = state_components(info);
+    names.iter().position(|n| n == name).ok_or_else(|| {
+        let mode = info
+            .gait
+            .map(|g| info.modes[g.start_mode].name)
+            .unwrap_or("?");
+        AppError::Spec(format!(
+            "`{name}` is not a free state component of model `{}` at its section (start mode `{mode}`); valid names: {}",
+            info.name,
+            names.join(", ")
+        ))
+    })
+}
+
+impl BasinAxis {
+    /// Parses `NAME=START:STOP:COUNT` (values may carry the coordinate's units, e.g. `deg`;
+    /// velocities `deg/s`).
+    pub fn parse(info: &ModelInfo, s: &str) -> Result<BasinAxis, AppError> {
+        let bad = || {
+            AppError::Spec(format!(
+                "`--grid {s}`: expected NAME=START:STOP:COUNT, e.g. --grid theta1=-0.5:-0.2:64"
+            ))
+        };
+        let (name, rest) = s.split_once('=').ok_or_else(bad)?;
+        let name = name.trim();
+        let k = component_index(info, name)
+            .map_err(|e| AppError::Spec(format!("`--grid {s}`: {e}")))?;
+        let g = info.gait.expect("a [gait] section");
+        let free = info.modes[g.start_mode].free;
+        let nf = free.len();
+        let unit = info.coordinates[free[k % nf]].unit;
+        let velocity = k >= nf;
+        let parts: Vec<&str> = rest.split(':').collect();
+        if parts.len() != 3 {
+            return Err(bad());
+        }
+        let parse = |t: &str| {
+            let t = t.trim();
+            let t = if velocity {
+                t.strip_suffix("/s").unwrap_or(t)
+            } else {
+                t
+            };
+            crate::units::parse_value(t, unit)
+                .map_err(|e| AppError::Spec(format!("`--grid {s}`: {e}")))
+        };
+        let (start, stop) = (parse(parts[0])?, parse(parts[1])?);
+        let count: usize = parts[2].trim().parse().map_err(|_| bad())?;
+        let axis = BasinAxis {
+            coord: name.into(),
+            start,
+            stop,
+            count,
+        };
+        check_axis(&format!("`--grid {s}`"), start, stop, count)?;
+        Ok(axis)
+    }
+
+    /// The values, evenly spaced, both ends included (as [`Vary::values`]).
+    pub fn values(&self) -> Vec<f64> {
+        Vary {
+            name: self.coord.clone(),
+            start: self.start,
+            stop: self.stop,
+            count: self.count,
+        }
+        .values()
+    }
+}
+
+/// Settings of a basin study (recorded in its manifest).
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct BasinSettings {
+    pub axes: [BasinAxis; 2],
+    /// Steps simulated from each initial state (default [`DEFAULT_MAX_STEPS`]).
+    pub max_steps: usize,
+    /// `NAME=VALUE` parameter overrides.
+    pub sets: Vec<String>,
+    /// Integration tolerance (relative and absolute).
+    pub tol: f64,
+    /// Figure file name inside the output directory (`.svg` or `.png`).
+    pub figure: String,
+}
+
+/// The outcome of one initial state.
+#[derive(Clone, Debug, PartialEq)]
+enum Outcome {
+    Converges(usize),
+    Falls(usize, &'static str),
+    Wanders(usize),
+    Invalid(String),
+    NotRun,
+}
+
+impl Outcome {
+    fn fields(&self) -> (&'static str, String, String) {
+        match self {
+            Outcome::Converges(n) => ("converges", n.to_string(), String::new()),
+            Outcome::Falls(n, kind) => ("falls", n.to_string(), kind.to_string()),
+            Outcome::Wanders(n) => ("wanders", n.to_string(), String::new()),
+            Outcome::Invalid(m) => ("invalid", String::new(), sanitize(m)),
+            Outcome::NotRun => ("not run", String::new(), "interrupted".into()),
+        }
+    }
+}
+
+fn fall_kind(e: &SimError) -> &'static str {
+    match e {
+        SimError::Fell { .. } => "fell",
+        SimError::StepTooLong { .. } => "step too long",
+        _ => "other",
+    }
+}
+
+/// The periodic orbit at the section: its points with their leg assignments.
+struct Orbit {
+    points: Vec<(LegAssignment, Vec<f64>, f64)>,
+}
+
+impl Orbit {
+    fn new(points: &[SectionPoint]) -> Orbit {
+        Orbit {
+            points: points
+                .iter()
+                .map(|p| {
+                    let scale = p.x.iter().fold(1.0f64, |m, v| m.max(v.abs()));
+                    (p.legs, p.x.clone(), CONVERGED * scale)
+                })
+                .collect(),
+        }
+    }
+
+    /// Whether the free state `get(k)` (k over the free state) with `legs` in stance is near
+    /// the orbit.
+    fn near(&self, legs: LegAssignment, get: impl Fn(usize) -> f64) -> bool {
+        self.points.iter().any(|(l, x, tol)| {
+            *l == legs
+                && x.iter()
+                    .enumerate()
+                    .all(|(k, v)| (get(k) - v).abs() <= *tol)
+        })
+    }
+
+    fn near_state(&self, st: &HybridState, free: &[usize]) -> bool {
+        let nf = free.len();
+        self.near(st.legs, |k| {
+            if k < nf {
+                st.q[free[k]]
+            } else {
+                st.qd[free[k - nf]]
+            }
+        })
+    }
+}
+
+/// Everything a cell needs, shared by all cells.
+struct Slice<'w, M: Model> {
+    walker: &'w Walker<M>,
+    xstar: SectionPoint,
+    comps: [usize; 2],
+    energy: Option<f64>,
+    orbit: Orbit,
+    max_steps: usize,
+    opts: SimOptions,
+}
+
+impl<M: Model> Slice<'_, M> {
+    fn cell(&self, v: [f64; 2]) -> Outcome {
+        catch_unwind(AssertUnwindSafe(|| self.cell_inner(v))).unwrap_or_else(|e| {
+            let msg = e
+                .downcast_ref::<String>()
+                .cloned()
+                .or_else(|| e.downcast_ref::<&str>().map(|s| s.to_string()))
+                .unwrap_or_default();
+            Outcome::Invalid(format!("internal error ({msg})"))
+        })
+    }
+
+    fn cell_inner(&self, v: [f64; 2]) -> Outcome {
+        let w = self.walker;
+        let info = w.info;
+        let mut p = self.xstar.clone();
+        p.x[self.comps[0]] = v[0];
+        p.x[self.comps[1]] = v[1];
+        if let Some(e) = self.energy {
+            match with_energy(w, &p, e) {
+                Ok(q) => p = q,
+                Err(m) => return Outcome::Invalid(m),
+            }
+        }
+        if self.orbit.near(p.legs, |k| p.x[k]) {
+            return Outcome::Converges(0);
+        }
+        let free = info.modes[info.gait.expect("gait").start_mode].free;
+        let mut st = section_state(w, &p, info.guess_q);
+        let mut sim = Simulator::new(w, self.opts.clone());
+        for k in 1..=self.max_steps {
+            if let Err(e) = sim.step(&mut st, &mut Quiet) {
+                return Outcome::Falls(k, fall_kind(&e));
+            }
+            if self.orbit.near_state(&st, free) {
+                return Outcome::Converges(k);
+            }
+        }
+        Outcome::Wanders(self.max_steps)
+    }
+}
+
+fn validate(info: &ModelInfo, s: &BasinSettings) -> Result<[usize; 2], AppError> {
+    let c0 = component_index(info, &s.axes[0].coord)?;
+    let c1 = component_index(info, &s.axes[1].coord)?;
+    if c0 == c1 {
+        return Err(AppError::Spec(format!(
+            "both grid axes vary `{}`: give two different state components",
+            s.axes[0].coord
+        )));
+    }
+    for a in &s.axes {
+        check_axis(
+            &format!("grid axis `{}`", a.coord),
+            a.start,
+            a.stop,
+            a.count,
+        )?;
+    }
+    if s.max_steps == 0 {
+        return Err(AppError::Spec("`--max-steps` must be at least 1".into()));
+    }
+    check_figure_name(&s.figure)?;
+    Ok([c0, c1])
+}
+
+struct Basin<'a> {
+    settings: &'a BasinSettings,
+    ctx: &'a StudyCtx,
+    out: &'a mut dyn Write,
+}
+
+impl ModelVisitor for Basin<'_> {
+    type Output = Result<(), AppError>;
+    fn visit<M: Model>(self, m: M) -> Result<(), AppError> {
+        let run = Run::start();
+        let info = m.info();
+        let s = self.settings;
+        let comps = validate(info, s)?;
+        let base = app::parameters(info, &s.sets)?;
+        let walker = Walker::new(m.clone(), base.clone())?;
+        let mut wopts = WalkOptions::default();
+        wopts.sim.ode.rtol = s.tol;
+        wopts.sim.ode.atol = s.tol;
+        let g = app::find_gait(&walker, &wopts)?;
+        // One full stride: both legs in stance at least once.
+        let n = if g.period % 2 == 1 {
+            2 * g.period
+        } else {
+            g.period
+        };
+        let stride = simulate_steps(&walker, &g.fixed_point.point, n - 1, &wopts.sim)
+            .map_err(GaitError::from)?;
+        let slice = Slice {
+            walker: &walker,
+            xstar: g.fixed_point.point.clone(),
+            comps,
+            energy: gait::target_energy(&walker),
+            orbit: Orbit::new(&stride.points),
+            max_steps: s.max_steps,
+            opts: wopts.sim.clone(),
+        };
+        let values = [s.axes[0].values(), s.axes[1].values()];
+        let counts = [s.axes[0].count, s.axes[1].count];
+        let total = counts[0] * counts[1];
+        let range = self.ctx.shard.map(|sh| sh.slice(total)).unwrap_or(0..total);
+        create_dir(&self.ctx.out)?;
+        let at = |i: usize| {
+            let idx = unravel(i, &counts);
+            [values[0][idx[0]], values[1][idx[1]]]
+        };
+        let tasks: Vec<usize> = range.clone().collect();
+        let outcomes = run_tasks(&tasks, "basin", self.ctx.progress, |i| slice.cell(at(i)));
+        let complete = outcomes.iter().all(|o| o.is_some());
+        let mut csv = csv_header(&s.axes[0].coord, &s.axes[1].coord);
+        csv.push('\n');
+        for (&i, o) in tasks.iter().zip(&outcomes) {
+            let [a, b] = at(i);
+            let (outcome, steps, detail) = o.as_ref().unwrap_or(&Outcome::NotRun).fields();
+            csv.push_str(&format!("{a:.12e},{b:.12e},{outcome},{steps},{detail}\n"));
+        }
+        let csv_path = self.ctx.out.join(CSV_NAME);
+        std::fs::write(&csv_path, &csv)
+            .map_err(|e| AppError::Io(format!("cannot write {}: {e}", csv_path.display())))?;
+        let mut outputs = vec![CSV_NAME.to_string()];
+        if self.ctx.shard.is_none() {
+            basin_figure(&csv, s, info.name, &self.ctx.out.join(&s.figure))?;
+            outputs.push(s.figure.clone());
+        }
+        let manifest = Manifest {
+            command: "basin".into(),
+            spec: info.spec_file.into(),
+            spec_hash: format!("{:#018x}", info.spec_hash),
+            parameters: params_json(info, &base),
+            settings: serde_json::to_value(s).unwrap(),
+            tool_version: env!("CARGO_PKG_VERSION").into(),
+            seed: self.ctx.seed,
+            shard: self.ctx.shard,
+            tasks: (range.start, range.end),
+            total_tasks: total,
+            complete,
+            threads: rayon::current_num_threads(),
+            seconds: run.seconds(),
+            outputs,
+        };
+        write_manifest(&self.ctx.out, &manifest)?;
+        let counts_text: Vec<String> = outcome_counts(&csv)
+            .iter()
+            .map(|(o, n)| format!("{n} {o}"))
+            .collect();
+        let names = state_components(info);
+        let fp: Vec<String> = names
+            .iter()
+            .zip(&g.fixed_point.point.x)
+            .map(|(n, v)| format!("{n} = {v:.6}"))
+            .collect();
+        let _ = writeln!(
+            self.out,
+            "basin of the period-{} {} gait of {} ({}) over {} × {} ({} of {} cells{}): {} in {:.2} s -> {}",
+            g.period,
+            if g.stable { "stable" } else { "unstable" },
+            info.name,
+            fp.join(", "),
+            s.axes[0].coord,
+            s.axes[1].coord,
+            range.len(),
+            total,
+            if complete { "" } else { ", interrupted" },
+            counts_text.join(", "),
+            run.seconds(),
+            self.ctx.out.display()
+        );
+        Ok(())
+    }
+}
+
+/// The CSV header of a basin over two state components.
+pub fn csv_header(a: &str, b: &str) -> String {
+    format!("{a},{b},outcome,steps,detail")
+}
+
+/// `gaitlab basin`: writes `basin.csv`, the figure (unsharded runs only) and `manifest.json`
+/// into `ctx.out`.
+pub fn basin(
+    name: &str,
+    settings: &BasinSettings,
+    ctx: &StudyCtx,
+    out: &mut dyn Write,
+) -> Result<(), AppError> {
+    models::visit(name, Basin { settings, ctx, out })
+        .ok_or_else(|| AppError::Spec(format!("no bundled model `{name}`")))?
+}
+
+/// How many cells of a basin CSV have each outcome (`converges`, `falls`, `wanders`,
+/// `invalid`, `not run`), in that order, omitting outcomes that do not occur.
+pub fn outcome_counts(csv: &str) -> Vec<(String, usize)> {
+    let order = ["converges", "falls", "wanders", "invalid", "not run"];
+    let mut n = [0usize; 5];
+    for l in csv.lines().skip(1) {
+        if let Some(k) = l
+            .split(',')
+            .nth(2)
+            .and_then(|o| order.iter().position(|x| *x == o))
+        {
+            n[k] += 1;
+        }
+    }
+    order
+        .iter()
+        .zip(n)
+        .filter(|(_, c)| *c > 0)
+        .map(|(o, c)| (o.to_string(), c))
+        .collect()
+}
+
+/// The categories of the basin figure, in legend order.
+const CATEGORIES: [(&str, Color); 7] = [
+    ("converges in 0-5 steps", Color::Rgb(0x00, 0x5a, 0x32)),
+    ("converges in 6-10 steps", Color::Rgb(0x23, 0x8b, 0x45)),
+    ("converges in 11-20 steps", Color::Rgb(0x74, 0xc4, 0x76)),
+    ("converges in > 20 steps", Color::Rgb(0xc7, 0xe9, 0xc0)),
+    ("falls", Color::Rgb(0xff, 0xff, 0xff)),
+    ("wanders", Color::Orange),
+    ("invalid", Color::Gray),
+];
+
+fn category_of(outcome: &str, steps: &str) -> Option<usize> {
+    match outcome {
+        "converges" => {
+            let n: usize = steps.parse().ok()?;
+            Some(match n {
+                0..=5 => 0,
+                6..=10 => 1,
+                11..=20 => 2,
+                _ => 3,
+            })
+        }
+        "falls" => Some(4),
+        "wanders" => Some(5),
+        "invalid" => Some(6),
+        _ => None,
+    }
+}
+
+fn coord_unit(model: &str, coord: &str) -> String {
+    let Some(info) = app::info(model) else {
+        return String::new();
+    };
+    let (name, dot) = match coord.strip_suffix("_dot") {
+        Some(n) if info.coord_index(coord).is_none() => (n, true),
+        _ => (coord, false),
+    };
+    match info.coord_index(name) {
+        Some(i) => {
+            let u = info.coordinates[i].unit;
+            if dot { format!("{u}/s") } else { u.into() }
+        }
+        None => String::new(),
+    }
+}
+
+/// Draws the basin figure from the CSV text.
+pub fn basin_figure(
+    csv: &str,
+    s: &BasinSettings,
+    model: &str,
+    path: &Path,
+) -> Result<(), AppError> {
+    let (nx, ny) = (s.axes[0].count, s.axes[1].count);
+    let classes: Vec<Option<usize>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let mut f = l.split(',').skip(2);
+            let (o, n) = (f.next().unwrap_or(""), f.next().unwrap_or(""));
+            category_of(o, n)
+        })
+        .collect();
+    if classes.len() != nx * ny {
+        return Err(AppError::Io(format!(
+            "{CSV_NAME} has {} rows, the grid has {} cells",
+            classes.len(),
+            nx * ny
+        )));
+    }
+    let mut used = [false; CATEGORIES.len()];
+    for c in classes.iter().flatten() {
+        used[*c] = true;
+    }
+    // Legend index of each used category.
+    let mut index = [None; CATEGORIES.len()];
+    let mut legend = Vec::new();
+    for (k, (label, color)) in CATEGORIES.iter().enumerate() {
+        if used[k] {
+            index[k] = Some(legend.len());
+            legend.push(Category::new(*label, *color));
+        }
+    }
+    let (xs, xf) = increasing(s.axes[0].values());
+    let (ys, yf) = increasing(s.axes[1].values());
+    let mut cells = vec![None; nx * ny];
+    for (r, c) in classes.iter().enumerate() {
+        let (i0, i1) = (r / ny, r % ny);
+        let ix = if xf { nx - 1 - i0 } else { i0 };
+        let iy = if yf { ny - 1 - i1 } else { i1 };
+        cells[iy * nx + ix] = c.and_then(|c| index[c]);
+    }
+    let label = |c: &str| {
+        let u = coord_unit(model, c);
+        if u.is_empty() {
+            c.to_string()
+        } else {
+            format!("{c} [{u}]")
+        }
+    };
+    gaitlab_plot::heatmap(
+        path,
+        &format!("{model}: basin of attraction ({} steps)", s.max_steps),
+        &label(&s.axes[0].coord),
+        &label(&s.axes[1].coord),
+        &xs,
+        &ys,
+        &cells,
+        &legend,
+    )
+    .map_err(|e| AppError::Io(e.to_string()))
+}
+
+/// Merges basin shards (the directories of `--shard K/N` runs) into `out`: the CSV, figure
+/// and manifest a single run writes.
+pub fn merge_basins(dirs: &[PathBuf], out: &Path, w: &mut dyn Write) -> Result<(), AppError> {
+    let (first, csv, seconds) = merge_shards(dirs, "basin", CSV_NAME)?;
+    let settings: BasinSettings = serde_json::from_value(first.settings.clone())
+        .map_err(|e| AppError::Io(format!("manifest settings: {e}")))?;
+    create_dir(out)?;
+    std::fs::write(out.join(CSV_NAME), &csv)
+        .map_err(|e| AppError::Io(format!("cannot write {}/{CSV_NAME}: {e}", out.display())))?;
+    let model = model_of(&first);
+    basin_figure(&csv, &settings, &model, &out.join(&settings.figure))?;
+    let mut m: Manifest = first.clone();
+    m.shard = None;
+    m.tasks = (0, first.total_tasks);
+    m.complete = true;
+    m.seconds = seconds;
+    m.outputs = vec![CSV_NAME.to_string(), settings.figure.clone()];
+    write_manifest(out, &m)?;
+    let counts: Vec<String> = outcome_counts(&csv)
+        .iter()
+        .map(|(o, n)| format!("{n} {o}"))
+        .collect();
+    let _ = writeln!(
+        w,
+        "merged {} shards of the basin of {model} into {}: {}",
+        dirs.len(),
+        out.display(),
+        counts.join(", ")
+    );
+    Ok(())
+}

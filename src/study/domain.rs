@@ -1,0 +1,690 @@
+//! `gaitlab domain`: the stable-walking region over two or three parameters, classified by the
+//! number of vertical GRF peaks (thesis figs 4-8, 5-6).
+//!
+//! * Tasks are the grid cells in row-major order (the last `--vary` varies fastest); a shard is
+//!   a contiguous slice of that order ([`Shard::slice`]).
+//! * Each cell is independent of every other: the walker at the cell's parameters (invalid
+//!   parameters give the status `invalid: <message>`), its gait found by [`app::find_gait`]
+//!   (Newton from the spec's guess, a long run, continuation from the spec's defaults), its
+//!   stability, period and — for walkers with double support — the number of vertical GRF peaks
+//!   of leg A's stance.
+//! * `domain.csv`: one row per cell: the varied parameters (SI units), `status` (`walks`,
+//!   `unstable`, `no gait: …`, `invalid: …`; commas in messages are replaced by `;`), `stable`,
+//!   `period`, `grf_peaks`, `speed` and `step_length` (means over the reported steps), `fy1`,
+//!   `fy2` (GRF peaks of leg A's stance).
+//! * Figures are drawn from the CSV text (so merged shards reproduce a single run byte for
+//!   byte): a categorical heat map with the first `--vary` on the x axis and the second on the
+//!   y axis (angles shown in degrees). Categories: `N peaks` for each peak count seen among the
+//!   stable gaits (2 peaks green), or `stable period p` for walkers without GRF peaks (pw),
+//!   then `no stable gait` (white: unstable or no gait) and `invalid parameters` (grey).
+//!   With a third `--vary`, one heat map per value of the third parameter: the figure name
+//!   with `_slice_<k>` before its extension (`domain_slice_1.svg`, …, k from 1), each with
+//!   the same legend (categories of the whole grid) and the slice's value in its title.
+
+use std::io::Write;
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::path::{Path, PathBuf};
+
+use gaitlab_plot::{Category, Color};
+use gaitlab_runtime::error::GaitError;
+use gaitlab_runtime::model::{Model, ModelInfo};
+use gaitlab_runtime::walker::Walker;
+use serde::{Deserialize, Serialize};
+
+use super::{
+    Manifest, Run, StudyCtx, Vary, create_dir, params_json, read_manifest, run_tasks,
+    write_manifest,
+};
+use crate::app::{self, AppError, WalkOptions};
+use crate::models::{self, ModelVisitor};
+
+/// Settings of a domain study (recorded in its manifest).
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct DomainSettings {
+    /// Two or three varied parameters; the last varies fastest in the task order.
+    pub vary: Vec<Vary>,
+    /// `NAME=VALUE` overrides of the other parameters.
+    pub sets: Vec<String>,
+    /// Integration tolerance (relative and absolute).
+    pub tol: f64,
+    /// Figure file name inside the output directory (`.svg` or `.png`); with three varied
+    /// parameters the slices are `<stem>_slice_<k>.<ext>`.
+    pub figure: String,
+}
+
+/// The result of one grid cell.
+#[derive(Clone, Debug, Default, PartialEq)]
+struct Cell {
+    status: String,
+    stable: Option<bool>,
+    period: Option<usize>,
+    grf_peaks: Option<usize>,
+    speed: Option<f64>,
+    step_length: Option<f64>,
+    fy1: Option<f64>,
+    fy2: Option<f64>,
+}
+
+impl Cell {
+    fn status(s: String) -> Cell {
+        Cell {
+            status: s,
+            ..Cell::default()
+        }
+    }
+}
+
+pub const CSV_NAME: &str = "domain.csv";
+const COLUMNS: [&str; 8] = [
+    "status",
+    "stable",
+    "period",
+    "grf_peaks",
+    "speed",
+    "step_length",
+    "fy1",
+    "fy2",
+];
+
+fn fmt_f(v: Option<f64>) -> String {
+    match v {
+        Some(x) if x.is_finite() => format!("{x:.12e}"),
+        _ => String::new(),
+    }
+}
+
+/// Commas and line breaks would break the CSV: messages use `;` instead.
+pub(super) fn sanitize(s: &str) -> String {
+    s.replace([',', '\n', '\r'], ";")
+}
+
+/// The CSV header of a domain over `names`.
+pub fn csv_header(names: &[&str]) -> String {
+    let mut h: Vec<&str> = names.to_vec();
+    h.extend(COLUMNS);
+    h.join(",")
+}
+
+fn row(values: &[f64], c: &Cell) -> String {
+    let mut f: Vec<String> = values.iter().map(|v| format!("{v:.12e}")).collect();
+    f.push(sanitize(&c.status));
+    f.push(c.stable.map(|b| b.to_string()).unwrap_or_default());
+    f.push(c.period.map(|p| p.to_string()).unwrap_or_default());
+    f.push(c.grf_peaks.map(|p| p.to_string()).unwrap_or_default());
+    for v in [c.speed, c.step_length, c.fy1, c.fy2] {
+        f.push(fmt_f(v));
+    }
+    f.join(",")
+}
+
+/// Multi-index of task `i` on a row-major grid with the last axis fastest.
+pub(super) fn unravel(mut i: usize, counts: &[usize]) -> Vec<usize> {
+    let mut idx = vec![0; counts.len()];
+    for d in (0..counts.len()).rev() {
+        idx[d] = i % counts[d];
+        i /= counts[d];
+    }
+    idx
+}
+
+/// Checks that a figure name has an extension the plot crate writes.
+pub(super) fn check_figure_name(figure: &str) -> Result<(), AppError> {
+    let ext = Path::new(figure)
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
+    match ext.as_deref() {
+        Some("svg") | Some("png") => Ok(()),
+        _ => Err(AppError::Spec(format!(
+            "figure `{figure}`: expected a .svg or .png file name"
+        ))),
+    }
+}
+
+/// Checks that an axis's values can be drawn: strictly monotone (or a single value).
+pub(super) fn check_axis(what: &str, start: f64, stop: f64, count: usize) -> Result<(), AppError> {
+    if count == 0 {
+        return Err(AppError::Spec(format!("{what}: COUNT must be at least 1")));
+    }
+    if !start.is_finite() || !stop.is_finite() {
+        return Err(AppError::Spec(format!(
+            "{what}: START and STOP must be finite"
+        )));
+    }
+    if count > 1 && start == stop {
+        return Err(AppError::Spec(format!(
+            "{what}: START and STOP are equal; use COUNT 1 for a single value"
+        )));
+    }
+    Ok(())
+}
+
+fn validate(info: &ModelInfo, s: &DomainSettings) -> Result<(), AppError> {
+    if !(2..=3).contains(&s.vary.len()) {
+        return Err(AppError::Spec(format!(
+            "`domain` varies 2 or 3 parameters (one `--vary` each), got {}",
+            s.vary.len()
+        )));
+    }
+    for (k, v) in s.vary.iter().enumerate() {
+        let Some(t) = app::param_targets(info, &v.name) else {
+            return Err(app::unknown_param(info, &v.name));
+        };
+        if s.vary[..k]
+            .iter()
+            .any(|u| u.targets(info).iter().any(|i| t.contains(i)))
+        {
+            return Err(AppError::Spec(format!(
+                "`--vary {}` overlaps another `--vary`: each parameter may be varied once",
+                v.name
+            )));
+        }
+        check_axis(&format!("`--vary {}`", v.name), v.start, v.stop, v.count)?;
+    }
+    check_figure_name(&s.figure)
+}
+
+/// The gait at one cell's parameters (never panics: a panic is reported as the cell's status).
+fn domain_cell<M: Model>(m: &M, p: Vec<f64>, opts: &WalkOptions) -> Cell {
+    catch_unwind(AssertUnwindSafe(|| domain_cell_inner(m, p, opts))).unwrap_or_else(|e| {
+        let msg = e
+            .downcast_ref::<String>()
+            .cloned()
+            .or_else(|| e.downcast_ref::<&str>().map(|s| s.to_string()))
+            .unwrap_or_default();
+        Cell::status(format!("no gait: internal error ({msg})"))
+    })
+}
+
+fn domain_cell_inner<M: Model>(m: &M, p: Vec<f64>, opts: &WalkOptions) -> Cell {
+    let w = match Walker::new(m.clone(), p) {
+        Ok(w) => w,
+        Err(e) => return Cell::status(format!("invalid: {e}")),
+    };
+    let info = w.info;
+    let g = match app::find_gait(&w, opts) {
+        Ok(g) => g,
+        Err(AppError::Params(e)) | Err(AppError::Gait(GaitError::Params(e))) => {
+            return Cell::status(format!("invalid: {e}"));
+        }
+        Err(e) => return Cell::status(format!("no gait: {e}")),
+    };
+    let leg_a = info.legs.map(|l| l.names[0]).unwrap_or("A");
+    let with_grf = info.gait.is_some_and(|g| g.liftoff.is_some());
+    let a = g.steps.iter().find(|c| c.stance_leg == leg_a);
+    let n = g.steps.len().max(1) as f64;
+    let mean = |f: fn(&gaitlab_runtime::gait::StepCharacteristics) -> f64| {
+        (!g.steps.is_empty()).then(|| g.steps.iter().map(f).sum::<f64>() / n)
+    };
+    Cell {
+        status: if g.stable { "walks" } else { "unstable" }.into(),
+        stable: Some(g.stable),
+        period: Some(g.period),
+        grf_peaks: if with_grf {
+            a.and_then(|c| c.grf_peaks)
+        } else {
+            None
+        },
+        speed: mean(|c| c.speed),
+        step_length: mean(|c| c.step_length),
+        fy1: a.and_then(|c| c.fy1),
+        fy2: a.and_then(|c| c.fy2),
+    }
+}
+
+struct Domain<'a> {
+    settings: &'a DomainSettings,
+    ctx: &'a StudyCtx,
+    out: &'a mut dyn Write,
+}
+
+impl ModelVisitor for Domain<'_> {
+    type Output = Result<(), AppError>;
+    fn visit<M: Model>(self, m: M) -> Result<(), AppError> {
+        let run = Run::start();
+        let info = m.info();
+        let s = self.settings;
+        validate(info, s)?;
+        let base = app::parameters(info, &s.sets)?;
+        let pis: Vec<Vec<usize>> = s.vary.iter().map(|v| v.targets(info)).collect();
+        let axes: Vec<Vec<f64>> = s.vary.iter().map(Vary::values).collect();
+        let counts: Vec<usize> = s.vary.iter().map(|v| v.count).collect();
+        let total: usize = counts.iter().product();
+        let range = self.ctx.shard.map(|sh| sh.slice(total)).unwrap_or(0..total);
+        let mut wopts = WalkOptions::default();
+        wopts.sim.ode.rtol = s.tol;
+        wopts.sim.ode.atol = s.tol;
+        create_dir(&self.ctx.out)?;
+        let values_at = |i: usize| -> Vec<f64> {
+            unravel(i, &counts)
+                .iter()
+                .enumerate()
+                .map(|(d, &k)| axes[d][k])
+                .collect()
+        };
+        let tasks: Vec<usize> = range.clone().collect();
+        let cells = run_tasks(&tasks, "domain", self.ctx.progress, |i| {
+            let mut p = base.clone();
+            for (d, v) in values_at(i).into_iter().enumerate() {
+                for &k in &pis[d] {
+                    p[k] = v;
+                }
+            }
+            domain_cell(&m, p, &wopts)
+        });
+        let complete = cells.iter().all(|c| c.is_some());
+        let names: Vec<&str> = s.vary.iter().map(|v| v.name.as_str()).collect();
+        let mut csv = csv_header(&names);
+        csv.push('\n');
+        let mut counted = [0usize; 4];
+        for (&i, c) in tasks.iter().zip(&cells) {
+            let c = c
+                .clone()
+                .unwrap_or_else(|| Cell::status("not run: interrupted".into()));
+            let k = match c.status.as_str() {
+                "walks" => Some(0),
+                "unstable" => Some(1),
+                s if s.starts_with("invalid") => Some(3),
+                s if s.starts_with("not run") => None,
+                _ => Some(2),
+            };
+            if let Some(k) = k {
+                counted[k] += 1;
+            }
+            csv.push_str(&row(&values_at(i), &c));
+            csv.push('\n');
+        }
+        let csv_path = self.ctx.out.join(CSV_NAME);
+        std::fs::write(&csv_path, &csv)
+            .map_err(|e| AppError::Io(format!("cannot write {}: {e}", csv_path.display())))?;
+        let mut outputs = vec![CSV_NAME.to_string()];
+        if self.ctx.shard.is_none() {
+            outputs.extend(domain_figures(&csv, s, info.name, &self.ctx.out)?);
+        }
+        let manifest = Manifest {
+            command: "domain".into(),
+            spec: info.spec_file.into(),
+            spec_hash: format!("{:#018x}", info.spec_hash),
+            parameters: params_json(info, &base),
+            settings: serde_json::to_value(s).unwrap(),
+            tool_version: env!("CARGO_PKG_VERSION").into(),
+            seed: self.ctx.seed,
+            shard: self.ctx.shard,
+            tasks: (range.start, range.end),
+            total_tasks: total,
+            complete,
+            threads: rayon::current_num_threads(),
+            seconds: run.seconds(),
+            outputs,
+        };
+        write_manifest(&self.ctx.out, &manifest)?;
+        let _ = writeln!(
+            self.out,
+            "domain of {} over {} ({} of {} cells{}): {} walk, {} unstable, {} no gait, {} invalid in {:.2} s -> {}",
+            info.name,
+            names.join(" × "),
+            range.len(),
+            total,
+            if complete { "" } else { ", interrupted" },
+            counted[0],
+            counted[1],
+            counted[2],
+            counted[3],
+            run.seconds(),
+            self.ctx.out.display()
+        );
+        Ok(())
+    }
+}
+
+/// `gaitlab domain`: writes `domain.csv`, the figure(s) (unsharded runs only) and
+/// `manifest.json` into `ctx.out`.
+pub fn domain(
+    name: &str,
+    settings: &DomainSettings,
+    ctx: &StudyCtx,
+    out: &mut dyn Write,
+) -> Result<(), AppError> {
+    models::visit(name, Domain { settings, ctx, out })
+        .ok_or_else(|| AppError::Spec(format!("no bundled model `{name}`")))?
+}
+
+/// The class of a CSV row, for the figure.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+enum Class {
+    Peaks(usize),
+    Period(usize),
+    NoStableGait,
+    Invalid,
+}
+
+impl Class {
+    fn label(self) -> String {
+        match self {
+            Class::Peaks(1) => "1 peak".into(),
+            Class::Peaks(n) => format!("{n} peaks"),
+            Class::Period(p) => format!("stable period {p}"),
+            Class::NoStableGait => "no stable gait".into(),
+            Class::Invalid => "invalid parameters".into(),
+        }
+    }
+}
+
+/// Distinct colours for the walking categories other than the highlighted one.
+const PALETTE: [Color; 8] = [
+    Color::Blue,
+    Color::Orange,
+    Color::Purple,
+    Color::Red,
+    Color::Rgb(0x8c, 0x56, 0x4b),
+    Color::Rgb(0xe3, 0x77, 0xc2),
+    Color::Rgb(0x17, 0xbe, 0xcf),
+    Color::Black,
+];
+
+/// The legend for the classes seen: walking categories (by peak count, or by period), then
+/// `no stable gait`, then `invalid parameters`. 2 peaks (or period 1) is green.
+fn legend(classes: &[Class]) -> Vec<(Class, Category)> {
+    let mut seen: Vec<Class> = classes.to_vec();
+    seen.sort();
+    seen.dedup();
+    let mut next = 0;
+    seen.into_iter()
+        .map(|c| {
+            let color = match c {
+                Class::Peaks(2) | Class::Period(1) => Color::Green,
+                Class::Peaks(_) | Class::Period(_) => {
+                    next += 1;
+                    PALETTE[(next - 1) % PALETTE.len()]
+                }
+                Class::NoStableGait => Color::Rgb(0xff, 0xff, 0xff),
+                Class::Invalid => Color::Rgb(0xbb, 0xbb, 0xbb),
+            };
+            (c, Category::new(c.label(), color))
+        })
+        .collect()
+}
+
+/// Axis values and unit for display (angles in degrees; empty for ratios).
+pub(super) fn display_unit(unit: &str, values: &[f64]) -> (Vec<f64>, &'static str) {
+    match unit {
+        "rad" => (values.iter().map(|x| x.to_degrees()).collect(), "deg"),
+        _ => (values.to_vec(), ""),
+    }
+}
+
+/// Axis values and label for display: angles in degrees.
+pub(super) fn display_axis(name: &str, unit: &str, values: &[f64]) -> (Vec<f64>, String) {
+    let (v, u) = display_unit(unit, values);
+    let u = if u.is_empty() { unit } else { u };
+    if u.is_empty() || u == "1" {
+        (v, name.to_string())
+    } else {
+        (v, format!("{name} [{u}]"))
+    }
+}
+
+/// Cell centres for the heat map (increasing) and the map from a grid index to its position.
+pub(super) fn increasing(values: Vec<f64>) -> (Vec<f64>, bool) {
+    if values.len() > 1 && values[1] < values[0] {
+        (values.into_iter().rev().collect(), true)
+    } else {
+        (values, false)
+    }
+}
+
+fn param_unit(model: &str, name: &str) -> &'static str {
+    app::info(model)
+        .and_then(|i| {
+            app::param_targets(i, name)
+                .and_then(|t| t.first().copied())
+                .map(|k| i.parameters[k].unit)
+        })
+        .unwrap_or("")
+}
+
+/// A value for a title: six decimals, trailing zeros dropped.
+fn short(v: f64) -> String {
+    let t = format!("{v:.6}");
+    let t = t.trim_end_matches('0').trim_end_matches('.');
+    if t == "-0" { "0".into() } else { t.into() }
+}
+
+/// The file name of slice `k` (from 1) of a 3-D domain's figure.
+pub fn slice_name(figure: &str, k: usize) -> String {
+    match figure.rsplit_once('.') {
+        Some((stem, ext)) => format!("{stem}_slice_{k}.{ext}"),
+        None => format!("{figure}_slice_{k}"),
+    }
+}
+
+/// Draws the domain figure(s) from the CSV text into `dir`; returns the file names written.
+pub fn domain_figures(
+    csv: &str,
+    s: &DomainSettings,
+    model: &str,
+    dir: &Path,
+) -> Result<Vec<String>, AppError> {
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
+    let col = |name: &str| {
+        header
+            .iter()
+            .position(|h| *h == name)
+            .ok_or_else(|| AppError::Io(format!("{CSV_NAME} has no column `{name}`")))
+    };
+    let (cs, cp, cg) = (col("status")?, col("period")?, col("grf_peaks")?);
+    let counts: Vec<usize> = s.vary.iter().map(|v| v.count).collect();
+    let total: usize = counts.iter().product();
+    // One class per row (`None`: not run).
+    let classes: Vec<Option<Class>> = lines
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            let status = f.get(cs).copied().unwrap_or("");
+            if status == "walks" {
+                match f.get(cg).and_then(|v| v.parse().ok()) {
+                    Some(n) => Some(Class::Peaks(n)),
+                    None => Some(Class::Period(
+                        f.get(cp).and_then(|v| v.parse().ok()).unwrap_or(0),
+                    )),
+                }
+            } else if status.starts_with("invalid") {
+                Some(Class::Invalid)
+            } else if status.starts_with("not run") {
+                None
+            } else {
+                Some(Class::NoStableGait)
+            }
+        })
+        .collect();
+    if classes.len() != total {
+        return Err(AppError::Io(format!(
+            "{CSV_NAME} has {} rows, the grid has {total} cells",
+            classes.len()
+        )));
+    }
+    let seen: Vec<Class> = classes.iter().flatten().copied().collect();
+    let leg = legend(&seen);
+    let cats: Vec<Category> = leg.iter().map(|(_, c)| c.clone()).collect();
+    let index = |c: Class| leg.iter().position(|(k, _)| *k == c);
+    let axis = |d: usize| {
+        let v = &s.vary[d];
+        let (vals, label) = display_axis(&v.name, param_unit(model, &v.name), &v.values());
+        let (vals, flipped) = increasing(vals);
+        (vals, label, flipped)
+    };
+    let (xs, xl, xf) = axis(0);
+    let (ys, yl, yf) = axis(1);
+    let (nx, ny) = (counts[0], counts[1]);
+    let n3 = counts.get(2).copied().unwrap_or(1);
+    let mut written = Vec::new();
+    for k in 0..n3 {
+        let mut cells = vec![None; nx * ny];
+        for i0 in 0..nx {
+            for i1 in 0..ny {
+                let r = (i0 * ny + i1) * n3 + k;
+                let ix = if xf { nx - 1 - i0 } else { i0 };
+                let iy = if yf { ny - 1 - i1 } else { i1 };
+                cells[iy * nx + ix] = classes[r].and_then(index);
+            }
+        }
+        let (file, title) = if s.vary.len() == 3 {
+            let v = &s.vary[2];
+            let unit = param_unit(model, &v.name);
+            let (vals, shown) = display_unit(unit, &v.values());
+            let shown = if shown.is_empty() { unit } else { shown };
+            let shown = if shown == "1" { "" } else { shown };
+            (
+                slice_name(&s.figure, k + 1),
+                format!(
+                    "{model}: walking domain at {} = {} {shown}",
+                    v.name,
+                    short(vals[k])
+                )
+                .trim_end()
+                .to_string(),
+            )
+        } else {
+            (s.figure.clone(), format!("{model}: walking domain"))
+        };
+        gaitlab_plot::heatmap(&dir.join(&file), &title, &xl, &yl, &xs, &ys, &cells, &cats)
+            .map_err(|e| AppError::Io(e.to_string()))?;
+        written.push(file);
+    }
+    Ok(written)
+}
+
+/// Reads and checks the manifests and CSVs of the shards of one study: same command, spec,
+/// settings, parameters and seed; contiguous, complete, covering every task. Returns the first
+/// manifest, the merged CSV text and the sum of the shards' run times.
+pub(super) fn merge_shards(
+    dirs: &[PathBuf],
+    command: &str,
+    csv_name: &str,
+) -> Result<(Manifest, String, f64), AppError> {
+    if dirs.is_empty() {
+        return Err(AppError::Spec(
+            "nothing to merge: no shard directories".into(),
+        ));
+    }
+    let mut parts = Vec::new();
+    for d in dirs {
+        let m = read_manifest(d)?;
+        if m.command != command {
+            return Err(AppError::Spec(format!(
+                "{} holds `{}` outputs, not `{command}` outputs",
+                d.display(),
+                m.command
+            )));
+        }
+        let p = d.join(csv_name);
+        let text = std::fs::read_to_string(&p)
+            .map_err(|e| AppError::Io(format!("cannot read {}: {e}", p.display())))?;
+        parts.push((m, text, d.clone()));
+    }
+    parts.sort_by_key(|(m, _, _)| m.tasks.0);
+    let first = parts[0].0.clone();
+    let mut covered = 0;
+    let mut csv = String::new();
+    let mut seconds = 0.0;
+    for (i, (m, text, dir)) in parts.iter().enumerate() {
+        if m.spec_hash != first.spec_hash
+            || m.spec != first.spec
+            || m.settings != first.settings
+            || m.parameters != first.parameters
+            || m.seed != first.seed
+            || m.total_tasks != first.total_tasks
+        {
+            return Err(AppError::Spec(format!(
+                "{} does not belong to the same {command} as {} (spec, settings, parameters or seed differ)",
+                dir.display(),
+                parts[0].2.display()
+            )));
+        }
+        if m.tasks.0 != covered {
+            return Err(AppError::Spec(format!(
+                "the shards leave a gap or overlap at cell {covered} ({} starts at {})",
+                dir.display(),
+                m.tasks.0
+            )));
+        }
+        if !m.complete {
+            return Err(AppError::Spec(format!(
+                "the shard in {} (cells {}..{}) was interrupted; rerun it",
+                dir.display(),
+                m.tasks.0,
+                m.tasks.1
+            )));
+        }
+        covered = m.tasks.1;
+        seconds += m.seconds;
+        let mut lines = text.lines();
+        let header = lines.next().unwrap_or("");
+        if i == 0 {
+            csv.push_str(header);
+            csv.push('\n');
+        } else if header != csv.lines().next().unwrap_or("") {
+            return Err(AppError::Spec(format!(
+                "{}/{csv_name} has a different header",
+                dir.display()
+            )));
+        }
+        let mut n = 0;
+        for l in lines {
+            csv.push_str(l);
+            csv.push('\n');
+            n += 1;
+        }
+        if n != m.tasks.1 - m.tasks.0 {
+            return Err(AppError::Spec(format!(
+                "{}/{csv_name} has {n} rows, its manifest says {}",
+                dir.display(),
+                m.tasks.1 - m.tasks.0
+            )));
+        }
+    }
+    if covered != first.total_tasks {
+        return Err(AppError::Spec(format!(
+            "the shards cover {covered} of {} cells",
+            first.total_tasks
+        )));
+    }
+    Ok((first, csv, seconds))
+}
+
+/// The bundled model's name from a manifest's spec file (`specs/pw.toml` → `pw`).
+pub(super) fn model_of(m: &Manifest) -> String {
+    Path::new(&m.spec)
+        .file_stem()
+        .and_then(|s| s.to_str())
+        .unwrap_or(&m.spec)
+        .to_string()
+}
+
+/// Merges domain shards (the directories of `--shard K/N` runs) into `out`: the CSV, figure(s)
+/// and manifest a single run writes.
+pub fn merge_domains(dirs: &[PathBuf], out: &Path, w: &mut dyn Write) -> Result<(), AppError> {
+    let (first, csv, seconds) = merge_shards(dirs, "domain", CSV_NAME)?;
+    let settings: DomainSettings = serde_json::from_value(first.settings.clone())
+        .map_err(|e| AppError::Io(format!("manifest settings: {e}")))?;
+    create_dir(out)?;
+    std::fs::write(out.join(CSV_NAME), &csv)
+        .map_err(|e| AppError::Io(format!("cannot write {}/{CSV_NAME}: {e}", out.display())))?;
+    let model = model_of(&first);
+    let mut outputs = vec![CSV_NAME.to_string()];
+    outputs.extend(domain_figures(&csv, &settings, &model, out)?);
+    let mut m = first.clone();
+    m.shard = None;
+    m.tasks = (0, first.total_tasks);
+    m.complete = true;
+    m.seconds = seconds;
+    m.outputs = outputs;
+    write_manifest(out, &m)?;
+    let _ = writeln!(
+        w,
+        "merged {} shards of the domain of {model} into {}",
+        dirs.len(),
+        out.display()
+    );
+    Ok(())
+}
