@@ -169,3 +169,150 @@ pub fn bench(
     )
     .expect("resolved model")
 }
+
+/// One study benchmark of `gaitlab bench-studies`.
+struct StudyBench {
+    what: &'static str,
+    /// The target on a 2-core machine, seconds (for the report only).
+    target: f64,
+    study: fn(&std::path::Path) -> Result<(), AppError>,
+}
+
+fn bench_ctx(out: &std::path::Path) -> crate::study::StudyCtx {
+    crate::study::StudyCtx {
+        out: out.to_path_buf(),
+        seed: 1,
+        shard: None,
+        progress: false,
+    }
+}
+
+fn continuation_mu_b(out: &std::path::Path) -> Result<(), AppError> {
+    use crate::study::sweep::{Method, SweepSettings, sweep};
+    let info = app::info("pw").expect("pw");
+    let s = SweepSettings {
+        vary: crate::study::Vary::parse(info, "mu_B=2.5:5:200")?,
+        method: Method::Continuation,
+        steps: 300,
+        keep: 32,
+        sets: vec![],
+        tol: 1e-10,
+        figure: "sweep.svg".into(),
+    };
+    sweep("pw", &s, &bench_ctx(out), &mut std::io::sink())
+}
+
+fn brute_gamma(out: &std::path::Path) -> Result<(), AppError> {
+    use crate::study::sweep::{Method, SweepSettings, sweep};
+    let info = app::info("pw").expect("pw");
+    let s = SweepSettings {
+        vary: crate::study::Vary::parse(info, "gamma=1deg:8deg:200")?,
+        method: Method::Brute,
+        steps: 300,
+        keep: 32,
+        sets: vec![],
+        tol: 1e-10,
+        figure: "sweep.svg".into(),
+    };
+    sweep("pw", &s, &bench_ctx(out), &mut std::io::sink())
+}
+
+fn basin_256(out: &std::path::Path) -> Result<(), AppError> {
+    use crate::study::basin::{BasinAxis, BasinSettings, basin};
+    let info = app::info("pw").expect("pw");
+    let s = BasinSettings {
+        axes: [
+            BasinAxis::parse(info, "theta1=-0.45:-0.15:256")?,
+            BasinAxis::parse(info, "theta1_dot=0.95:1.65:256")?,
+        ],
+        max_steps: crate::study::basin::DEFAULT_MAX_STEPS,
+        sets: vec![],
+        tol: 1e-10,
+        figure: "basin.svg".into(),
+    };
+    basin("pw", &s, &bench_ctx(out), &mut std::io::sink())
+}
+
+/// `gaitlab bench-studies`: the study benchmarks on `specs/pw.toml` — a 200-value
+/// continuation over `mu_B`, a 200-value brute-force slope sweep (300 steps, last 32 kept) and
+/// a 256 × 256 basin — each on pools of `threads` threads, with the time of one step map (the
+/// baseline, measured in the same run) and the speed-up over the first thread count.
+pub fn bench_studies(
+    threads: &[usize],
+    only: Option<&str>,
+    out: &mut dyn Write,
+) -> Result<(), AppError> {
+    // Baseline: one step map of pw at its gait (DOP853, tol 1e-10).
+    let info = app::info("pw").expect("pw");
+    let walker = Walker::new(models::pw::Pw, info.default_params())?;
+    let wo = WalkOptions::default();
+    let gait = app::find_gait(&walker, &wo)?;
+    let p = gait.fixed_point.point.clone();
+    let (step, _) = time(
+        || {
+            drop(std::hint::black_box(
+                period_map(&walker, &p, 1, &wo.sim, false).unwrap(),
+            ))
+        },
+        15,
+        200,
+    );
+    let benches = [
+        StudyBench {
+            what: "continuation, mu_B, 200 values",
+            target: 2.0,
+            study: continuation_mu_b,
+        },
+        StudyBench {
+            what: "brute force, gamma, 200 values x 300 steps",
+            target: 5.0,
+            study: brute_gamma,
+        },
+        StudyBench {
+            what: "basin, 256 x 256, 50 steps",
+            target: 60.0,
+            study: basin_256,
+        },
+    ];
+    let tmp = std::env::temp_dir().join(format!("gaitlab-bench-{}", std::process::id()));
+    let _ = writeln!(
+        out,
+        "gaitlab bench-studies: pw; baseline = one step map, {:.2} us (minimum of 15 blocks)",
+        step * 1e6
+    );
+    let _ = writeln!(
+        out,
+        "{:<44} {:>8} {:>10} {:>14} {:>10} {:>8}",
+        "study", "threads", "seconds", "x baseline", "speed-up", "target"
+    );
+    for b in benches
+        .iter()
+        .filter(|b| only.is_none_or(|o| b.what.starts_with(o)))
+    {
+        let mut first = None;
+        for &n in threads {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(n)
+                .build()
+                .map_err(|e| AppError::Spec(format!("cannot start {n} threads: {e}")))?;
+            let dir = tmp.join(format!("{}-{n}", b.what.split(',').next().unwrap_or("x")));
+            let t = Instant::now();
+            pool.install(|| (b.study)(&dir))?;
+            let secs = t.elapsed().as_secs_f64();
+            let _ = std::fs::remove_dir_all(&dir);
+            let base = *first.get_or_insert(secs);
+            let _ = writeln!(
+                out,
+                "{:<44} {:>8} {:>10.3} {:>14.0} {:>10.2} {:>7.0}s",
+                b.what,
+                n,
+                secs,
+                secs / step,
+                base / secs,
+                b.target
+            );
+        }
+    }
+    let _ = std::fs::remove_dir_all(&tmp);
+    Ok(())
+}

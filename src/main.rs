@@ -101,6 +101,16 @@ enum Command {
         #[arg(long, default_value_t = 200)]
         reps: usize,
     },
+    /// Benchmarks of the studies on pw (200-value continuation and brute-force sweeps, a
+    /// 256 × 256 basin) on 1 and 2 threads, as ratios to one step map measured in the same run.
+    BenchStudies {
+        /// Thread counts to run each study with (comma-separated).
+        #[arg(long, value_delimiter = ',', default_value = "1,2")]
+        threads: Vec<usize>,
+        /// Only the studies whose name starts with this (`continuation`, `brute`, `basin`).
+        #[arg(long)]
+        only: Option<String>,
+    },
     /// Ground reaction forces of both legs over one stride of the periodic gait.
     Grf {
         #[command(flatten)]
@@ -452,6 +462,14 @@ fn run(cli: Cli) -> Result<(), AppError> {
                 )?,
                 other => return Err(AppError::Spec(format!("cannot merge `{other}` outputs"))),
             }
+        }
+        Command::BenchStudies { threads, only } => {
+            if threads.is_empty() || threads.contains(&0) {
+                return Err(AppError::Spec(
+                    "--threads: give thread counts of at least 1".into(),
+                ));
+            }
+            gaitlab::bench::bench_studies(&threads, only.as_deref(), &mut out)?;
         }
         Command::Bench { model, reps } => {
             let name = app::resolve_spec(&model.spec)?;

@@ -89,13 +89,22 @@ fn whole_and_merged(model: &str, s: &SweepSettings, tag: &str) -> (String, Strin
     dirs.reverse();
     let merged = out_dir(&format!("{tag}_merged"));
     merge_sweeps(&dirs, &merged, &mut Vec::new()).unwrap();
-    let (a, b) = (read_manifest(&merged).unwrap(), read_manifest(&whole).unwrap());
+    let (a, b) = (
+        read_manifest(&merged).unwrap(),
+        read_manifest(&whole).unwrap(),
+    );
     assert!(a.complete && a.shard.is_none());
     assert_eq!((a.tasks, a.total_tasks), (b.tasks, b.total_tasks));
     assert_eq!(a.settings, b.settings);
     assert_eq!(a.parameters, b.parameters);
-    assert!(merged.join("sweep.svg").exists(), "the merge draws the figure");
-    (read(&whole.join("sweep.csv")), read(&merged.join("sweep.csv")))
+    assert!(
+        merged.join("sweep.svg").exists(),
+        "the merge draws the figure"
+    );
+    (
+        read(&whole.join("sweep.csv")),
+        read(&merged.join("sweep.csv")),
+    )
 }
 
 #[test]
@@ -108,7 +117,11 @@ fn sharded_brute_sweep_merges_bit_for_bit() {
         &["R_A=0", "R_B=0"],
     );
     let (whole, merged) = whole_and_merged("pw", &s, "brute");
-    assert_eq!(whole.lines().count(), 1 + 12 * 8, "12 values × 8 kept steps");
+    assert_eq!(
+        whole.lines().count(),
+        1 + 12 * 8,
+        "12 values × 8 kept steps"
+    );
     assert_eq!(whole, merged);
     let whole_svg = std::fs::read(out_dir_path("brute_whole").join("sweep.svg")).unwrap();
     let merged_svg = std::fs::read(out_dir_path("brute_merged").join("sweep.svg")).unwrap();
@@ -130,14 +143,17 @@ fn sharded_continuation_merges_to_1e_9() {
     let (h2, b) = table(&merged);
     assert_eq!(h, h2);
     assert_eq!(a.len(), b.len());
-    assert_eq!(a.len(), 12 * 2, "unequal legs: a two-step gait at every value");
+    assert_eq!(
+        a.len(),
+        12 * 2,
+        "unequal legs: a two-step gait at every value"
+    );
     for (ra, rb) in a.iter().zip(&b) {
         for (x, y) in ra.iter().zip(rb) {
             match (x.parse::<f64>(), y.parse::<f64>()) {
-                (Ok(x), Ok(y)) => assert!(
-                    (x - y).abs() <= 1e-9 * x.abs().max(1.0),
-                    "{ra:?} vs {rb:?}"
-                ),
+                (Ok(x), Ok(y)) => {
+                    assert!((x - y).abs() <= 1e-9 * x.abs().max(1.0), "{ra:?} vs {rb:?}")
+                }
                 _ => assert_eq!(x, y),
             }
         }
@@ -193,7 +209,10 @@ fn at(h: &[String], rows: &[Vec<String>], v: f64, leg: &str, key: &str) -> f64 {
         })
         .unwrap_or_else(|| panic!("no row for leg {leg}"));
     let x: f64 = best[cv].parse().unwrap();
-    assert!((x - v).abs() < 1e-9 * v.abs().max(1.0), "{v} is not on the grid ({x})");
+    assert!(
+        (x - v).abs() < 1e-9 * v.abs().max(1.0),
+        "{v} is not on the grid ({x})"
+    );
     best[ck].parse().unwrap()
 }
 
@@ -205,7 +224,10 @@ fn pw_lighter_leg_b_has_the_longer_stance() {
     let (h, rows) = table(&csv);
     let st = |v, leg| at(&h, &rows, v, leg, "stance_time");
     let (a0, b0) = (st(3.6, "A"), st(3.6, "B"));
-    assert!((a0 - b0).abs() < 1e-8, "equal legs, equal stance: {a0} {b0}");
+    assert!(
+        (a0 - b0).abs() < 1e-8,
+        "equal legs, equal stance: {a0} {b0}"
+    );
     // The grid (2.5:5:101) has 4.675 and 4.7 next to 1.3 × 3.6 = 4.68: interpolate.
     let lerp = |leg| st(4.675, leg) + (st(4.7, leg) - st(4.675, leg)) * (0.005 / 0.025);
     let db = 100.0 * (lerp("B") / b0 - 1.0);
@@ -234,7 +256,10 @@ fn slip_touchdown_angle_changes_speed_per_leg_but_not_stance_time() {
             at(&h, &rows, alpha(deg), "A", "stance_time"),
             at(&h, &rows, alpha(deg), "B", "stance_time"),
         );
-        assert!((a - b).abs() < 1e-6 * a, "alpha_B = {deg}: stance {a} vs {b}");
+        assert!(
+            (a - b).abs() < 1e-6 * a,
+            "alpha_B = {deg}: stance {a} vs {b}"
+        );
         assert!(a > last, "stance time increases with alpha_B");
         last = a;
     }
@@ -244,13 +269,19 @@ fn slip_touchdown_angle_changes_speed_per_leg_but_not_stance_time() {
             at(&h, &rows, alpha(deg), "B", "speed"),
         );
         let v0 = at(&h, &rows, alpha(20.0), "A", "speed");
-        assert!(vb > v0 * 1.01 && va < v0 * 0.99, "alpha_B = {deg}: {va} {vb} ({v0})");
+        assert!(
+            vb > v0 * 1.01 && va < v0 * 0.99,
+            "alpha_B = {deg}: {va} {vb} ({v0})"
+        );
     }
     let (va, vb) = (
         at(&h, &rows, alpha(23.0), "A", "speed"),
         at(&h, &rows, alpha(23.0), "B", "speed"),
     );
-    assert!((va - vb).abs() > 0.01 * va, "steeper alpha_B: speeds differ");
+    assert!(
+        (va - vb).abs() > 0.01 * va,
+        "steeper alpha_B: speeds differ"
+    );
 }
 
 #[test]
@@ -315,9 +346,13 @@ fn every_bundled_study_file_loads() {
         let p = e.unwrap().path();
         if p.extension().is_some_and(|x| x == "toml") {
             let s = file::load(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
-            let fig = s.figure.clone().unwrap_or_default();
             let stem = p.file_stem().unwrap().to_string_lossy().into_owned();
-            assert!(stem.starts_with(&format!("fig{fig}")), "{stem}: figure {fig}");
+            if let Some(fig) = &s.figure {
+                assert!(
+                    stem.starts_with(&format!("fig{fig}")),
+                    "{stem}: figure {fig}"
+                );
+            }
             n += 1;
         }
     }
@@ -354,11 +389,17 @@ fn study_file_errors_name_the_file_line_and_key() {
         "command = \"sweep\"\nspec = \"nowalker\"\nvary = \"mu_B=3:4:5\"\n",
     );
     let e = file::load(&p).unwrap_err().to_string();
-    assert!(e.contains("bad_spec.toml:2:") && e.contains("nowalker"), "{e}");
+    assert!(
+        e.contains("bad_spec.toml:2:") && e.contains("nowalker"),
+        "{e}"
+    );
     let p = write(
         "bad_command.toml",
         "command = \"sweeep\"\nspec = \"pw\"\nvary = \"mu_B=3:4:5\"\n",
     );
     let e = file::load(&p).unwrap_err().to_string();
-    assert!(e.contains("bad_command.toml:1:") && e.contains("sweeep"), "{e}");
+    assert!(
+        e.contains("bad_command.toml:1:") && e.contains("sweeep"),
+        "{e}"
+    );
 }
