@@ -502,6 +502,12 @@ fn run(cli: Cli) -> Result<(), AppError> {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match run(cli) {
+        // An interrupted study has written what was done (its manifest says `complete: false`);
+        // exit as a process killed by SIGINT would, so that scripts notice.
+        Ok(()) if gaitlab::study::interrupted() => {
+            eprintln!("gaitlab: interrupted: the outputs hold the tasks that were done");
+            ExitCode::from(130)
+        }
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("gaitlab: error: {e}");

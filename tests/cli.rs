@@ -253,3 +253,47 @@ fn equations_and_check() {
     );
     let _ = std::fs::remove_file(&bad);
 }
+
+#[test]
+fn ctrl_c_keeps_what_is_done() {
+    // A basin far too large to finish in the half second before the interrupt.
+    let out = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("cli_interrupted");
+    let _ = std::fs::remove_dir_all(&out);
+    let child = Command::new(env!("CARGO_BIN_EXE_gaitlab"))
+        .args([
+            "basin",
+            "pw",
+            "--grid",
+            "theta1=-0.6:-0.1:1000",
+            "--grid",
+            "theta1_dot=0.6:2.0:1000",
+            "--out",
+        ])
+        .arg(&out)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(500));
+    let kill = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    let res = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&res.stderr);
+    assert_eq!(res.status.code(), Some(130), "{err}");
+    assert!(err.contains("interrupted"), "{err}");
+    let manifest: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap()).unwrap();
+    assert_eq!(manifest["complete"], false);
+    assert_eq!(manifest["total_tasks"], 1_000_000);
+    let csv = std::fs::read_to_string(out.join("basin.csv")).unwrap();
+    let done = csv
+        .lines()
+        .skip(1)
+        .filter(|l| l.contains(",converges,") || l.contains(",falls,") || l.contains(",wanders,"))
+        .count();
+    assert!(done > 0 && done < 1_000_000, "{done} cells done");
+}
