@@ -198,7 +198,8 @@ pub fn energy_at<M: Model>(walker: &Walker<M>, p: &SectionPoint) -> f64 {
     k + v
 }
 
-fn energy_gradient<M: Model>(walker: &Walker<M>, p: &SectionPoint) -> DVector<f64> {
+/// ∇E at a section point, by central differences.
+pub fn energy_gradient<M: Model>(walker: &Walker<M>, p: &SectionPoint) -> DVector<f64> {
     let n = p.x.len();
     let mut g = DVector::zeros(n);
     for c in 0..n {
@@ -403,7 +404,7 @@ pub fn floquet<M: Model>(walker: &Walker<M>, fp: &FixedPoint) -> Vec<(f64, f64)>
 
 /// An orthonormal basis (as columns) of the complement of `g`, by Gram–Schmidt from the
 /// coordinate directions.
-fn orthonormal_complement(g: &DVector<f64>) -> DMatrix<f64> {
+pub fn orthonormal_complement(g: &DVector<f64>) -> DMatrix<f64> {
     let n = g.len();
     let mut basis: Vec<DVector<f64>> = vec![g / g.norm()];
     for k in 0..n {

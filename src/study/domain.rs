@@ -433,7 +433,7 @@ pub(super) fn increasing(values: Vec<f64>) -> (Vec<f64>, bool) {
     }
 }
 
-fn param_unit(model: &str, name: &str) -> &'static str {
+pub(super) fn param_unit(model: &str, name: &str) -> &'static str {
     app::info(model)
         .and_then(|i| {
             app::param_targets(i, name)

@@ -2,9 +2,13 @@
 //! 3-12 to 3-14, 4-9, 4-11, 4-13, 5-8, 5-9, 5-11, 5-13).
 //!
 //! * `continuation`: the periodic orbit followed from one solution along the parameter grid
-//!   (secant predictor, Newton corrector on the n-step map); folds and period doublings are
-//!   detected from the Floquet multipliers crossing +1 and −1, and at a period doubling the
-//!   doubled branch is started along the critical eigenvector and followed too.
+//!   (secant predictor, Newton corrector on the n-step map). Where Newton fails at the next
+//!   value, or a Floquet multiplier crosses +1 between two values, the branch is followed by
+//!   pseudo-arclength continuation ([`super::arclength`]): around a fold (saddle-node, a
+//!   multiplier through +1; its value is reported as `fold at NAME = value`) and back over the
+//!   grid as a new branch, which is continued like the others. At a period doubling (a
+//!   multiplier crossing −1) the doubled branch is started along the critical eigenvector and
+//!   followed too.
 //! * `brute`: the thesis's method — at each value, run N steps from the continued gait (or random
 //!   initial conditions) and keep the last 32 steps, which shows period doubling and chaos.
 
@@ -22,6 +26,7 @@ use gaitlab_runtime::walker::Walker;
 use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
 
+use super::arclength::{self, ArcSettings, Continued, Fold};
 use super::{
     Manifest, Run, Shard, StudyCtx, Vary, create_dir, params_json, run_tasks, task_seed,
     write_manifest,
@@ -170,15 +175,25 @@ fn eigenvector(j: &DMatrix<f64>, target: f64) -> Option<nalgebra::DVector<f64>> 
 /// every shard so that branch numbers agree). The main branch starts at the grid value closest
 /// to the spec's default of the varied parameter (where the gait is easiest to find) and is
 /// followed up and down the grid; doubled branches are followed onwards in the direction in
-/// which they were found. Returns for each grid index the solutions: (branch id, fixed point).
-fn continuation<M: Model>(
+/// which they were found.
+///
+/// On the grid each branch is continued at fixed parameter values (secant predictor, Newton on
+/// P^k(x) − x = 0). With `switch_branches`, where that fails at the next value, or a real
+/// Floquet multiplier crosses +1 between two values (Newton may have jumped to another branch
+/// near a fold), the branch is followed from its last two solutions by pseudo-arclength
+/// continuation ([`super::arclength::follow`]): through to the next grid value, or around a
+/// fold (reported in `folds`) and back over the grid, where the gaits at the first two grid
+/// values crossed start a new branch (new id, same k, opposite direction) that is continued
+/// like any other. At most 10 branches are followed. Returns for each grid index the solutions
+/// (branch id, fixed point), and the folds.
+pub fn continuation<M: Model>(
     model: &M,
     base: &[f64],
     pis: &[usize],
     values: &[f64],
     opts: &WalkOptions,
     switch_branches: bool,
-) -> Result<Vec<Vec<(usize, FixedPoint)>>, AppError> {
+) -> Result<Continued, AppError> {
     let nopts = NewtonOptions::default();
     let walker_at = |v: f64| -> Result<Walker<M>, AppError> {
         let mut p = base.to_vec();
@@ -189,6 +204,7 @@ fn continuation<M: Model>(
     };
     let n = values.len();
     let mut out: Vec<Vec<(usize, FixedPoint)>> = vec![Vec::new(); n];
+    let mut folds: Vec<Fold> = Vec::new();
     let default = base[pis[0]];
     let anchor = (0..n)
         .min_by(|&a, &b| {
@@ -240,15 +256,13 @@ fn continuation<M: Model>(
             .filter(|(a, b)| b.abs() < 1e-9 && *a < -1.0)
             .count()
     };
+    // Real multipliers beyond +1 (their number changes at a fold).
+    let count_up = |m: &[(f64, f64)]| m.iter().filter(|(a, b)| b.abs() < 1e-9 && *a > 1.0).count();
+    let walker_opt = |v: f64| walker_at(v).ok();
+    let arc_settings = ArcSettings::default();
     while bi < branches.len() {
         let dir = branches[bi].dir;
         let mut i = branches[bi].points.last().unwrap().0;
-        if bi >= 2 {
-            out[i].push((
-                branches[bi].id,
-                branches[bi].points.last().unwrap().1.clone(),
-            ));
-        }
         let mut pending_flip = false;
         loop {
             let i1 = i as isize + dir;
@@ -280,39 +294,112 @@ fn continuation<M: Model>(
             let k = b.k;
             let next = find_fixed_point(&w1, &guess, k, &opts.sim, &nopts)
                 .or_else(|_| find_fixed_point(&w1, &cur.point, k, &opts.sim, &nopts));
-            let Ok(fp1) = next else {
-                break; // the branch ends (a fold, or the gait is lost)
-            };
-            let (m0, m1) = (floquet(&walker_at(values[i])?, &cur), floquet(&w1, &fp1));
-            if count(&m0) != count(&m1) {
-                pending_flip = true;
-            }
-            let id = branches[bi].id;
-            branches[bi].points.push((i1, fp1.clone()));
-            out[i1].push((id, fp1.clone()));
-            // Past a period doubling (a multiplier crossed −1) the doubled branch is sought on
-            // the side where this branch is unstable, repeatedly at the next values until it is
-            // found (near the bifurcation the doubled orbit is close and weakly attracting).
-            if switch_branches && pending_flip && count(&m1) > 0 && branches.len() < 10 {
-                if let Some(fp2) = doubled_branch(&w1, &fp1, k, opts, &nopts) {
-                    branches.push(Branch {
-                        id: next_id,
-                        k: 2 * k,
-                        dir,
-                        points: vec![(i1, fp2)],
+            let mut m0 = floquet(&walker_at(values[i])?, &cur);
+            // The new solutions on this branch: the next grid value, or (pseudo-arclength) the
+            // grid values reached past a difficult stretch.
+            let mut steps = Vec::new();
+            let mut ended = false;
+            match next {
+                Ok(fp1) if !switch_branches || count_up(&m0) == count_up(&floquet(&w1, &fp1)) => {
+                    steps.push((i1, fp1));
+                }
+                Err(_) if !switch_branches => break, // the branch ends (a fold, or the gait is lost)
+                _ => {
+                    let prev = (b.points.len() >= 2).then(|| {
+                        let (ip, p) = &b.points[b.points.len() - 2];
+                        (values[*ip], &p.point)
                     });
-                    next_id += 1;
-                    pending_flip = false;
+                    let arc = arclength::follow(
+                        &walker_opt,
+                        k,
+                        prev,
+                        (values[i], &cur.point),
+                        dir,
+                        values,
+                        &opts.sim,
+                        &nopts,
+                        &arc_settings,
+                    );
+                    steps = arc.before;
+                    if !arc.folds.is_empty() {
+                        // Around a fold: this branch ends here and the other side, crossed on
+                        // the way back, is a new branch.
+                        ended = true;
+                        for f in arc.folds {
+                            let known = folds
+                                .iter()
+                                .any(|g| (g.value - f.value).abs() <= 1e-9 * (1.0 + f.value.abs()));
+                            if !known {
+                                folds.push(f);
+                            }
+                        }
+                        let seen = arc.after.first().is_some_and(|(j, fp)| {
+                            out[*j].iter().any(|(_, q)| {
+                                q.steps == fp.steps
+                                    && q.point
+                                        .x
+                                        .iter()
+                                        .zip(&fp.point.x)
+                                        .all(|(a, c)| (a - c).abs() < 1e-7 * (1.0 + c.abs()))
+                            })
+                        });
+                        if !arc.after.is_empty() && !seen && branches.len() < 10 {
+                            for (j, fp) in &arc.after {
+                                out[*j].push((next_id, fp.clone()));
+                            }
+                            branches.push(Branch {
+                                id: next_id,
+                                k,
+                                dir: arc.dir_after,
+                                points: arc.after,
+                            });
+                            next_id += 1;
+                        }
+                    }
+                    if steps.is_empty() {
+                        break; // the branch ends (the gait is lost, or it turned at a fold)
+                    }
                 }
             }
-            i = i1;
+            for (j, fp1) in steps {
+                let m1 = floquet(&walker_at(values[j])?, &fp1);
+                if count(&m0) != count(&m1) {
+                    pending_flip = true;
+                }
+                let id = branches[bi].id;
+                branches[bi].points.push((j, fp1.clone()));
+                out[j].push((id, fp1.clone()));
+                // Past a period doubling (a multiplier crossed −1) the doubled branch is sought
+                // on the side where this branch is unstable, repeatedly at the next values until
+                // it is found (near the bifurcation the doubled orbit is close and weakly
+                // attracting).
+                if switch_branches && pending_flip && count(&m1) > 0 && branches.len() < 10 {
+                    let wj = walker_at(values[j])?;
+                    if let Some(fp2) = doubled_branch(&wj, &fp1, k, opts, &nopts) {
+                        out[j].push((next_id, fp2.clone()));
+                        branches.push(Branch {
+                            id: next_id,
+                            k: 2 * k,
+                            dir,
+                            points: vec![(j, fp2)],
+                        });
+                        next_id += 1;
+                        pending_flip = false;
+                    }
+                }
+                m0 = m1;
+                i = j;
+            }
+            if ended {
+                break;
+            }
         }
         bi += 1;
     }
     for o in out.iter_mut() {
         o.sort_by_key(|x| x.0);
     }
-    Ok(out)
+    Ok(Continued { gaits: out, folds })
 }
 
 /// A doubled orbit next to an orbit of the k-step map whose multiplier has passed −1.
@@ -398,8 +485,8 @@ impl ModelVisitor for Sweep<'_> {
         // Continuation over the whole grid (so that every shard sees the same gaits): it gives
         // the gaits of `continuation` and the starting states of `brute`, for which the base
         // branch suffices (no branch switching; the runs themselves show the doublings).
-        let cont = if range.is_empty() {
-            vec![]
+        let Continued { gaits: cont, folds } = if range.is_empty() {
+            Continued::default()
         } else {
             let switch = s.method == Method::Continuation;
             continuation(&m, &base, &pis, &values, &wopts, switch).unwrap_or_default()
@@ -522,6 +609,14 @@ impl ModelVisitor for Sweep<'_> {
             run.seconds(),
             self.ctx.out.display()
         );
+        for f in &folds {
+            let _ = writeln!(
+                self.out,
+                "fold at {} = {}",
+                s.vary.name,
+                arclength::fmt_value(f.value)
+            );
+        }
         Ok(())
     }
 }
@@ -636,6 +731,14 @@ pub fn figure_from_csv(csv: &str, param: &str, model: &str, path: &Path) -> Resu
         "status",
         param,
     ];
+    // The varied parameter on the x axis, angles in degrees.
+    let unit = super::domain::param_unit(model, param);
+    let x_scale = if unit == "rad" {
+        180.0 / std::f64::consts::PI
+    } else {
+        1.0
+    };
+    let (_, x_label) = super::domain::display_axis(param, unit, &[]);
     let mut panels = Vec::new();
     for (ci, name) in header.iter().enumerate() {
         if skip.contains(name) {
@@ -652,27 +755,46 @@ pub fn figure_from_csv(csv: &str, param: &str, model: &str, path: &Path) -> Resu
             _ => (1.0, ""),
         };
         let mut series = Vec::new();
-        for (l, color) in [("A", Color::Blue), ("B", Color::Red)] {
-            let pts: Vec<(f64, f64)> = rows
-                .iter()
-                .filter(|r| r.get(leg) == Some(&l))
-                .filter_map(|r| {
-                    Some((
-                        r.first()?.parse::<f64>().ok()?,
-                        r.get(ci)?.parse::<f64>().ok()? * scale,
-                    ))
-                })
-                .collect();
-            series.push(Series::new(
-                format!("leg {l} in stance"),
-                color,
-                Style::Points,
-                pts,
-            ));
+        // Gaits on unstable branches (continuation) in a light tint; brute-force rows without a
+        // period (chaos) are what the walker does, drawn like stable ones.
+        let unstable = |r: &Vec<&str>| {
+            col("stable").and_then(|c| r.get(c)) == Some(&"false")
+                && col("period").and_then(|c| r.get(c)) != Some(&"0")
+        };
+        let tints = [
+            ("A", Color::Blue, Color::Rgb(0xa6, 0xc8, 0xe6)),
+            ("B", Color::Red, Color::Rgb(0xf0, 0xa8, 0xa8)),
+        ];
+        for (l, color, tint) in tints {
+            for unstable_branch in [false, true] {
+                let pts: Vec<(f64, f64)> = rows
+                    .iter()
+                    .filter(|r| r.get(leg) == Some(&l) && unstable(r) == unstable_branch)
+                    .filter_map(|r| {
+                        Some((
+                            r.first()?.parse::<f64>().ok()? * x_scale,
+                            r.get(ci)?.parse::<f64>().ok()? * scale,
+                        ))
+                    })
+                    .collect();
+                if unstable_branch && pts.is_empty() {
+                    continue;
+                }
+                series.push(Series::new(
+                    if unstable_branch {
+                        format!("leg {l} in stance, unstable gait")
+                    } else {
+                        format!("leg {l} in stance")
+                    },
+                    if unstable_branch { tint } else { color },
+                    Style::Points,
+                    pts,
+                ));
+            }
         }
         let mut p = Panel::new(
             name.replace('_', " "),
-            param,
+            &x_label,
             if unit.is_empty() {
                 name.to_string()
             } else {
