@@ -31,7 +31,7 @@ use gaitlab_runtime::walker::Walker;
 use serde::{Deserialize, Serialize};
 
 use super::phase::{Geometry, Tracer, hip_at, leg_state, walk_options};
-use super::{Manifest, Run, params_json};
+use super::{Manifest, Run};
 use crate::app::{self, AppError};
 use crate::models::{self, ModelVisitor};
 
@@ -182,20 +182,10 @@ impl ModelVisitor for Poses<'_> {
             .map(|f| f.to_string_lossy().into_owned())
             .unwrap_or_default();
         let manifest = Manifest {
-            command: "animate".into(),
-            spec: info.spec_file.into(),
-            spec_hash: format!("{:#018x}", info.spec_hash),
-            parameters: params_json(info, &params),
-            settings: serde_json::to_value(s).map_err(|e| AppError::Io(e.to_string()))?,
-            tool_version: env!("CARGO_PKG_VERSION").into(),
-            seed: 0,
-            shard: None,
-            tasks: (0, 1),
-            total_tasks: 1,
-            complete: true,
             threads: 1,
             seconds: run.seconds(),
             outputs: vec![file],
+            ..Manifest::new("animate", info, &params, s, 0, None, 0..1, 1)?
         };
         Ok(Animation {
             poses,

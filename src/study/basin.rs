@@ -39,7 +39,7 @@ use serde::{Deserialize, Serialize};
 use super::domain::{
     check_axis, check_figure_name, increasing, merge_shards, model_of, sanitize, unravel,
 };
-use super::{Manifest, Run, StudyCtx, Vary, create_dir, params_json, run_tasks, write_manifest};
+use super::{Manifest, Run, StudyCtx, Vary, create_dir, run_tasks, write_manifest};
 use crate::app::{self, AppError, WalkOptions};
 use crate::models::{self, ModelVisitor};
 
@@ -368,20 +368,19 @@ impl ModelVisitor for Basin<'_> {
             outputs.push(s.figure.clone());
         }
         let manifest = Manifest {
-            command: "basin".into(),
-            spec: info.spec_file.into(),
-            spec_hash: format!("{:#018x}", info.spec_hash),
-            parameters: params_json(info, &base),
-            settings: serde_json::to_value(s).unwrap(),
-            tool_version: env!("CARGO_PKG_VERSION").into(),
-            seed: self.ctx.seed,
-            shard: self.ctx.shard,
-            tasks: (range.start, range.end),
-            total_tasks: total,
             complete,
-            threads: rayon::current_num_threads(),
             seconds: run.seconds(),
             outputs,
+            ..Manifest::new(
+                "basin",
+                info,
+                &base,
+                s,
+                self.ctx.seed,
+                self.ctx.shard,
+                range.clone(),
+                total,
+            )?
         };
         write_manifest(&self.ctx.out, &manifest)?;
         let counts_text: Vec<String> = outcome_counts(&csv)

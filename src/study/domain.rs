@@ -31,10 +31,7 @@ use gaitlab_runtime::model::{Model, ModelInfo};
 use gaitlab_runtime::walker::Walker;
 use serde::{Deserialize, Serialize};
 
-use super::{
-    Manifest, Run, StudyCtx, Vary, create_dir, params_json, read_manifest, run_tasks,
-    write_manifest,
-};
+use super::{Manifest, Run, StudyCtx, Vary, create_dir, read_manifest, run_tasks, write_manifest};
 use crate::app::{self, AppError, WalkOptions};
 use crate::models::{self, ModelVisitor};
 
@@ -302,20 +299,19 @@ impl ModelVisitor for Domain<'_> {
             outputs.extend(domain_figures(&csv, s, info.name, &self.ctx.out)?);
         }
         let manifest = Manifest {
-            command: "domain".into(),
-            spec: info.spec_file.into(),
-            spec_hash: format!("{:#018x}", info.spec_hash),
-            parameters: params_json(info, &base),
-            settings: serde_json::to_value(s).unwrap(),
-            tool_version: env!("CARGO_PKG_VERSION").into(),
-            seed: self.ctx.seed,
-            shard: self.ctx.shard,
-            tasks: (range.start, range.end),
-            total_tasks: total,
             complete,
-            threads: rayon::current_num_threads(),
             seconds: run.seconds(),
             outputs,
+            ..Manifest::new(
+                "domain",
+                info,
+                &base,
+                s,
+                self.ctx.seed,
+                self.ctx.shard,
+                range.clone(),
+                total,
+            )?
         };
         write_manifest(&self.ctx.out, &manifest)?;
         let _ = writeln!(

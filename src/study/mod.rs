@@ -211,6 +211,40 @@ pub struct Manifest {
     pub outputs: Vec<String>,
 }
 
+impl Manifest {
+    /// The manifest of a run of `command` over `tasks` of `total_tasks` tasks, with the spec,
+    /// parameter values, settings, tool version, seed and shard filled in; a complete run on
+    /// the current thread pool, with no outputs and no time yet (set them with `..`).
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        command: &str,
+        info: &ModelInfo,
+        params: &[f64],
+        settings: &impl Serialize,
+        seed: u64,
+        shard: Option<Shard>,
+        tasks: std::ops::Range<usize>,
+        total_tasks: usize,
+    ) -> Result<Manifest, AppError> {
+        Ok(Manifest {
+            command: command.into(),
+            spec: info.spec_file.into(),
+            spec_hash: format!("{:#018x}", info.spec_hash),
+            parameters: params_json(info, params),
+            settings: serde_json::to_value(settings).map_err(|e| AppError::Io(e.to_string()))?,
+            tool_version: env!("CARGO_PKG_VERSION").into(),
+            seed,
+            shard,
+            tasks: (tasks.start, tasks.end),
+            total_tasks,
+            complete: true,
+            threads: rayon::current_num_threads(),
+            seconds: 0.0,
+            outputs: vec![],
+        })
+    }
+}
+
 pub fn write_manifest(dir: &Path, m: &Manifest) -> Result<(), AppError> {
     let s = serde_json::to_string_pretty(m).map_err(|e| AppError::Io(e.to_string()))?;
     std::fs::write(dir.join("manifest.json"), s + "\n")

@@ -54,7 +54,7 @@ use gaitlab_runtime::ode::DenseStep;
 use gaitlab_runtime::walker::Walker;
 use serde::{Deserialize, Serialize};
 
-use super::{Manifest, Run, StudyCtx, create_dir, params_json, write_manifest};
+use super::{Manifest, Run, StudyCtx, create_dir, write_manifest};
 use crate::app::{self, AppError, WalkOptions};
 use crate::models::{self, ModelVisitor};
 
@@ -483,20 +483,10 @@ impl ModelVisitor for Phase<'_> {
         );
         figure(&rows, &geo, &title, &self.ctx.out.join(&s.figure))?;
         let manifest = Manifest {
-            command: "phase".into(),
-            spec: info.spec_file.into(),
-            spec_hash: format!("{:#018x}", info.spec_hash),
-            parameters: params_json(info, &params),
-            settings: serde_json::to_value(s).map_err(|e| AppError::Io(e.to_string()))?,
-            tool_version: env!("CARGO_PKG_VERSION").into(),
-            seed: self.ctx.seed,
-            shard: None,
-            tasks: (0, 1),
-            total_tasks: 1,
-            complete: true,
             threads: 1,
             seconds: run.seconds(),
             outputs: vec!["phase.csv".into(), s.figure.clone()],
+            ..Manifest::new("phase", info, &params, s, self.ctx.seed, None, 0..1, 1)?
         };
         write_manifest(&self.ctx.out, &manifest)?;
         let _ = writeln!(

@@ -28,8 +28,7 @@ use serde::{Deserialize, Serialize};
 
 use super::arclength::{self, ArcSettings, Continued, Fold};
 use super::{
-    Manifest, Run, Shard, StudyCtx, Vary, create_dir, params_json, run_tasks, task_seed,
-    write_manifest,
+    Manifest, Run, Shard, StudyCtx, Vary, create_dir, run_tasks, task_seed, write_manifest,
 };
 use crate::app::{self, AppError, WalkOptions};
 use crate::models::{self, ModelVisitor};
@@ -581,20 +580,19 @@ impl ModelVisitor for Sweep<'_> {
             outputs.push(s.figure.clone());
         }
         let manifest = Manifest {
-            command: "sweep".into(),
-            spec: info.spec_file.into(),
-            spec_hash: format!("{:#018x}", info.spec_hash),
-            parameters: params_json(info, &base),
-            settings: serde_json::to_value(s).unwrap(),
-            tool_version: env!("CARGO_PKG_VERSION").into(),
-            seed: self.ctx.seed,
-            shard: self.ctx.shard,
-            tasks: (range.start, range.end),
-            total_tasks: total,
             complete,
-            threads: rayon::current_num_threads(),
             seconds: run.seconds(),
             outputs,
+            ..Manifest::new(
+                "sweep",
+                info,
+                &base,
+                s,
+                self.ctx.seed,
+                self.ctx.shard,
+                range.clone(),
+                total,
+            )?
         };
         write_manifest(&self.ctx.out, &manifest)?;
         let _ = writeln!(
