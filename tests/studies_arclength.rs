@@ -23,25 +23,15 @@ use gaitlab_runtime::gait::{
 use gaitlab_runtime::model::Model;
 use gaitlab_runtime::walker::Walker;
 
+mod common;
+use common::read;
+
 fn out_dir(name: &str) -> PathBuf {
-    let d = Path::new(env!("CARGO_TARGET_TMPDIR"))
-        .join("studies_arclength")
-        .join(name);
-    let _ = std::fs::remove_dir_all(&d);
-    d
+    common::fresh_dir("studies_arclength", name)
 }
 
 fn ctx(out: &Path, shard: Option<Shard>) -> StudyCtx {
-    StudyCtx {
-        out: out.to_path_buf(),
-        seed: 1,
-        shard,
-        progress: false,
-    }
-}
-
-fn read(p: &Path) -> String {
-    std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+    common::study_ctx(out, 1, shard)
 }
 
 fn settings(model: &str, v: &str) -> SweepSettings {

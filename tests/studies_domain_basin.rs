@@ -8,46 +8,19 @@ use gaitlab::study::domain::{DomainSettings, domain, merge_domains};
 use gaitlab::study::{Shard, StudyCtx, Vary, read_manifest};
 use gaitlab_runtime::walker::Walker;
 
+mod common;
+use common::{col, read, table};
+
 fn out_dir(name: &str) -> PathBuf {
-    let d = Path::new(env!("CARGO_TARGET_TMPDIR"))
-        .join("studies_domain_basin")
-        .join(name);
-    let _ = std::fs::remove_dir_all(&d);
-    d
+    common::fresh_dir("studies_domain_basin", name)
 }
 
 fn ctx(out: &Path, shard: Option<Shard>) -> StudyCtx {
-    StudyCtx {
-        out: out.to_path_buf(),
-        seed: 1,
-        shard,
-        progress: false,
-    }
-}
-
-fn read(p: &Path) -> String {
-    std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+    common::study_ctx(out, 1, shard)
 }
 
 fn bytes(p: &Path) -> Vec<u8> {
     std::fs::read(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
-}
-
-/// Rows of a CSV as fields, with the header's column index.
-fn table(csv: &str) -> (Vec<String>, Vec<Vec<String>>) {
-    let mut l = csv.lines();
-    let h = l.next().unwrap().split(',').map(String::from).collect();
-    (
-        h,
-        l.map(|r| r.split(',').map(String::from).collect())
-            .collect(),
-    )
-}
-
-fn col(h: &[String], name: &str) -> usize {
-    h.iter()
-        .position(|c| c == name)
-        .unwrap_or_else(|| panic!("no column {name} in {h:?}"))
 }
 
 fn vary(model: &str, s: &str) -> Vary {

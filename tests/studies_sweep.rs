@@ -7,46 +7,19 @@ use gaitlab::app;
 use gaitlab::study::sweep::{Method, SweepSettings, merge_sweeps, sweep};
 use gaitlab::study::{Shard, StudyCtx, Vary, file, read_manifest};
 
+mod common;
+use common::{col, read, table};
+
 fn out_dir(name: &str) -> PathBuf {
-    let d = Path::new(env!("CARGO_TARGET_TMPDIR"))
-        .join("studies_sweep")
-        .join(name);
-    let _ = std::fs::remove_dir_all(&d);
-    d
+    common::fresh_dir("studies_sweep", name)
 }
 
 fn ctx(out: &Path, shard: Option<Shard>) -> StudyCtx {
-    StudyCtx {
-        out: out.to_path_buf(),
-        seed: 7,
-        shard,
-        progress: false,
-    }
-}
-
-fn read(p: &Path) -> String {
-    std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+    common::study_ctx(out, 7, shard)
 }
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-/// A CSV as (header, rows of fields).
-fn table(csv: &str) -> (Vec<String>, Vec<Vec<String>>) {
-    let mut l = csv.lines();
-    let h = l.next().unwrap().split(',').map(String::from).collect();
-    (
-        h,
-        l.map(|r| r.split(',').map(String::from).collect())
-            .collect(),
-    )
-}
-
-fn col(h: &[String], name: &str) -> usize {
-    h.iter()
-        .position(|c| c == name)
-        .unwrap_or_else(|| panic!("no column {name} in {h:?}"))
 }
 
 fn settings(model: &str, vary: &str, method: Method, sets: &[&str]) -> SweepSettings {

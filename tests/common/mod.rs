@@ -42,3 +42,51 @@ pub fn assert_close(a: f64, b: f64, tol: f64, what: &str) {
         "{what}: {a} vs {b} (tol {tol:e})"
     );
 }
+
+// Helpers of the study tests.
+
+use std::path::{Path, PathBuf};
+
+use gaitlab::study::{Shard, StudyCtx};
+
+/// `CARGO_TARGET_TMPDIR/<group>/<name>`, removed if it exists (not created).
+pub fn fresh_dir(group: &str, name: &str) -> PathBuf {
+    let d = Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join(group)
+        .join(name);
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+/// A study context writing to `out`, without a progress bar.
+pub fn study_ctx(out: &Path, seed: u64, shard: Option<Shard>) -> StudyCtx {
+    StudyCtx {
+        out: out.to_path_buf(),
+        seed,
+        shard,
+        progress: false,
+    }
+}
+
+/// A file's text (panics naming the file).
+pub fn read(p: &Path) -> String {
+    std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+/// A CSV as (header, rows of fields).
+pub fn table(csv: &str) -> (Vec<String>, Vec<Vec<String>>) {
+    let mut l = csv.lines();
+    let h = l.next().unwrap().split(',').map(String::from).collect();
+    (
+        h,
+        l.map(|r| r.split(',').map(String::from).collect())
+            .collect(),
+    )
+}
+
+/// The index of column `name` (panics listing the header).
+pub fn col(h: &[String], name: &str) -> usize {
+    h.iter()
+        .position(|c| c == name)
+        .unwrap_or_else(|| panic!("no column {name} in {h:?}"))
+}
