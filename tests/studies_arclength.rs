@@ -253,6 +253,11 @@ fn pw_fold_over_r_b_is_located_and_gone_around() {
     let v: f64 = line.trim_start_matches("fold at R_B = ").parse().unwrap();
     assert!((v - fold.value).abs() < 1e-9, "{line}");
     assert_eq!(msg.lines().filter(|l| l.starts_with("fold at")).count(), 1);
+    let folds = gaitlab::study::read_manifest(&out).unwrap().folds;
+    assert!(
+        folds.len() == 1 && (folds[0] - fold.value).abs() < 1e-12,
+        "manifest folds {folds:?}"
+    );
     let rows: Vec<Vec<&str>> = csv
         .lines()
         .skip(1)

@@ -209,6 +209,9 @@ pub struct Manifest {
     pub threads: usize,
     pub seconds: f64,
     pub outputs: Vec<String>,
+    /// Continuation sweeps: the parameter values of the folds found (every shard finds all).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub folds: Vec<f64>,
 }
 
 impl Manifest {
@@ -241,6 +244,7 @@ impl Manifest {
             threads: rayon::current_num_threads(),
             seconds: 0.0,
             outputs: vec![],
+            folds: vec![],
         })
     }
 }

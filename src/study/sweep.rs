@@ -27,9 +27,7 @@ use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
 
 use super::arclength::{self, ArcSettings, Continued, Fold};
-use super::{
-    Manifest, Run, Shard, StudyCtx, Vary, create_dir, run_tasks, task_seed, write_manifest,
-};
+use super::{Manifest, Run, StudyCtx, Vary, create_dir, run_tasks, task_seed, write_manifest};
 use crate::app::{self, AppError, WalkOptions};
 use crate::models::{self, ModelVisitor};
 
@@ -583,6 +581,7 @@ impl ModelVisitor for Sweep<'_> {
             complete,
             seconds: run.seconds(),
             outputs,
+            folds: folds.iter().map(|f| f.value).collect(),
             ..Manifest::new(
                 "sweep",
                 info,
@@ -910,6 +909,3 @@ pub fn merge_sweeps(
     );
     Ok(())
 }
-
-#[allow(dead_code)]
-fn _shard_doc(_: Shard) {}
