@@ -366,3 +366,38 @@ fn impossible_spring_walkers_are_rejected_with_the_parameter_named() {
             .contains("mu_B")
     );
 }
+
+/// The SLPW's swing spring extension r2 moves only the massless foot below the spring (thesis
+/// 5.2, 5.7): its row and column of M vanish at every configuration. This is why a push-off
+/// applied just before touch-down (swing spring locked) and one applied with the touch-down
+/// impulse give the same post-touch-down state (docs/models.md).
+#[test]
+fn slpw_swing_spring_carries_no_mass() {
+    let w = walker(Slpw, &[("mu_B", 4.2), ("beta_B", 0.7)]);
+    let info = w.info;
+    let n = info.nq();
+    let r2 = info
+        .coordinates
+        .iter()
+        .position(|c| c.name == "r2")
+        .unwrap();
+    let r1 = info
+        .coordinates
+        .iter()
+        .position(|c| c.name == "r1")
+        .unwrap();
+    let mut rng = common::Rng(11);
+    for legs in [LegAssignment::A_STANCE, LegAssignment::B_STANCE] {
+        for _ in 0..20 {
+            let q: Vec<f64> = (0..n).map(|_| 0.6 * (rng.next() - 0.5)).collect();
+            let mut m = vec![0.0; n * n];
+            w.model.mass_matrix(w.bound(legs), &q, &mut m);
+            for j in 0..n {
+                assert_eq!(m[r2 * n + j], 0.0, "M[r2][{j}] at {q:?}");
+                assert_eq!(m[j * n + r2], 0.0, "M[{j}][r2] at {q:?}");
+            }
+            // The stance spring does carry the leg and hip masses.
+            assert!(m[r1 * n + r1] > 1.0, "M[r1][r1] = {}", m[r1 * n + r1]);
+        }
+    }
+}
