@@ -187,12 +187,16 @@ fn bench_ctx(out: &std::path::Path) -> crate::study::StudyCtx {
     }
 }
 
-fn continuation_mu_b(out: &std::path::Path) -> Result<(), AppError> {
-    use crate::study::sweep::{Method, SweepSettings, sweep};
-    let info = app::info("pw").expect("pw");
+/// A sweep of pw over `vary` (300 steps, last 32 kept for brute force), outputs in `out`.
+fn pw_sweep(
+    out: &std::path::Path,
+    vary: &str,
+    method: crate::study::sweep::Method,
+) -> Result<(), AppError> {
+    use crate::study::sweep::{SweepSettings, sweep};
     let s = SweepSettings {
-        vary: crate::study::Vary::parse(info, "mu_B=2.5:5:200")?,
-        method: Method::Continuation,
+        vary: crate::study::Vary::parse(app::info("pw").expect("pw"), vary)?,
+        method,
         steps: 300,
         keep: 32,
         sets: vec![],
@@ -202,19 +206,20 @@ fn continuation_mu_b(out: &std::path::Path) -> Result<(), AppError> {
     sweep("pw", &s, &bench_ctx(out), &mut std::io::sink())
 }
 
+fn continuation_mu_b(out: &std::path::Path) -> Result<(), AppError> {
+    pw_sweep(
+        out,
+        "mu_B=2.5:5:200",
+        crate::study::sweep::Method::Continuation,
+    )
+}
+
 fn brute_gamma(out: &std::path::Path) -> Result<(), AppError> {
-    use crate::study::sweep::{Method, SweepSettings, sweep};
-    let info = app::info("pw").expect("pw");
-    let s = SweepSettings {
-        vary: crate::study::Vary::parse(info, "gamma=1deg:8deg:200")?,
-        method: Method::Brute,
-        steps: 300,
-        keep: 32,
-        sets: vec![],
-        tol: 1e-10,
-        figure: "sweep.svg".into(),
-    };
-    sweep("pw", &s, &bench_ctx(out), &mut std::io::sink())
+    pw_sweep(
+        out,
+        "gamma=1deg:8deg:200",
+        crate::study::sweep::Method::Brute,
+    )
 }
 
 fn basin_256(out: &std::path::Path) -> Result<(), AppError> {
