@@ -44,6 +44,11 @@ from ._errors import GaitlabError, GaitlabIOError, NoGaitError, ParameterError, 
 
 __version__: str = _native.__version__
 
+
+def _native_call(name: str, args: Mapping[str, Any]) -> str:
+    """Calls ``gaitlab._native.<name>`` with its arguments as one JSON object."""
+    return getattr(_native, name)(_json.dumps(args))
+
 __all__ = [
     "models",
     "walk",
@@ -86,6 +91,8 @@ def _value_text(name: str, value: Any) -> str:
             exit_code=2,
             kind="parameter",
         )
+    if isinstance(value, _numbers.Integral):
+        return str(int(value))
     return repr(float(value))
 
 
@@ -130,6 +137,23 @@ def _shard_text(shard: Any) -> str | None:
             exit_code=2,
             kind="spec",
         ) from None
+
+
+def _study_args(seed: Any, shard: Any, threads: Any, figure: Any) -> dict[str, Any]:
+    if threads is not None and (isinstance(threads, bool) or int(threads) < 1):
+        raise SpecError(
+            f"`threads`: expected a positive integer, got {threads!r}", exit_code=2, kind="spec"
+        )
+    if isinstance(seed, bool) or int(seed) < 0:
+        raise SpecError(
+            f"`seed`: expected a non-negative integer, got {seed!r}", exit_code=2, kind="spec"
+        )
+    return {
+        "seed": int(seed),
+        "shard": _shard_text(shard),
+        "threads": None if threads is None else int(threads),
+        "figure": str(figure),
+    }
 
 
 def _spec_text(spec: Any) -> str:
@@ -323,7 +347,8 @@ class StudyResult:
     def __repr__(self) -> str:
         cmd = self.manifest.get("command", "?")
         return (
-            f"<gaitlab.StudyResult {cmd} of {self.manifest.get('spec', '?')}: "
+            f"<gaitlab.StudyResult {cmd} of "
+            f"{self.manifest.get('spec', self.manifest.get('model', '?'))}: "
             f"{len(self)} rows, columns {list(self.columns)}>"
         )
 
@@ -361,8 +386,8 @@ class _OutDir:
 
 
 def _study(
-    fn: Callable[..., str],
-    args: Callable[[str], tuple],
+    fn: str,
+    args: dict[str, Any],
     *,
     label: str,
     out: str | _os.PathLike | None,
@@ -371,7 +396,10 @@ def _study(
     d = _OutDir(out)
     abandoned = False
     try:
-        summary = _run(fn, args(str(d.path)), label=label, progress=progress, cleanup=d.cleanup)
+        args = {**args, "out": str(d.path), "progress": bool(progress)}
+        summary = _run(
+            _native_call, (fn, args), label=label, progress=progress, cleanup=d.cleanup
+        )
         r = read_study(d.path, summary)
         if d.temporary:
             r.out = None
@@ -398,7 +426,7 @@ def models() -> list[dict[str, Any]]:
     ``doc``), ``state_components`` (the names :func:`basin` grids take) and
     ``double_support`` (whether :func:`grf` applies).
     """
-    return _json.loads(_native.models_json())
+    return _json.loads(_native_call("models_json", {}))
 
 
 def walk(
@@ -432,15 +460,15 @@ def walk(
         SpecError: unknown model or search. ParameterError: unknown parameter or bad value.
         NoGaitError: no periodic gait (``reason`` says why).
     """
-    args = (
-        _spec_text(spec),
-        _sets(params, parameters),
-        float(tol),
-        "guess" if search is None else str(search),
-        int(seed),
-        int(attempts),
-    )
-    text = _run(_native.walk_json, args, label="gaitlab walk", progress=False)
+    args = {
+        "spec": _spec_text(spec),
+        "sets": _sets(params, parameters),
+        "tol": float(tol),
+        "search": None if search is None else str(search),
+        "seed": int(seed),
+        "attempts": int(attempts),
+    }
+    text = _run(_native_call, ("walk_json", args), label="gaitlab walk", progress=False)
     return _json.loads(text)
 
 
@@ -466,9 +494,17 @@ def simulate(
     csv_path = str(d.path / "simulate.csv")
     abandoned = False
     try:
+        args = {
+            "spec": _spec_text(spec),
+            "sets": _sets(params, parameters),
+            "tol": float(tol),
+            "steps": int(steps),
+            "dt": float(dt),
+            "csv": csv_path,
+        }
         _run(
-            _native.simulate,
-            (_spec_text(spec), _sets(params, parameters), float(tol), int(steps), float(dt), csv_path),
+            _native_call,
+            ("simulate", args),
             label="gaitlab simulate",
             progress=False,
             cleanup=d.cleanup,
@@ -500,14 +536,21 @@ def grf(
     (recovered from the rows). ``plot="grf.svg"`` also draws the figure.
     """
     spec_s, sets = _spec_text(spec), _sets(params, parameters)
-    resolved = _json.loads(_native.resolve(spec_s, sets))
+    resolved = _json.loads(_native_call("resolve", {"spec": spec_s, "sets": sets}))
     d = _OutDir(None)
     csv_path = str(d.path / "grf.csv")
     abandoned = False
     try:
+        args = {
+            "spec": spec_s,
+            "sets": sets,
+            "tol": float(tol),
+            "csv": csv_path,
+            "plot": None if plot is None else _os.fspath(plot),
+        }
         summary = _run(
-            _native.grf,
-            (spec_s, sets, float(tol), csv_path, None if plot is None else _os.fspath(plot)),
+            _native_call,
+            ("grf", args),
             label="gaitlab grf",
             progress=progress,
             cleanup=d.cleanup,
@@ -565,12 +608,17 @@ def sweep(
         A :class:`StudyResult`: ``columns`` are the rows of ``sweep.csv`` (value, branch,
         step, stance_leg, stable, period, the per-step characteristics, status).
     """
-    a = (_spec_text(spec), _sets(params, parameters), float(tol), _range_text("vary", vary),
-         str(method), int(steps), int(keep))
-    b = (int(seed), _shard_text(shard), threads, bool(progress), str(figure))
-    return _study(
-        _native.sweep, lambda o: a + (o,) + b, label="gaitlab sweep", out=out, progress=progress
-    )
+    args = {
+        "spec": _spec_text(spec),
+        "sets": _sets(params, parameters),
+        "tol": float(tol),
+        "vary": _range_text("vary", vary),
+        "method": str(method),
+        "steps": int(steps),
+        "keep": int(keep),
+        **_study_args(seed, shard, threads, figure),
+    }
+    return _study("sweep", args, label="gaitlab sweep", out=out, progress=progress)
 
 
 def domain(
@@ -594,12 +642,14 @@ def domain(
     stable, period, grf_peaks, speed, step_length, fy1, fy2.
     """
     vary_list = [vary] if isinstance(vary, str) else list(vary)
-    vs = [_range_text("vary", v) for v in vary_list]
-    a = (_spec_text(spec), _sets(params, parameters), float(tol), vs)
-    b = (int(seed), _shard_text(shard), threads, bool(progress), str(figure))
-    return _study(
-        _native.domain, lambda o: a + (o,) + b, label="gaitlab domain", out=out, progress=progress
-    )
+    args = {
+        "spec": _spec_text(spec),
+        "sets": _sets(params, parameters),
+        "tol": float(tol),
+        "vary": [_range_text("vary", v) for v in vary_list],
+        **_study_args(seed, shard, threads, figure),
+    }
+    return _study("domain", args, label="gaitlab domain", out=out, progress=progress)
 
 
 def basin(
@@ -624,17 +674,25 @@ def basin(
     ``models()[i]["state_components"]``). ``columns`` are the rows of ``basin.csv``: the two
     components, outcome (converges / falls / wanders / invalid), steps, detail.
     """
-    gs = [_range_text("grid", g) for g in grid]
-    a = (_spec_text(spec), _sets(params, parameters), float(tol), gs, int(max_steps))
-    b = (int(seed), _shard_text(shard), threads, bool(progress), str(figure))
-    return _study(
-        _native.basin, lambda o: a + (o,) + b, label="gaitlab basin", out=out, progress=progress
-    )
+    args = {
+        "spec": _spec_text(spec),
+        "sets": _sets(params, parameters),
+        "tol": float(tol),
+        "grid": [_range_text("grid", g) for g in ([grid] if isinstance(grid, str) else grid)],
+        "max_steps": int(max_steps),
+        **_study_args(seed, shard, threads, figure),
+    }
+    return _study("basin", args, label="gaitlab basin", out=out, progress=progress)
 
 
 def merge(dirs: Iterable[str | _os.PathLike], out: str | _os.PathLike) -> StudyResult:
     """Joins the output directories of ``shard=(k, n)`` runs into the outputs of a single run
     (``gaitlab merge DIRS --out OUT``) and reads them back."""
     ds = [_os.fspath(d) for d in dirs]
-    summary = _run(_native.merge, (ds, _os.fspath(out)), label="gaitlab merge", progress=False)
+    summary = _run(
+        _native_call,
+        ("merge", {"dirs": ds, "out": _os.fspath(out)}),
+        label="gaitlab merge",
+        progress=False,
+    )
     return read_study(out, summary)

@@ -1,5 +1,11 @@
 //! `gaitlab._native`: the Rust side of the `gaitlab` Python package.
 //!
+//! Each function takes one JSON object of arguments (built by `gaitlab/__init__.py`) and
+//! returns a string. The module is written without pyo3's proc macros (`default-features =
+//! false`): then this crate's dependency graph has exactly the features of the CLI's
+//! (`cargo build --release --no-default-features`), and a shared target directory reuses the
+//! CLI's compiled `gaitlab` instead of compiling it a second time.
+//!
 //! Every function here goes through the same library functions the `gaitlab` command calls
 //! (`gaitlab::app`, `gaitlab::commands`, `gaitlab::study`), so results are the CLI's: `walk`
 //! returns the text `gaitlab walk --json` prints, studies write the CLI's CSV and
@@ -13,9 +19,11 @@ use std::path::{Path, PathBuf};
 use gaitlab::app::{self, AppError, Search, WalkOptions};
 use gaitlab::study::{self, Shard, StudyCtx};
 use gaitlab_runtime::error::{GaitError, SimError};
-use pyo3::exceptions::PyRuntimeError;
+use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyCFunction, PyDict, PyModule, PyTuple};
+use pyo3::{ffi, intern};
+use serde_json::Value;
 
 /// An error on its way to Python: the exception class name in `gaitlab._errors`, the message
 /// (what the CLI prints after `gaitlab: error: `), the CLI's exit code and details.
@@ -102,16 +110,56 @@ impl Failure {
 }
 
 /// Runs `f` without the GIL, turning errors and panics into Python exceptions.
-fn compute<T: Send>(
-    py: Python<'_>,
-    f: impl FnOnce() -> Result<T, AppError> + Send,
-) -> PyResult<T> {
+fn compute(py: Python<'_>, f: impl FnOnce() -> Result<String, AppError> + Send) -> PyResult<String> {
     let r = py.detach(move || match catch_unwind(AssertUnwindSafe(f)) {
         Ok(Ok(v)) => Ok(v),
         Ok(Err(e)) => Err(Failure::from(e)),
         Err(p) => Err(Failure::panic(p)),
     });
     r.map_err(|f| f.into_py(py))
+}
+
+/// The arguments of a native function: one JSON object.
+struct Args(serde_json::Map<String, Value>);
+
+impl Args {
+    fn bad(&self, key: &str, what: &str) -> AppError {
+        AppError::Spec(format!("internal: argument `{key}` must be {what}"))
+    }
+    fn str(&self, key: &str) -> Result<String, AppError> {
+        self.0.get(key).and_then(Value::as_str).map(str::to_string).ok_or_else(|| self.bad(key, "a string"))
+    }
+    fn opt_str(&self, key: &str) -> Result<Option<String>, AppError> {
+        match self.0.get(key) {
+            None | Some(Value::Null) => Ok(None),
+            Some(_) => self.str(key).map(Some),
+        }
+    }
+    fn strs(&self, key: &str) -> Result<Vec<String>, AppError> {
+        self.0
+            .get(key)
+            .and_then(Value::as_array)
+            .and_then(|a| a.iter().map(|v| v.as_str().map(str::to_string)).collect())
+            .ok_or_else(|| self.bad(key, "a list of strings"))
+    }
+    fn f64(&self, key: &str) -> Result<f64, AppError> {
+        self.0.get(key).and_then(Value::as_f64).ok_or_else(|| self.bad(key, "a number"))
+    }
+    fn u64(&self, key: &str) -> Result<u64, AppError> {
+        self.0.get(key).and_then(Value::as_u64).ok_or_else(|| self.bad(key, "a non-negative integer"))
+    }
+    fn usize(&self, key: &str) -> Result<usize, AppError> {
+        self.u64(key).map(|v| v as usize)
+    }
+    fn opt_usize(&self, key: &str) -> Result<Option<usize>, AppError> {
+        match self.0.get(key) {
+            None | Some(Value::Null) => Ok(None),
+            Some(_) => self.usize(key).map(Some),
+        }
+    }
+    fn bool(&self, key: &str) -> Result<bool, AppError> {
+        self.0.get(key).and_then(Value::as_bool).ok_or_else(|| self.bad(key, "a boolean"))
+    }
 }
 
 /// Runs `f` on a pool of `threads` worker threads (all cores when `None`).
@@ -163,15 +211,16 @@ fn study_ctx(out: &str, seed: u64, shard: Option<&str>, progress: bool) -> Resul
     })
 }
 
+
 /// JSON list of the bundled models: name, title, spec file, parameters (name, default, unit,
 /// doc, leg), legs, coordinates, the state components a basin grid can use, and whether the
 /// model has double support (so `grf` applies).
-#[pyfunction]
-fn models_json() -> PyResult<String> {
+fn models_json(_: &Args) -> Result<String, AppError> {
     let mut list = Vec::new();
     for name in app::bundled() {
-        let info = app::info(name).ok_or_else(|| PyRuntimeError::new_err(format!("no model {name}")))?;
-        let params: Vec<serde_json::Value> = info
+        let info = app::info(name).ok_or_else(|| AppError::Spec(format!("no model {name}")))?;
+        let leg_name = |leg: usize| info.legs.map(|l| l.names[leg]).unwrap_or(["A", "B"][leg]);
+        let params: Vec<Value> = info
             .parameters
             .iter()
             .map(|p| {
@@ -180,14 +229,11 @@ fn models_json() -> PyResult<String> {
                     "default": p.default,
                     "unit": p.unit,
                     "doc": p.doc,
-                    "leg": p.leg.map(|(base, leg)| serde_json::json!({
-                        "base": base,
-                        "leg": info.legs.map(|l| l.names[leg]).unwrap_or(["A", "B"][leg]),
-                    })),
+                    "leg": p.leg.map(|(base, leg)| serde_json::json!({"base": base, "leg": leg_name(leg)})),
                 })
             })
             .collect();
-        let coords: Vec<serde_json::Value> = info
+        let coords: Vec<Value> = info
             .coordinates
             .iter()
             .map(|c| serde_json::json!({"name": c.name, "unit": c.unit, "doc": c.doc}))
@@ -197,253 +243,171 @@ fn models_json() -> PyResult<String> {
             "title": info.title,
             "spec_file": info.spec_file,
             "parameters": params,
-            "legs": info.legs.map(|l| serde_json::json!({
-                "names": l.names,
-                "per_leg": l.per_leg,
-            })),
+            "legs": info.legs.map(|l| serde_json::json!({"names": l.names, "per_leg": l.per_leg})),
             "coordinates": coords,
-            "state_components": if info.gait.is_some() {
-                study::basin::state_components(info)
-            } else {
-                vec![]
-            },
+            "state_components": study::basin::state_components(info),
             "double_support": info.gait.is_some_and(|g| g.liftoff.is_some()),
         }));
     }
-    serde_json::to_string(&list).map_err(|e| PyRuntimeError::new_err(e.to_string()))
+    serde_json::to_string(&list).map_err(|e| AppError::Io(e.to_string()))
 }
 
 /// Resolves a spec argument (`pw`, `specs/pw.toml`) and parameter overrides: JSON
 /// `{"model": name, "parameters": {name: value, ...}}`.
-#[pyfunction]
-fn resolve(py: Python<'_>, spec: String, sets: Vec<String>) -> PyResult<String> {
-    compute(py, move || {
-        let name = app::resolve_spec(&spec)?;
-        let info = app::info(name).expect("resolved model");
-        let p = app::parameters(info, &sets)?;
-        let v = serde_json::json!({
-            "model": name,
-            "parameters": study::params_json(info, &p),
-        });
-        Ok(v.to_string())
-    })
+fn resolve(a: &Args) -> Result<String, AppError> {
+    let name = app::resolve_spec(&a.str("spec")?)?;
+    let info = app::info(name).expect("resolved model");
+    let p = app::parameters(info, &a.strs("sets")?)?;
+    Ok(serde_json::json!({"model": name, "parameters": study::params_json(info, &p)}).to_string())
 }
 
 /// `gaitlab walk SPEC --set ... --json`: the JSON text the CLI prints.
-#[pyfunction]
-#[pyo3(signature = (spec, sets, tol, search, seed, attempts))]
-fn walk_json(
-    py: Python<'_>,
-    spec: String,
-    sets: Vec<String>,
-    tol: f64,
-    search: String,
-    seed: u64,
-    attempts: usize,
-) -> PyResult<String> {
-    compute(py, move || {
-        let name = app::resolve_spec(&spec)?;
-        let opts = walk_options(tol, &search, seed, attempts)?;
-        let mut out = Vec::new();
-        gaitlab::commands::walk(name, &sets, &opts, true, &mut out)?;
-        Ok(utf8(out))
-    })
+fn walk_json(a: &Args) -> Result<String, AppError> {
+    let name = app::resolve_spec(&a.str("spec")?)?;
+    let search = a.opt_str("search")?.unwrap_or_else(|| "guess".into());
+    let opts = walk_options(a.f64("tol")?, &search, a.u64("seed")?, a.usize("attempts")?)?;
+    let mut out = Vec::new();
+    gaitlab::commands::walk(name, &a.strs("sets")?, &opts, true, &mut out)?;
+    Ok(utf8(out))
 }
 
 /// `gaitlab simulate SPEC --steps N --dt DT --csv CSV --quiet`: returns what it prints.
-#[pyfunction]
-#[pyo3(signature = (spec, sets, tol, steps, dt, csv))]
-fn simulate(
-    py: Python<'_>,
-    spec: String,
-    sets: Vec<String>,
-    tol: f64,
-    steps: usize,
-    dt: f64,
-    csv: String,
-) -> PyResult<String> {
-    compute(py, move || {
-        let name = app::resolve_spec(&spec)?;
-        let opts = walk_options(tol, "guess", 0, 0)?;
-        let mut out = Vec::new();
-        gaitlab::commands::simulate(name, &sets, &opts.sim, steps, Some(&csv), dt, true, &mut out)?;
-        Ok(utf8(out))
-    })
+fn simulate(a: &Args) -> Result<String, AppError> {
+    let name = app::resolve_spec(&a.str("spec")?)?;
+    let opts = walk_options(a.f64("tol")?, "guess", 0, 0)?;
+    let csv = a.str("csv")?;
+    let mut out = Vec::new();
+    gaitlab::commands::simulate(
+        name,
+        &a.strs("sets")?,
+        &opts.sim,
+        a.usize("steps")?,
+        Some(&csv),
+        a.f64("dt")?,
+        true,
+        &mut out,
+    )?;
+    Ok(utf8(out))
 }
 
 /// `gaitlab grf SPEC --csv CSV [--plot PLOT]`: returns what it prints.
-#[pyfunction]
-#[pyo3(signature = (spec, sets, tol, csv, plot=None))]
-fn grf(
-    py: Python<'_>,
-    spec: String,
-    sets: Vec<String>,
-    tol: f64,
-    csv: String,
-    plot: Option<String>,
-) -> PyResult<String> {
-    compute(py, move || {
-        let name = app::resolve_spec(&spec)?;
-        let opts = walk_options(tol, "guess", 0, 0)?;
-        let mut out = Vec::new();
-        gaitlab::commands::grf(name, &sets, &opts, Some(&csv), plot.as_deref(), &mut out)?;
-        Ok(utf8(out))
-    })
+fn grf(a: &Args) -> Result<String, AppError> {
+    let name = app::resolve_spec(&a.str("spec")?)?;
+    let opts = walk_options(a.f64("tol")?, "guess", 0, 0)?;
+    let (csv, plot) = (a.str("csv")?, a.opt_str("plot")?);
+    let mut out = Vec::new();
+    gaitlab::commands::grf(name, &a.strs("sets")?, &opts, Some(&csv), plot.as_deref(), &mut out)?;
+    Ok(utf8(out))
+}
+
+/// The settings common to the studies: context and thread count.
+fn study_of(a: &Args) -> Result<(StudyCtx, Option<usize>), AppError> {
+    let ctx = study_ctx(
+        &a.str("out")?,
+        a.u64("seed")?,
+        a.opt_str("shard")?.as_deref(),
+        a.bool("progress")?,
+    )?;
+    Ok((ctx, a.opt_usize("threads")?))
 }
 
 /// `gaitlab sweep`: writes sweep.csv, the figure and manifest.json into `out`; returns what
 /// the CLI prints.
-#[pyfunction]
-#[pyo3(signature = (spec, sets, tol, vary, method, steps, keep, out, seed, shard, threads, progress, figure))]
-#[allow(clippy::too_many_arguments)]
-fn sweep(
-    py: Python<'_>,
-    spec: String,
-    sets: Vec<String>,
-    tol: f64,
-    vary: String,
-    method: String,
-    steps: usize,
-    keep: usize,
-    out: String,
-    seed: u64,
-    shard: Option<String>,
-    threads: Option<usize>,
-    progress: bool,
-    figure: String,
-) -> PyResult<String> {
-    compute(py, move || {
-        let name = app::resolve_spec(&spec)?;
-        let info = app::info(name).expect("resolved model");
-        let method = match method.as_str() {
-            "continuation" => study::sweep::Method::Continuation,
-            "brute" => study::sweep::Method::Brute,
-            other => {
-                return Err(AppError::Spec(format!(
-                    "unknown --method `{other}` (expected `continuation` or `brute`)"
-                )));
-            }
-        };
-        let settings = study::sweep::SweepSettings {
-            vary: study::Vary::parse(info, &vary)?,
-            method,
-            steps,
-            keep,
-            sets,
-            tol,
-            figure,
-        };
-        let ctx = study_ctx(&out, seed, shard.as_deref(), progress)?;
-        let mut w = Vec::new();
-        in_pool(threads, || study::sweep::sweep(name, &settings, &ctx, &mut w))?;
-        Ok(utf8(w))
-    })
+fn sweep(a: &Args) -> Result<String, AppError> {
+    let name = app::resolve_spec(&a.str("spec")?)?;
+    let info = app::info(name).expect("resolved model");
+    let method = match a.str("method")?.as_str() {
+        "continuation" => study::sweep::Method::Continuation,
+        "brute" => study::sweep::Method::Brute,
+        other => {
+            return Err(AppError::Spec(format!(
+                "unknown --method `{other}` (expected `continuation` or `brute`)"
+            )));
+        }
+    };
+    let settings = study::sweep::SweepSettings {
+        vary: study::Vary::parse(info, &a.str("vary")?)?,
+        method,
+        steps: a.usize("steps")?,
+        keep: a.usize("keep")?,
+        sets: a.strs("sets")?,
+        tol: a.f64("tol")?,
+        figure: a.str("figure")?,
+    };
+    let (ctx, threads) = study_of(a)?;
+    let mut w = Vec::new();
+    in_pool(threads, || study::sweep::sweep(name, &settings, &ctx, &mut w))?;
+    Ok(utf8(w))
 }
 
 /// `gaitlab domain`: writes domain.csv, the figure(s) and manifest.json into `out`.
-#[pyfunction]
-#[pyo3(signature = (spec, sets, tol, vary, out, seed, shard, threads, progress, figure))]
-#[allow(clippy::too_many_arguments)]
-fn domain(
-    py: Python<'_>,
-    spec: String,
-    sets: Vec<String>,
-    tol: f64,
-    vary: Vec<String>,
-    out: String,
-    seed: u64,
-    shard: Option<String>,
-    threads: Option<usize>,
-    progress: bool,
-    figure: String,
-) -> PyResult<String> {
-    compute(py, move || {
-        let name = app::resolve_spec(&spec)?;
-        let info = app::info(name).expect("resolved model");
-        let settings = study::domain::DomainSettings {
-            vary: vary
-                .iter()
-                .map(|v| study::Vary::parse(info, v))
-                .collect::<Result<_, _>>()?,
-            sets,
-            tol,
-            figure,
-        };
-        let ctx = study_ctx(&out, seed, shard.as_deref(), progress)?;
-        let mut w = Vec::new();
-        in_pool(threads, || study::domain::domain(name, &settings, &ctx, &mut w))?;
-        Ok(utf8(w))
-    })
+fn domain(a: &Args) -> Result<String, AppError> {
+    let name = app::resolve_spec(&a.str("spec")?)?;
+    let info = app::info(name).expect("resolved model");
+    let settings = study::domain::DomainSettings {
+        vary: a
+            .strs("vary")?
+            .iter()
+            .map(|v| study::Vary::parse(info, v))
+            .collect::<Result<_, _>>()?,
+        sets: a.strs("sets")?,
+        tol: a.f64("tol")?,
+        figure: a.str("figure")?,
+    };
+    let (ctx, threads) = study_of(a)?;
+    let mut w = Vec::new();
+    in_pool(threads, || study::domain::domain(name, &settings, &ctx, &mut w))?;
+    Ok(utf8(w))
 }
 
 /// `gaitlab basin`: writes basin.csv, the figure and manifest.json into `out`.
-#[pyfunction]
-#[pyo3(signature = (spec, sets, tol, grid, max_steps, out, seed, shard, threads, progress, figure))]
-#[allow(clippy::too_many_arguments)]
-fn basin(
-    py: Python<'_>,
-    spec: String,
-    sets: Vec<String>,
-    tol: f64,
-    grid: Vec<String>,
-    max_steps: usize,
-    out: String,
-    seed: u64,
-    shard: Option<String>,
-    threads: Option<usize>,
-    progress: bool,
-    figure: String,
-) -> PyResult<String> {
-    compute(py, move || {
-        let name = app::resolve_spec(&spec)?;
-        let info = app::info(name).expect("resolved model");
-        if grid.len() != 2 {
-            return Err(AppError::Spec(format!(
-                "`basin` needs exactly two --grid axes, got {}",
-                grid.len()
-            )));
-        }
-        let axis = |s: &str| study::basin::BasinAxis::parse(info, s);
-        let settings = study::basin::BasinSettings {
-            axes: [axis(&grid[0])?, axis(&grid[1])?],
-            max_steps,
-            sets,
-            tol,
-            figure,
-        };
-        let ctx = study_ctx(&out, seed, shard.as_deref(), progress)?;
-        let mut w = Vec::new();
-        in_pool(threads, || study::basin::basin(name, &settings, &ctx, &mut w))?;
-        Ok(utf8(w))
-    })
+fn basin(a: &Args) -> Result<String, AppError> {
+    let name = app::resolve_spec(&a.str("spec")?)?;
+    let info = app::info(name).expect("resolved model");
+    let grid = a.strs("grid")?;
+    if grid.len() != 2 {
+        return Err(AppError::Spec(format!(
+            "`basin` needs exactly two --grid axes, got {}",
+            grid.len()
+        )));
+    }
+    let axis = |s: &str| study::basin::BasinAxis::parse(info, s);
+    let settings = study::basin::BasinSettings {
+        axes: [axis(&grid[0])?, axis(&grid[1])?],
+        max_steps: a.usize("max_steps")?,
+        sets: a.strs("sets")?,
+        tol: a.f64("tol")?,
+        figure: a.str("figure")?,
+    };
+    let (ctx, threads) = study_of(a)?;
+    let mut w = Vec::new();
+    in_pool(threads, || study::basin::basin(name, &settings, &ctx, &mut w))?;
+    Ok(utf8(w))
 }
 
 /// `gaitlab merge DIRS --out OUT`.
-#[pyfunction]
-fn merge(py: Python<'_>, dirs: Vec<String>, out: String) -> PyResult<String> {
-    compute(py, move || {
-        let dirs: Vec<PathBuf> = dirs.iter().map(Into::into).collect();
-        if dirs.is_empty() {
-            return Err(AppError::Spec("`merge` needs the shard directories".into()));
-        }
-        let m = study::read_manifest(&dirs[0])?;
-        let out = Path::new(&out);
-        let mut w = Vec::new();
-        match m.command.as_str() {
-            "sweep" => study::sweep::merge_sweeps(&dirs, out, &mut w)?,
-            "domain" => study::domain::merge_domains(&dirs, out, &mut w)?,
-            "basin" => study::basin::merge_basins(&dirs, out, &mut w)?,
-            other => return Err(AppError::Spec(format!("cannot merge `{other}` outputs"))),
-        }
-        Ok(utf8(w))
-    })
+fn merge(a: &Args) -> Result<String, AppError> {
+    let dirs: Vec<PathBuf> = a.strs("dirs")?.iter().map(Into::into).collect();
+    if dirs.is_empty() {
+        return Err(AppError::Spec("`merge` needs the shard directories".into()));
+    }
+    let m = study::read_manifest(&dirs[0])?;
+    let out = a.str("out")?;
+    let out = Path::new(&out);
+    let mut w = Vec::new();
+    match m.command.as_str() {
+        "sweep" => study::sweep::merge_sweeps(&dirs, out, &mut w)?,
+        "domain" => study::domain::merge_domains(&dirs, out, &mut w)?,
+        "basin" => study::basin::merge_basins(&dirs, out, &mut w)?,
+        other => return Err(AppError::Spec(format!("cannot merge `{other}` outputs"))),
+    }
+    Ok(utf8(w))
 }
 
-/// Whether the library's study interrupt flag is set (it is never set from Python: see
+/// Whether the library's study interrupt flag is set (never from Python: see
 /// `keep_python_sigint`).
-#[pyfunction]
-fn interrupted() -> bool {
-    study::interrupted()
+fn interrupted(_: &Args) -> Result<String, AppError> {
+    Ok(study::interrupted().to_string())
 }
 
 /// The studies install a Ctrl-C handler (the `ctrlc` crate) the first time one runs, which
@@ -463,19 +427,91 @@ fn keep_python_sigint() {
     }
 }
 
-#[pymodule]
-fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+type Native = fn(&Args) -> Result<String, AppError>;
+
+/// The native functions: name, docstring, implementation. Each is called as `f(json_args)`.
+const FUNCTIONS: &[(&std::ffi::CStr, &std::ffi::CStr, Native)] = &[
+    (c"models_json", c"models_json(args_json) -> str: the bundled models as JSON.", models_json),
+    (c"resolve", c"resolve(args_json) -> str: model name and parameter values as JSON.", resolve),
+    (c"walk_json", c"walk_json(args_json) -> str: what `gaitlab walk --json` prints.", walk_json),
+    (c"simulate", c"simulate(args_json) -> str: `gaitlab simulate --csv`.", simulate),
+    (c"grf", c"grf(args_json) -> str: `gaitlab grf --csv`.", grf),
+    (c"sweep", c"sweep(args_json) -> str: `gaitlab sweep --out`.", sweep),
+    (c"domain", c"domain(args_json) -> str: `gaitlab domain --out`.", domain),
+    (c"basin", c"basin(args_json) -> str: `gaitlab basin --out`.", basin),
+    (c"merge", c"merge(args_json) -> str: `gaitlab merge --out`.", merge),
+    (c"interrupted", c"interrupted(args_json) -> str: the library's interrupt flag.", interrupted),
+];
+
+fn add_function(m: &Bound<'_, PyModule>, name: &'static std::ffi::CStr, doc: &'static std::ffi::CStr, f: Native) -> PyResult<()> {
+    let py = m.py();
+    let closure = move |args: &Bound<'_, PyTuple>, _kw: Option<&Bound<'_, PyDict>>| -> PyResult<String> {
+        let py = args.py();
+        let text: String = match args.len() {
+            0 => "{}".into(),
+            1 => args.get_item(0)?.extract()?,
+            n => return Err(PyTypeError::new_err(format!("expected one JSON argument, got {n}"))),
+        };
+        let parsed: Result<Value, _> = serde_json::from_str(&text);
+        let map = match parsed {
+            Ok(Value::Object(m)) => m,
+            _ => return Err(PyTypeError::new_err("expected a JSON object of arguments")),
+        };
+        compute(py, move || f(&Args(map)))
+    };
+    let func = PyCFunction::new_closure(py, Some(name), Some(doc), closure)?;
+    m.add(name.to_str().expect("ascii name"), func)
+}
+
+fn init(m: &Bound<'_, PyModule>) -> PyResult<()> {
     keep_python_sigint();
-    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
-    m.add_function(wrap_pyfunction!(models_json, m)?)?;
-    m.add_function(wrap_pyfunction!(resolve, m)?)?;
-    m.add_function(wrap_pyfunction!(walk_json, m)?)?;
-    m.add_function(wrap_pyfunction!(simulate, m)?)?;
-    m.add_function(wrap_pyfunction!(grf, m)?)?;
-    m.add_function(wrap_pyfunction!(sweep, m)?)?;
-    m.add_function(wrap_pyfunction!(domain, m)?)?;
-    m.add_function(wrap_pyfunction!(basin, m)?)?;
-    m.add_function(wrap_pyfunction!(merge, m)?)?;
-    m.add_function(wrap_pyfunction!(interrupted, m)?)?;
+    m.add(intern!(m.py(), "__version__"), env!("CARGO_PKG_VERSION"))?;
+    for &(name, doc, f) in FUNCTIONS {
+        add_function(m, name, doc, f)?;
+    }
     Ok(())
+}
+
+static mut MODULE_DEF: ffi::PyModuleDef = ffi::PyModuleDef {
+    m_base: ffi::PyModuleDef_HEAD_INIT,
+    m_name: c"gaitlab._native".as_ptr(),
+    m_doc: c"The Rust side of the gaitlab package (use the functions of `gaitlab`).".as_ptr(),
+    m_size: -1,
+    m_methods: std::ptr::null_mut(),
+    m_slots: std::ptr::null_mut(),
+    m_traverse: None,
+    m_clear: None,
+    m_free: None,
+};
+
+/// The module's initialisation function (single-phase), called by Python's import.
+///
+/// # Safety
+/// Called by the interpreter with the GIL held, once per process.
+#[allow(non_snake_case)]
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn PyInit__native() -> *mut ffi::PyObject {
+    let r = catch_unwind(|| {
+        Python::attach(|py| {
+            let module = unsafe { ffi::PyModule_Create(&raw mut MODULE_DEF) };
+            if module.is_null() {
+                return std::ptr::null_mut();
+            }
+            let m = match unsafe { Bound::from_owned_ptr(py, module) }.cast_into::<PyModule>() {
+                Ok(m) => m,
+                Err(e) => {
+                    PyErr::from(e).restore(py);
+                    return std::ptr::null_mut();
+                }
+            };
+            match init(&m) {
+                Ok(()) => m.into_ptr(),
+                Err(e) => {
+                    e.restore(py);
+                    std::ptr::null_mut()
+                }
+            }
+        })
+    });
+    r.unwrap_or(std::ptr::null_mut())
 }
