@@ -32,7 +32,6 @@ import os as _os
 import shutil as _shutil
 import sys as _sys
 import tempfile as _tempfile
-import threading as _threading
 import time as _time
 from pathlib import Path as _Path
 from typing import Any, Callable, Iterable, Mapping, Sequence
@@ -46,7 +45,7 @@ __version__: str = _native.__version__
 
 
 def _native_call(name: str, args: Mapping[str, Any]) -> str:
-    """Calls ``gaitlab._native.<name>`` with its arguments as one JSON object."""
+    """Calls ``gaitlab._native.<name>`` (quick ones) with its arguments as one JSON object."""
     return getattr(_native, name)(_json.dumps(args))
 
 __all__ = [
@@ -207,47 +206,36 @@ def _isatty(stream: Any) -> bool:
 
 
 def _run(
-    fn: Callable[..., Any],
-    args: tuple,
+    name: str,
+    args: Mapping[str, Any],
     *,
     label: str,
     progress: bool,
-    cleanup: Callable[[], None] | None = None,
-) -> Any:
-    """Calls ``fn(*args)`` in a worker thread and waits for it here, interruptibly.
+    cleanup_dir: _Path | None = None,
+) -> str:
+    """Runs native function ``name`` in a Rust thread of its own and waits for it here, in
+    short slices without the GIL, so that other Python threads run and Ctrl-C raises
+    ``KeyboardInterrupt`` at once.
 
-    On Ctrl-C (``KeyboardInterrupt``) this returns at once; the abandoned computation finishes
-    in the background (the library has no way yet to cancel it from Python) and then runs
-    ``cleanup``.
+    An interrupted computation runs to its end in the background (the library cannot be told
+    to stop from Python yet), without touching Python, and then removes ``cleanup_dir``.
     """
-    box: dict[str, Any] = {}
-    abandoned = _threading.Event()
-
-    def work() -> None:
-        try:
-            box["value"] = fn(*args)
-        except BaseException as e:  # handed to the waiting thread
-            box["error"] = e
-        finally:
-            if abandoned.is_set() and cleanup is not None:
-                cleanup()
-
-    t = _threading.Thread(target=work, name=f"gaitlab-{label}", daemon=True)
+    job = _native.start(name, _json.dumps(args))
     bar = _Progress(label, progress)
-    t.start()
     try:
-        while t.is_alive():
-            t.join(0.1)
+        while True:
+            r = _native.wait(job, 0.1)
+            if r is not None:
+                bar.done(True)
+                return r
             bar.tick()
-    except BaseException:
-        abandoned.set()
+    except KeyboardInterrupt:
+        _native.abandon(job, None if cleanup_dir is None else str(cleanup_dir))
         bar.done(False)
         raise
-    bar.done("error" not in box)
-    if "error" in box:
-        e = box["error"]
-        raise e.with_traceback(None)
-    return box["value"]
+    except BaseException:
+        bar.done(False)
+        raise
 
 
 # --------------------------------------------------------------------------------------------
@@ -398,7 +386,8 @@ def _study(
     try:
         args = {**args, "out": str(d.path), "progress": bool(progress)}
         summary = _run(
-            _native_call, (fn, args), label=label, progress=progress, cleanup=d.cleanup
+            fn, args, label=label, progress=progress,
+            cleanup_dir=d.path if d.temporary else None,
         )
         r = read_study(d.path, summary)
         if d.temporary:
@@ -468,7 +457,7 @@ def walk(
         "seed": int(seed),
         "attempts": int(attempts),
     }
-    text = _run(_native_call, ("walk_json", args), label="gaitlab walk", progress=False)
+    text = _run("walk_json", args, label="gaitlab walk", progress=False)
     return _json.loads(text)
 
 
@@ -503,11 +492,11 @@ def simulate(
             "csv": csv_path,
         }
         _run(
-            _native_call,
-            ("simulate", args),
+            "simulate",
+            args,
             label="gaitlab simulate",
             progress=False,
-            cleanup=d.cleanup,
+            cleanup_dir=d.path,
         )
         return read_csv(csv_path)
     except KeyboardInterrupt:
@@ -549,11 +538,11 @@ def grf(
             "plot": None if plot is None else _os.fspath(plot),
         }
         summary = _run(
-            _native_call,
-            ("grf", args),
+            "grf",
+            args,
             label="gaitlab grf",
             progress=progress,
-            cleanup=d.cleanup,
+            cleanup_dir=d.path,
         )
         cols = read_csv(csv_path)
     except KeyboardInterrupt:
@@ -690,8 +679,8 @@ def merge(dirs: Iterable[str | _os.PathLike], out: str | _os.PathLike) -> StudyR
     (``gaitlab merge DIRS --out OUT``) and reads them back."""
     ds = [_os.fspath(d) for d in dirs]
     summary = _run(
-        _native_call,
-        ("merge", {"dirs": ds, "out": _os.fspath(out)}),
+        "merge",
+        {"dirs": ds, "out": _os.fspath(out)},
         label="gaitlab merge",
         progress=False,
     )

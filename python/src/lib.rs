@@ -19,7 +19,13 @@ use std::path::{Path, PathBuf};
 use gaitlab::app::{self, AppError, Search, WalkOptions};
 use gaitlab::study::{self, Shard, StudyCtx};
 use gaitlab_runtime::error::{GaitError, SimError};
-use pyo3::exceptions::PyTypeError;
+use std::collections::HashMap;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::mpsc::{Receiver, RecvTimeoutError, channel};
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+
+use pyo3::exceptions::{PyRuntimeError, PyTypeError};
 use pyo3::prelude::*;
 use pyo3::types::{PyCFunction, PyDict, PyModule, PyTuple};
 use pyo3::{ffi, intern};
@@ -429,7 +435,8 @@ fn keep_python_sigint() {
 
 type Native = fn(&Args) -> Result<String, AppError>;
 
-/// The native functions: name, docstring, implementation. Each is called as `f(json_args)`.
+/// The native functions: name, docstring, implementation. Each is called as `f(json_args)`
+/// (in the calling thread, without the GIL) or started in a thread of its own with `start`.
 const FUNCTIONS: &[(&std::ffi::CStr, &std::ffi::CStr, Native)] = &[
     (c"models_json", c"models_json(args_json) -> str: the bundled models as JSON.", models_json),
     (c"resolve", c"resolve(args_json) -> str: model name and parameter values as JSON.", resolve),
@@ -443,32 +450,149 @@ const FUNCTIONS: &[(&std::ffi::CStr, &std::ffi::CStr, Native)] = &[
     (c"interrupted", c"interrupted(args_json) -> str: the library's interrupt flag.", interrupted),
 ];
 
-fn add_function(m: &Bound<'_, PyModule>, name: &'static std::ffi::CStr, doc: &'static std::ffi::CStr, f: Native) -> PyResult<()> {
-    let py = m.py();
-    let closure = move |args: &Bound<'_, PyTuple>, _kw: Option<&Bound<'_, PyDict>>| -> PyResult<String> {
-        let py = args.py();
-        let text: String = match args.len() {
-            0 => "{}".into(),
-            1 => args.get_item(0)?.extract()?,
-            n => return Err(PyTypeError::new_err(format!("expected one JSON argument, got {n}"))),
-        };
-        let parsed: Result<Value, _> = serde_json::from_str(&text);
-        let map = match parsed {
-            Ok(Value::Object(m)) => m,
-            _ => return Err(PyTypeError::new_err("expected a JSON object of arguments")),
-        };
-        compute(py, move || f(&Args(map)))
-    };
-    let func = PyCFunction::new_closure(py, Some(name), Some(doc), closure)?;
+fn parse_args(text: &str) -> PyResult<Args> {
+    match serde_json::from_str(text) {
+        Ok(Value::Object(m)) => Ok(Args(m)),
+        _ => Err(PyTypeError::new_err("expected a JSON object of arguments")),
+    }
+}
+
+fn one_string(args: &Bound<'_, PyTuple>, what: &str) -> PyResult<String> {
+    match args.len() {
+        0 => Ok("{}".into()),
+        1 => args.get_item(0)?.extract(),
+        n => Err(PyTypeError::new_err(format!("expected {what}, got {n} arguments"))),
+    }
+}
+
+fn add_function(
+    m: &Bound<'_, PyModule>,
+    name: &'static std::ffi::CStr,
+    doc: &'static std::ffi::CStr,
+    f: impl Fn(&Bound<'_, PyTuple>) -> PyResult<Py<PyAny>> + Send + 'static,
+) -> PyResult<()> {
+    let closure = move |args: &Bound<'_, PyTuple>, _kw: Option<&Bound<'_, PyDict>>| f(args);
+    let func = PyCFunction::new_closure(m.py(), Some(name), Some(doc), closure)?;
     m.add(name.to_str().expect("ascii name"), func)
+}
+
+// Jobs: a computation in a Rust thread of its own, which never touches Python. The Python
+// thread that started it waits for it in short, GIL-free slices (`wait`), so Ctrl-C raises
+// KeyboardInterrupt at once; an abandoned job finishes without Python (nothing of it runs
+// during interpreter shutdown) and then removes its temporary directory.
+
+struct Job {
+    rx: Receiver<Result<String, Failure>>,
+    /// Set by `abandon`: a directory to remove once the computation has finished.
+    cleanup: Arc<Mutex<Option<PathBuf>>>,
+}
+
+static JOBS: Mutex<Option<HashMap<u64, Job>>> = Mutex::new(None);
+static NEXT_JOB: AtomicU64 = AtomicU64::new(1);
+
+fn jobs() -> std::sync::MutexGuard<'static, Option<HashMap<u64, Job>>> {
+    JOBS.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// `start(name, args_json) -> int`: starts native function `name` in a thread of its own.
+fn start(args: &Bound<'_, PyTuple>) -> PyResult<Py<PyAny>> {
+    let py = args.py();
+    let (name, text): (String, String) = args.extract()?;
+    let f = FUNCTIONS
+        .iter()
+        .find(|(n, _, _)| n.to_str().ok() == Some(name.as_str()))
+        .map(|t| t.2)
+        .ok_or_else(|| PyTypeError::new_err(format!("no native function `{name}`")))?;
+    let a = parse_args(&text)?;
+    let (tx, rx) = channel();
+    let cleanup: Arc<Mutex<Option<PathBuf>>> = Arc::default();
+    let cleanup2 = cleanup.clone();
+    std::thread::Builder::new()
+        .name(format!("gaitlab-{name}"))
+        .stack_size(64 << 20)
+        .spawn(move || {
+            let r = match catch_unwind(AssertUnwindSafe(|| f(&a))) {
+                Ok(Ok(v)) => Ok(v),
+                Ok(Err(e)) => Err(Failure::from(e)),
+                Err(p) => Err(Failure::panic(p)),
+            };
+            let _ = tx.send(r);
+            // Only `abandon` sets a directory; whichever of it and this thread comes second
+            // removes it.
+            if let Some(d) = cleanup2.lock().unwrap_or_else(|e| e.into_inner()).take() {
+                let _ = std::fs::remove_dir_all(d);
+            }
+        })
+        .map_err(|e| PyRuntimeError::new_err(format!("cannot start a thread: {e}")))?;
+    let id = NEXT_JOB.fetch_add(1, Ordering::Relaxed);
+    jobs().get_or_insert_with(HashMap::new).insert(id, Job { rx, cleanup });
+    Ok(id.into_pyobject(py)?.into_any().unbind())
+}
+
+/// `wait(id, timeout_s) -> str | None`: the job's result once it is done (its error raised),
+/// `None` while it runs. Waits at most `timeout_s` seconds, without the GIL.
+fn wait(args: &Bound<'_, PyTuple>) -> PyResult<Py<PyAny>> {
+    let py = args.py();
+    let (id, timeout): (u64, f64) = args.extract()?;
+    let rx = {
+        let mut g = jobs();
+        let job = g
+            .as_mut()
+            .and_then(|m| m.remove(&id))
+            .ok_or_else(|| PyTypeError::new_err(format!("no job {id}")))?;
+        job
+    };
+    let d = Duration::from_secs_f64(timeout.clamp(0.0, 3600.0));
+    let (rx, r) = py.detach(move || {
+        let r = rx.rx.recv_timeout(d);
+        (rx, r)
+    });
+    match r {
+        Ok(Ok(s)) => Ok(s.into_pyobject(py)?.into_any().unbind()),
+        Ok(Err(f)) => Err(f.into_py(py)),
+        Err(RecvTimeoutError::Timeout) => {
+            jobs().get_or_insert_with(HashMap::new).insert(id, rx);
+            Ok(py.None())
+        }
+        Err(RecvTimeoutError::Disconnected) => Err(PyRuntimeError::new_err(format!(
+            "gaitlab job {id} ended without a result"
+        ))),
+    }
+}
+
+/// `abandon(id, cleanup_dir=None)`: forgets a running job (it runs to its end: the library
+/// cannot be cancelled from here yet) and removes `cleanup_dir` when it is done.
+fn abandon(args: &Bound<'_, PyTuple>) -> PyResult<Py<PyAny>> {
+    let py = args.py();
+    let (id, dir): (u64, Option<String>) = args.extract()?;
+    let job = jobs().as_mut().and_then(|m| m.remove(&id));
+    if let Some(job) = job {
+        *job.cleanup.lock().unwrap_or_else(|e| e.into_inner()) = dir.map(PathBuf::from);
+        // Dropping the receiver tells the thread its result is not wanted; if it already
+        // finished, remove the directory here.
+        if job.rx.try_recv().is_ok() {
+            if let Some(d) = job.cleanup.lock().unwrap_or_else(|e| e.into_inner()).take() {
+                let _ = std::fs::remove_dir_all(d);
+            }
+        }
+    }
+    Ok(py.None())
 }
 
 fn init(m: &Bound<'_, PyModule>) -> PyResult<()> {
     keep_python_sigint();
     m.add(intern!(m.py(), "__version__"), env!("CARGO_PKG_VERSION"))?;
     for &(name, doc, f) in FUNCTIONS {
-        add_function(m, name, doc, f)?;
+        add_function(m, name, doc, move |args| {
+            let py = args.py();
+            let a = parse_args(&one_string(args, "one JSON argument")?)?;
+            let s = compute(py, move || f(&a))?;
+            Ok(s.into_pyobject(py)?.into_any().unbind())
+        })?;
     }
+    add_function(m, c"start", c"start(name, args_json) -> int: runs a native function in a thread of its own.", start)?;
+    add_function(m, c"wait", c"wait(job, timeout_s) -> str | None: the job's result (None while it runs).", wait)?;
+    add_function(m, c"abandon", c"abandon(job, cleanup_dir=None): forget a job; remove the directory when it ends.", abandon)?;
     Ok(())
 }
 

@@ -141,7 +141,8 @@ def cli_error(cli, *args):
         ({"gamma": "2kg"}, ["--set", "gamma=2kg"], gaitlab.ParameterError),
         ({"gamma": "two"}, ["--set", "gamma=two"], gaitlab.ParameterError),
         ({"M": -1}, ["--set", "M=-1"], gaitlab.ParameterError),
-        ({"gamma": "20deg"}, ["--set", "gamma=20deg"], gaitlab.NoGaitError),
+        ({"gamma": "40deg"}, ["--set", "gamma=40deg"], gaitlab.NoGaitError),
+        ({"gamma": "-2deg"}, ["--set", "gamma=-2deg"], gaitlab.NoGaitError),
     ],
 )
 def test_errors_match_the_cli(cli, kwargs, cli_args, cls):
@@ -308,13 +309,14 @@ def test_walk_releases_the_gil():
     try:
         time.sleep(0.05)
         t0 = time.perf_counter()
-        # A slow walk: the random search of the thesis (several hundred ms).
-        r = gaitlab.walk("pw", search="random", seed=7, mu_B=4.5)
+        # A slow walk: the thesis's random search on the SLPW, which finds no stable gait in
+        # 100 attempts (about 0.7 s).
+        with pytest.raises(gaitlab.NoGaitError, match="random search"):
+            gaitlab.walk("slpw", search="random", seed=3, attempts=100)
         t1 = time.perf_counter()
     finally:
         stop.set()
         th.join()
-    assert r["period"] >= 1
     inside = [t for t in ticks if t0 < t < t1]
     assert t1 - t0 > 0.1, f"walk too fast to tell ({t1 - t0:.3f} s)"
     # About one tick per ms if the thread runs freely; demand a tenth of that.

@@ -7,6 +7,7 @@ from __future__ import annotations
 import importlib.util
 import os
 import subprocess
+import sys
 
 import pytest
 
@@ -47,23 +48,22 @@ def test_slurm_array_script_merges_to_the_unsharded_run(cli, tmp_path):
 def _load_dask_example():
     spec = importlib.util.spec_from_file_location("sweep_dask", DASK)
     mod = importlib.util.module_from_spec(spec)
+    sys.modules["sweep_dask"] = mod
     spec.loader.exec_module(mod)
     return mod
 
 
 def test_dask_local_cluster_merges_bit_for_bit(tmp_path):
     distributed = pytest.importorskip("distributed")
-    import cloudpickle
-
     mod = _load_dask_example()
-    # The example is loaded from a file, not an installed module: send its functions by value.
-    cloudpickle.register_pickle_by_value(mod)
     kw = dict(method="brute", steps=80, keep=8, R=0)
     vary = "gamma=4deg:5.6deg:11"
     whole = gaitlab.sweep("pw", vary, out=tmp_path / "whole", progress=False, **kw)
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                                   dashboard_address=None) as cluster, \
             distributed.Client(cluster) as client:
+        # The example is a file, not an installed module: ship it to the workers.
+        client.upload_file(str(DASK))
         merged = mod.sharded_sweep(client, "pw", vary, shards=4, out=tmp_path / "dask", **kw)
         pids = {p for p in client.run(os.getpid).values()}
     assert len(pids) == 2 and os.getpid() not in pids, "two worker processes"
