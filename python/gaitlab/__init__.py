@@ -179,13 +179,17 @@ class _Progress:
         self.enabled = enabled and not _isatty(_sys.stderr)
         self.started = _time.monotonic()
         self.shown = False
+        self.last = -1
 
     def tick(self) -> None:
         if not self.enabled:
             return
         t = _time.monotonic() - self.started
-        if t >= 1.0:
-            _sys.stderr.write(f"\r{self.label}: running, {t:.0f} s")
+        # Once a second for the first minute, then every 10 s (a log file keeps every line).
+        s = int(t) if t < 60 else int(t) // 10 * 10
+        if t >= 1.0 and s != self.last:
+            self.last = s
+            _sys.stderr.write(f"\r{self.label}: running, {s} s")
             _sys.stderr.flush()
             self.shown = True
 
