@@ -4,14 +4,10 @@
 use std::path::Path;
 
 use gaitlab_runtime::error::{GaitError, ParamError};
-use gaitlab_runtime::gait::{
-    self, FixedPoint, NewtonOptions, SectionPoint, StepCharacteristics, characteristics,
-    detect_period, find_fixed_point, floquet, legs_symmetric, period_map, random_search,
-    simulate_steps, with_energy,
-};
+use gaitlab_runtime::gait::{FixedPoint, SectionPoint, StepCharacteristics, characteristics};
 use gaitlab_runtime::hybrid::SimOptions;
-use gaitlab_runtime::model::{LegAssignment, Model, ModelInfo};
-use gaitlab_runtime::variational::free_state;
+use gaitlab_runtime::model::{Model, ModelInfo};
+use gaitlab_runtime::search::{self, FoundGait, Start};
 use gaitlab_runtime::walker::Walker;
 use serde::Serialize;
 
@@ -152,50 +148,70 @@ pub fn parameters(info: &ModelInfo, sets: &[String]) -> Result<Vec<f64>, AppErro
     Ok(p)
 }
 
-/// How to find the first gait.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Search {
-    /// Newton from the spec's guess, then a long run from it.
-    Guess,
-    /// The thesis's random initial conditions (up to `attempts` of `steps` steps).
-    Random {
-        seed: u64,
-        attempts: usize,
-        steps: usize,
-    },
-}
+pub use gaitlab_runtime::search::{SearchSettings, Strategy as Search};
 
-#[derive(Clone, Debug)]
+/// Settings of the commands that find a gait.
+#[derive(Clone, Debug, Default)]
 pub struct WalkOptions {
-    pub search: Search,
+    pub search: SearchSettings,
     pub sim: SimOptions,
-    /// Steps of the long run used to detect the period.
-    pub long_run: usize,
+    /// Components of the start replaced by `--from` (index into the section's free state,
+    /// value); empty: the spec's guess.
+    pub from: Vec<(usize, f64)>,
 }
 
-impl Default for WalkOptions {
-    fn default() -> Self {
-        WalkOptions {
-            search: Search::Guess,
-            sim: SimOptions::default(),
-            long_run: 200,
-        }
-    }
-}
-
-/// The result of `gaitlab walk` (its JSON form is a stable contract).
+/// The result of `gaitlab walk` (its JSON form is a stable contract). The top level is *the*
+/// gait (the stable gait with the largest margin, else the least unstable one); every other
+/// gait found is in `other_gaits`.
 #[derive(Clone, Debug, Serialize)]
 pub struct WalkReport {
     pub model: String,
     pub parameters: serde_json::Map<String, serde_json::Value>,
+    #[serde(flatten)]
+    pub gait: GaitReport,
+    pub other_gaits: Vec<GaitReport>,
+    /// With `--section NAME`: the gait's states on that section, one per step of the orbit.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub section: Option<SectionReport>,
+}
+
+/// The states of a gait on a section other than the step map's ([`gaitlab_runtime::section`]).
+#[derive(Clone, Debug, Serialize)]
+pub struct SectionReport {
+    pub name: String,
+    /// `guard` (the state just before the guard's event) or `scalar` (where it crosses zero
+    /// rising).
+    pub kind: &'static str,
+    pub points: Vec<SectionPointReport>,
+}
+
+/// One crossing of the section.
+#[derive(Clone, Debug, Serialize)]
+pub struct SectionPointReport {
+    /// Step of the orbit (1 = the step starting at the fixed point).
+    pub step: usize,
+    pub stance_leg: String,
+    pub mode: String,
+    /// Time since the fixed point [s].
+    pub time: f64,
+    /// Every coordinate and rate (`NAME`, `NAME_dot`).
+    pub state: serde_json::Map<String, serde_json::Value>,
+}
+
+/// One gait in a [`WalkReport`].
+#[derive(Clone, Debug, Serialize)]
+pub struct GaitReport {
     pub period: usize,
     pub stable: bool,
     pub floquet: Vec<[f64; 2]>,
     pub fixed_point: serde_json::Map<String, serde_json::Value>,
     pub steps: Vec<StepCharacteristics>,
+    /// How the search found it.
+    pub found_by: String,
 }
 
 /// The periodic gait found, with everything a report needs.
+#[derive(Clone, Debug)]
 pub struct Gait {
     pub fixed_point: FixedPoint,
     pub period: usize,
@@ -206,283 +222,278 @@ pub struct Gait {
     pub method: String,
 }
 
+impl WalkOptions {
+    /// The single-gait search of the studies that find a gait at many parameter values
+    /// (sweeps and domains): [`Search::Guess`] with a 200-step settle run, as before the
+    /// all-gaits search existed, so that their cost and branches stay as they were.
+    pub fn single_gait() -> Self {
+        let mut o = WalkOptions::default();
+        o.search.strategy = Search::Guess;
+        o.search.settle_steps = 200;
+        o
+    }
+}
+
+/// Largest `--settle-steps`, `--attempts` and `--starts` accepted.
+pub const MAX_SEARCH_COUNT: usize = 100_000;
+/// Largest `--repeat-window`.
+pub const MAX_REPEAT_WINDOW: usize = 1024;
+
+/// The options of the commands that find a gait, from the values of their flags (the CLI and
+/// the Python package build them here): `--tol`, `--search all|guess|random`, `--seed`,
+/// `--attempts`; the search's other settings keep their defaults.
+pub fn walk_options(
+    tol: f64,
+    search: &str,
+    seed: u64,
+    attempts: usize,
+) -> Result<WalkOptions, AppError> {
+    if !(tol > 0.0 && tol < 1.0) {
+        return Err(AppError::Spec(format!(
+            "--tol {tol}: the integration tolerance must be in (0, 1), e.g. 1e-10"
+        )));
+    }
+    if attempts == 0 || attempts > MAX_SEARCH_COUNT {
+        return Err(AppError::Spec(format!(
+            "--attempts {attempts}: must be between 1 and {MAX_SEARCH_COUNT}"
+        )));
+    }
+    let mut o = WalkOptions::default();
+    o.sim.ode.rtol = tol;
+    o.sim.ode.atol = tol;
+    o.search.seed = seed;
+    o.search.strategy = match search {
+        "all" => Search::All,
+        "guess" => Search::Guess,
+        "random" => Search::Random {
+            attempts,
+            steps: 200,
+        },
+        other => {
+            return Err(AppError::Spec(format!(
+                "unknown --search `{other}` (expected `all`, `guess` or `random`)"
+            )));
+        }
+    };
+    Ok(o)
+}
+
 /// The spec's initial guess at the section (leg A in stance), at the model's energy.
 pub fn guess_point<M: Model>(walker: &Walker<M>) -> Result<SectionPoint, AppError> {
-    let info = walker.info;
-    let g = info
-        .gait
-        .ok_or_else(|| AppError::Gait(GaitError::NoGaitSection(info.name.into())))?;
-    let p = SectionPoint {
-        x: free_state(info, g.start_mode, info.guess_q, info.guess_qd),
-        legs: LegAssignment::A_STANCE,
-    };
-    match gait::target_energy(walker) {
-        Some(e) => with_energy(walker, &p, e).map_err(|m| {
-            let name = info.parameters[g.energy_param.unwrap()].name;
-            AppError::Params(ParamError::Invalid {
-                name: name.into(),
-                value: e.to_string(),
-                reason: m,
-            })
-        }),
-        None => Ok(p),
-    }
+    Ok(search::guess_point(walker)?)
 }
 
-fn max_modulus(m: &[(f64, f64)]) -> f64 {
-    m.iter().map(|(a, b)| a.hypot(*b)).fold(0.0, f64::max)
-}
-
-/// Natural-parameter continuation from the spec's default parameters (where its guess walks)
-/// to this walker's: Newton at each intermediate parameter set from the previous fixed point,
-/// halving the step on failure. Returns the fixed point and the number of steps taken.
-fn continue_from_defaults<M: Model>(
-    walker: &Walker<M>,
-    opts: &WalkOptions,
-) -> Result<(FixedPoint, usize), String> {
-    let info = walker.info;
-    let p0 = info.default_params();
-    if p0 == walker.params {
-        return Err("the parameters are the defaults".into());
-    }
-    let w0 = Walker::new(walker.model.clone(), p0.clone()).map_err(|e| e.to_string())?;
-    let nopts = NewtonOptions::default();
-    let start = guess_point(&w0).map_err(|e| e.to_string())?;
-    let k0 = if legs_symmetric(&w0) { 1 } else { 2 };
-    let k = if legs_symmetric(walker) && k0 == 1 {
-        1
-    } else {
-        2
-    };
-    // A period-1 gait at the defaults is also a fixed point of the two-step map.
-    let mut fp = find_fixed_point(&w0, &start, k0, &opts.sim, &nopts)
-        .map_err(|e| format!("at the defaults: {e}"))?;
-    let (mut s, mut ds) = (0.0f64, 0.1f64);
-    let mut steps = 0;
-    while s < 1.0 {
-        let s1 = (s + ds).min(1.0);
-        let p: Vec<f64> = p0
-            .iter()
-            .zip(&walker.params)
-            .map(|(a, b)| a + s1 * (b - a))
-            .collect();
-        let w = Walker::new(walker.model.clone(), p)
-            .map_err(|e| format!("at {:.0}% of the way: {e}", 100.0 * s1))?;
-        // The guess may need the target energy of this intermediate walker.
-        let mut guess = fp.point.clone();
-        if let Some(e) = gait::target_energy(&w) {
-            guess = with_energy(&w, &guess, e).unwrap_or(guess);
-        }
-        match find_fixed_point(&w, &guess, k, &opts.sim, &nopts) {
-            Ok(f) => {
-                fp = f;
-                s = s1;
-                steps += 1;
-                ds = (ds * 1.5).min(0.25);
-            }
-            Err(e) => {
-                ds *= 0.5;
-                if ds < 1e-3 {
-                    return Err(format!(
-                        "the gait is lost at {:.1}% of the way to these parameters: {e}",
-                        100.0 * s1
-                    ));
-                }
-            }
-        }
-    }
-    // Refine at the target itself (same parameters; this also recomputes the monodromy).
-    let fp =
-        find_fixed_point(walker, &fp.point, k, &opts.sim, &nopts).map_err(|e| e.to_string())?;
-    Ok((fp, steps))
-}
-
-/// Simulates `steps` steps from `start` and refines the gait it settles into by Newton.
-fn settle<M: Model>(
-    walker: &Walker<M>,
-    start: &SectionPoint,
-    steps: usize,
-    opts: &SimOptions,
-) -> Result<FixedPoint, String> {
-    let run = simulate_steps(walker, start, steps, opts).map_err(|e| e.to_string())?;
-    let p = detect_period(&run.points, legs_symmetric(walker), 1e-6)
-        .ok_or("no periodic gait of period up to 32 after the transient")?;
-    let from = run
-        .points
-        .iter()
-        .rev()
-        .find(|q| q.legs == LegAssignment::A_STANCE)
-        .ok_or("no step with leg A in stance")?;
-    let fp = find_fixed_point(walker, from, p, opts, &NewtonOptions::default())
-        .map_err(|e| e.to_string())?;
-    if max_modulus(&floquet(walker, &fp)) < 1.0 {
-        Ok(fp)
-    } else {
-        Err("the gait it settles into is unstable".into())
-    }
-}
-
-/// Smallest period p dividing k (even when the legs differ) with P^p(x) = x.
-fn minimal_period<M: Model>(walker: &Walker<M>, fp: &FixedPoint, opts: &SimOptions) -> usize {
-    let k = fp.steps;
-    let symmetric = legs_symmetric(walker);
-    for p in 1..k {
-        if k % p != 0 || (!symmetric && p % 2 == 1) {
-            continue;
-        }
-        if let Ok((q, _, _)) = period_map(walker, &fp.point, p, opts, false) {
-            if q.x
-                .iter()
-                .zip(&fp.point.x)
-                .all(|(a, b)| (a - b).abs() < 1e-7 * (1.0 + b.abs()))
-            {
-                return p;
-            }
-        }
-    }
-    k
-}
-
-/// Finds the walker's periodic gait: Newton on the one-step map (two-step for unequal legs)
-/// from the guess; if that fails or is unstable, a long run from the guess detects the period
-/// of the gait it settles into and Newton refines it on that n-step map.
-pub fn find_gait<M: Model>(walker: &Walker<M>, opts: &WalkOptions) -> Result<Gait, AppError> {
-    let guess = guess_point(walker)?;
-    let symmetric = legs_symmetric(walker);
-    let k0 = if symmetric { 1 } else { 2 };
-    let nopts = NewtonOptions::default();
-    let method;
-    let fp = match opts.search {
-        Search::Random {
-            seed,
-            attempts,
-            steps,
-        } => {
-            let (fp, n) = random_search(walker, &guess, seed, attempts, steps, &opts.sim)?;
-            method = format!(
-                "random search (attempt {n}, seed {seed}) and Newton on the {}-step map",
-                fp.steps
-            );
-            fp
-        }
-        Search::Guess => {
-            let newton = find_fixed_point(walker, &guess, k0, &opts.sim, &nopts);
-            let stable_newton = newton
-                .as_ref()
-                .ok()
-                .filter(|fp| max_modulus(&floquet(walker, fp)) < 1.0)
-                .cloned();
-            if let Some(fp) = stable_newton {
-                method = format!("Newton on the {k0}-step map from the spec's guess");
-                fp
-            } else {
-                // The gait the walker settles into from the guess; or, when Newton found an
-                // unstable gait (e.g. past a period doubling), from a point next to it.
-                let mut tries = vec![("the guess".to_string(), guess.clone())];
-                if let Ok(fp) = &newton {
-                    let mut near = fp.point.clone();
-                    for v in near.x.iter_mut() {
-                        *v *= 1.0 + 1e-4;
-                    }
-                    tries.push(("next to the unstable gait".to_string(), near));
-                }
-                let mut found = None;
-                let mut why = Vec::new();
-                for (what, start) in &tries {
-                    match settle(walker, start, opts.long_run, &opts.sim) {
-                        Ok(fp) => {
-                            found = Some((what.clone(), fp));
-                            break;
-                        }
-                        Err(e) => {
-                            why.push(format!("a {}-step run from {what}: {e}", opts.long_run))
-                        }
-                    }
-                }
-                match (found, newton) {
-                    (Some((what, fp)), _) => {
-                        method = format!(
-                            "a {}-step run from {what}, then Newton on the {}-step map",
-                            opts.long_run, fp.steps
-                        );
-                        fp
-                    }
-                    (None, Ok(fp)) => {
-                        method = format!(
-                            "Newton on the {k0}-step map from the spec's guess (unstable gait; {})",
-                            why.join("; ")
-                        );
-                        fp
-                    }
-                    (None, Err(e)) => match continue_from_defaults(walker, opts) {
-                        Ok((fp, n)) => {
-                            method = format!(
-                                "continuation in {n} steps from the spec's default parameters, then Newton on the {}-step map",
-                                fp.steps
-                            );
-                            fp
-                        }
-                        Err(c) => {
-                            return Err(AppError::Gait(GaitError::NoGait(format!(
-                                "{e}; {}; continuation from the default parameters: {c}. Try `--search random`",
-                                why.join("; ")
-                            ))));
-                        }
-                    },
-                }
-            }
-        }
-    };
-    let period = minimal_period(walker, &fp, &opts.sim);
-    let fp = if period != fp.steps {
-        find_fixed_point(walker, &fp.point, period, &opts.sim, &nopts)?
-    } else {
-        fp
-    };
-    let multipliers = floquet(walker, &fp);
-    let stable = max_modulus(&multipliers) < 1.0;
-    let nsteps = if period % 2 == 1 { 2 * period } else { period };
-    let steps = characteristics(walker, &fp.point, nsteps, &opts.sim).map_err(GaitError::from)?;
-    Ok(Gait {
-        fixed_point: fp,
-        period,
-        multipliers,
-        stable,
-        steps,
-        method,
+/// Where the search starts: the spec's guess, with the components given by `--from`.
+pub fn start_point<M: Model>(walker: &Walker<M>, opts: &WalkOptions) -> Result<Start, AppError> {
+    Ok(Start {
+        point: search::override_state(walker, &opts.from)?,
+        label: if opts.from.is_empty() {
+            "the spec's guess".into()
+        } else {
+            "the given state".into()
+        },
+        from_spec: opts.from.is_empty(),
     })
 }
 
-/// The JSON report of a gait.
-pub fn report<M: Model>(walker: &Walker<M>, g: &Gait) -> WalkReport {
+/// The unit of a state component at the section: the coordinate's, or its rate's for `_dot`.
+fn rate_unit(unit: &str) -> String {
+    match unit.trim() {
+        "" | "1" => "1".into(),
+        u => format!("{u}/s"),
+    }
+}
+
+/// `--from NAME=VALUE` values: components of the start at the section, by the names of
+/// [`section_names`] (values may carry units, like `--set`). Returns (index, value) pairs.
+pub fn from_values(info: &ModelInfo, froms: &[String]) -> Result<Vec<(usize, f64)>, AppError> {
+    let Some(g) = info.gait else {
+        return Err(GaitError::NoGaitSection(info.name.into()).into());
+    };
+    let names = section_names(info, g.start_mode);
+    let free = info.modes[g.start_mode].free;
+    let mut out = Vec::new();
+    for s in froms {
+        let (name, value) = s.split_once('=').ok_or_else(|| {
+            AppError::Spec(format!(
+                "`--from {s}`: expected NAME=VALUE, e.g. --from {}=0.2",
+                names.first().map(String::as_str).unwrap_or("theta")
+            ))
+        })?;
+        let name = name.trim();
+        let Some(i) = names.iter().position(|n| n == name) else {
+            return Err(AppError::Spec(format!(
+                "`--from {s}`: `{name}` is not a state component at the section of model `{}`; its components are: {}",
+                info.name,
+                names.join(", ")
+            )));
+        };
+        let coord = &info.coordinates[free[i % free.len()]];
+        let unit = if i < free.len() {
+            coord.unit.to_string()
+        } else {
+            rate_unit(coord.unit)
+        };
+        let v = crate::units::parse_value(value, &unit)
+            .map_err(|reason| AppError::Spec(format!("`--from {s}`: {reason}")))?;
+        out.push((i, v));
+    }
+    Ok(out)
+}
+
+/// A found gait with its per-step characteristics (over two steps at least, so that both legs
+/// appear).
+fn with_steps<M: Model>(
+    walker: &Walker<M>,
+    g: FoundGait,
+    opts: &WalkOptions,
+) -> Result<Gait, AppError> {
+    let period = g.period;
+    let nsteps = if period % 2 == 1 { 2 * period } else { period };
+    let steps = characteristics(walker, &g.fixed_point.point, nsteps, &opts.sim)
+        .map_err(GaitError::from)?;
+    Ok(Gait {
+        fixed_point: g.fixed_point,
+        period,
+        multipliers: g.multipliers,
+        stable: g.stable,
+        steps,
+        method: g.found_by,
+    })
+}
+
+/// Finds the walker's periodic gaits ([`gaitlab_runtime::search`]): *the* gait (stable with the
+/// largest margin, else the least unstable) and the others found.
+pub fn find_gaits<M: Model>(
+    walker: &Walker<M>,
+    opts: &WalkOptions,
+) -> Result<(Gait, Vec<Gait>), AppError> {
+    let start = start_point(walker, opts)?;
+    let found = search::find_gaits(walker, &start, &opts.search, &opts.sim)?;
+    let mut gaits = Vec::new();
+    let mut why = Vec::new();
+    for g in found.gaits {
+        match with_steps(walker, g, opts) {
+            Ok(g) => gaits.push(g),
+            Err(e) => why.push(e.to_string()),
+        }
+    }
+    if gaits.is_empty() {
+        return Err(GaitError::NotFound { reasons: why }.into());
+    }
+    let best = gaits.remove(0);
+    Ok((best, gaits))
+}
+
+/// Finds the walker's periodic gait: the first of [`find_gaits`].
+pub fn find_gait<M: Model>(walker: &Walker<M>, opts: &WalkOptions) -> Result<Gait, AppError> {
+    Ok(find_gaits(walker, opts)?.0)
+}
+
+/// The section state of a fixed point by coordinate name (`theta1`, …, `theta1_dot`, …).
+pub fn fixed_point_json<M: Model>(
+    walker: &Walker<M>,
+    p: &SectionPoint,
+) -> serde_json::Map<String, serde_json::Value> {
+    let info = walker.info;
+    let mut out = serde_json::Map::new();
+    let Some(gi) = info.gait else { return out };
+    for (name, v) in section_names(info, gi.start_mode).iter().zip(&p.x) {
+        out.insert(name.clone(), (*v).into());
+    }
+    out
+}
+
+/// Names of the free state at the section of mode `mode`: its free coordinates, then their
+/// rates (`NAME_dot`).
+pub fn section_names(info: &ModelInfo, mode: usize) -> Vec<String> {
+    let free = info.modes[mode].free;
+    free.iter()
+        .map(|&i| info.coordinates[i].name.to_string())
+        .chain(
+            free.iter()
+                .map(|&i| format!("{}_dot", info.coordinates[i].name)),
+        )
+        .collect()
+}
+
+/// One gait's part of the JSON report.
+pub fn gait_report<M: Model>(walker: &Walker<M>, g: &Gait) -> GaitReport {
+    GaitReport {
+        period: g.period,
+        stable: g.stable,
+        floquet: g.multipliers.iter().map(|&(a, b)| [a, b]).collect(),
+        fixed_point: fixed_point_json(walker, &g.fixed_point.point),
+        steps: g.steps.clone(),
+        found_by: g.method.clone(),
+    }
+}
+
+/// The states of gait `g` on the section `name`, over one period (two steps at least).
+pub fn section_report<M: Model>(
+    walker: &Walker<M>,
+    g: &Gait,
+    name: &str,
+    opts: &WalkOptions,
+) -> Result<SectionReport, AppError> {
+    use gaitlab_runtime::section::{Section, crossings};
+    let info = walker.info;
+    let section = Section::named(info, name).ok_or_else(|| {
+        AppError::Spec(format!(
+            "--section {name}: model `{}` has no guard or scalar of that name; its sections are: {}",
+            info.name,
+            Section::names(info).join(", ")
+        ))
+    })?;
+    let nsteps = if g.period % 2 == 1 {
+        2 * g.period
+    } else {
+        g.period
+    };
+    let found = crossings(walker, &g.fixed_point.point, nsteps, section, &opts.sim)
+        .map_err(GaitError::from)?;
+    let leg_names = info.legs.map(|l| l.names).unwrap_or(["A", "B"]);
+    let points = found
+        .into_iter()
+        .map(|c| {
+            let mut state = serde_json::Map::new();
+            for (co, v) in info.coordinates.iter().zip(&c.q) {
+                state.insert(co.name.into(), (*v).into());
+            }
+            for (co, v) in info.coordinates.iter().zip(&c.qd) {
+                state.insert(format!("{}_dot", co.name), (*v).into());
+            }
+            SectionPointReport {
+                step: c.step + 1,
+                stance_leg: leg_names[c.legs.stance_leg()].to_string(),
+                mode: info.modes[c.mode].name.to_string(),
+                time: c.t,
+                state,
+            }
+        })
+        .collect();
+    Ok(SectionReport {
+        name: name.to_string(),
+        kind: match section {
+            Section::Guard { .. } => "guard",
+            Section::Scalar(_) => "scalar",
+        },
+        points,
+    })
+}
+
+/// The JSON report of a gait and the other gaits found.
+pub fn report<M: Model>(walker: &Walker<M>, g: &Gait, others: &[Gait]) -> WalkReport {
     let info = walker.info;
     let mut parameters = serde_json::Map::new();
     for (p, v) in info.parameters.iter().zip(&walker.params) {
         parameters.insert(p.name.into(), (*v).into());
     }
-    let mut fixed_point = serde_json::Map::new();
-    let gi = info.gait.unwrap();
-    let free = info.modes[gi.start_mode].free;
-    let nf = free.len();
-    for (k, &i) in free.iter().enumerate() {
-        fixed_point.insert(
-            info.coordinates[i].name.into(),
-            g.fixed_point.point.x[k].into(),
-        );
-    }
-    for (k, &i) in free.iter().enumerate() {
-        fixed_point.insert(
-            format!("{}_dot", info.coordinates[i].name),
-            g.fixed_point.point.x[nf + k].into(),
-        );
-    }
     WalkReport {
         model: info.name.into(),
         parameters,
-        period: g.period,
-        stable: g.stable,
-        floquet: g.multipliers.iter().map(|&(a, b)| [a, b]).collect(),
-        fixed_point,
-        steps: g.steps.clone(),
+        gait: gait_report(walker, g),
+        other_gaits: others.iter().map(|o| gait_report(walker, o)).collect(),
+        section: None,
     }
 }

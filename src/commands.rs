@@ -17,6 +17,8 @@ fn leg_name(info: &gaitlab_runtime::model::ModelInfo, leg: usize) -> &'static st
 
 struct Walk<'a> {
     sets: &'a [String],
+    froms: &'a [String],
+    section: Option<&'a str>,
     opts: &'a WalkOptions,
     json: bool,
     out: &'a mut dyn Write,
@@ -28,8 +30,13 @@ impl ModelVisitor for Walk<'_> {
         let info = m.info();
         let params = app::parameters(info, self.sets)?;
         let walker = Walker::new(m, params)?;
-        let gait = app::find_gait(&walker, self.opts)?;
-        let report = app::report(&walker, &gait);
+        let mut opts = self.opts.clone();
+        opts.from = app::from_values(info, self.froms)?;
+        let (gait, others) = app::find_gaits(&walker, &opts)?;
+        let mut report = app::report(&walker, &gait, &others);
+        if let Some(name) = self.section {
+            report.section = Some(app::section_report(&walker, &gait, name, &opts)?);
+        }
         let out = self.out;
         if self.json {
             let s =
@@ -56,76 +63,137 @@ impl ModelVisitor for Walk<'_> {
             })
             .collect();
         let _ = writeln!(out, "parameters: {}", ps.join(", "));
-        let maxm = gait
-            .multipliers
-            .iter()
-            .map(|(a, b)| a.hypot(*b))
-            .fold(0.0, f64::max);
-        let _ = writeln!(
-            out,
-            "periodic gait: period {}, {} (largest Floquet multiplier modulus {:.6}); found by {}",
-            gait.period,
-            if gait.stable { "stable" } else { "UNSTABLE" },
-            maxm,
-            gait.method
-        );
-        let g = info.gait.unwrap();
-        let section = &info.modes[g.section.0].guards[g.section.1];
-        let _ = writeln!(
-            out,
-            "fixed point (just after `{}`, leg {} in stance):",
-            section.name,
-            leg_name(info, 0)
-        );
-        for (k, v) in &report.fixed_point {
-            let _ = writeln!(out, "  {k:>14} = {:>14.9}", v.as_f64().unwrap());
-        }
-        let fl: Vec<String> = gait
-            .multipliers
-            .iter()
-            .map(|(a, b)| {
-                if b.abs() > 1e-12 {
-                    format!("{a:.6}{b:+.6}i")
-                } else {
-                    format!("{a:.6}")
-                }
-            })
-            .collect();
-        let _ = writeln!(out, "Floquet multipliers: {}", fl.join(", "));
-        let _ = writeln!(
-            out,
-            "\n{:>4} {:>4} {:>15} {:>13} {:>15} {:>15} {:>11} {:>15}",
-            "step",
-            "leg",
-            "interleg [deg]",
-            "step time [s]",
-            "stance time [s]",
-            "step length [m]",
-            "speed [m/s]",
-            "energy lost [%]"
-        );
-        for (i, s) in gait.steps.iter().enumerate() {
+        let all = std::iter::once(&gait).chain(&others);
+        let n_stable = all.clone().filter(|g| g.stable).count();
+        let total = others.len() + 1;
+        if n_stable == 0 {
             let _ = writeln!(
                 out,
-                "{:>4} {:>4} {:>15.4} {:>13.5} {:>15.5} {:>15.5} {:>11.5} {:>15.4}",
-                i + 1,
-                s.stance_leg,
-                s.interleg_angle.to_degrees(),
-                s.step_time,
-                s.stance_time,
-                s.step_length,
-                s.speed,
-                100.0 * s.energy_loss_fraction
+                "no stable gait found: {total} periodic gait{} found, none stable; the least unstable first",
+                if total == 1 { "" } else { "s" }
             );
+        } else if total > 1 {
+            let _ = writeln!(
+                out,
+                "{total} periodic gaits found, {n_stable} stable; the stable gait with the smallest largest multiplier first"
+            );
+        }
+        write_gait(out, info, &gait, "periodic gait");
+        if let Some(s) = &report.section {
+            write_section(out, s);
+        }
+        for (i, g) in others.iter().enumerate() {
+            let _ = writeln!(out);
+            write_gait(out, info, g, &format!("other gait {}", i + 1));
         }
         Ok(())
     }
 }
 
+/// The states on a `--section`, one line per step.
+fn write_section(out: &mut dyn Write, s: &app::SectionReport) {
+    let what = match s.kind {
+        "guard" => "just before",
+        _ => "where it crosses zero rising:",
+    };
+    let _ = writeln!(out, "on the section `{}` ({what} `{}`):", s.name, s.name);
+    for p in &s.points {
+        let state: Vec<String> = p
+            .state
+            .iter()
+            .map(|(k, v)| format!("{k} = {:.9}", v.as_f64().unwrap_or(f64::NAN)))
+            .collect();
+        let _ = writeln!(
+            out,
+            "  step {} (leg {}, {}, t = {:.6} s): {}",
+            p.step,
+            p.stance_leg,
+            p.mode,
+            p.time,
+            state.join(", ")
+        );
+    }
+}
+
+/// The table of one gait: period, stability, fixed point, multipliers, per-step values.
+fn write_gait(
+    out: &mut dyn Write,
+    info: &gaitlab_runtime::model::ModelInfo,
+    gait: &app::Gait,
+    title: &str,
+) {
+    let maxm = gait
+        .multipliers
+        .iter()
+        .map(|(a, b)| a.hypot(*b))
+        .fold(0.0, f64::max);
+    let _ = writeln!(
+        out,
+        "{title}: period {}, {} (largest Floquet multiplier modulus {:.6}); found by {}",
+        gait.period,
+        if gait.stable { "stable" } else { "UNSTABLE" },
+        maxm,
+        gait.method
+    );
+    let g = info.gait.unwrap();
+    let section = &info.modes[g.section.0].guards[g.section.1];
+    let _ = writeln!(
+        out,
+        "fixed point (just after `{}`, leg {} in stance):",
+        section.name,
+        leg_name(info, gait.fixed_point.point.legs.stance_leg())
+    );
+    let names = app::section_names(info, g.start_mode);
+    for (k, v) in names.iter().zip(&gait.fixed_point.point.x) {
+        let _ = writeln!(out, "  {k:>14} = {v:>14.9}");
+    }
+    let fl: Vec<String> = gait
+        .multipliers
+        .iter()
+        .map(|(a, b)| {
+            if b.abs() > 1e-12 {
+                format!("{a:.6}{b:+.6}i")
+            } else {
+                format!("{a:.6}")
+            }
+        })
+        .collect();
+    let _ = writeln!(out, "Floquet multipliers: {}", fl.join(", "));
+    let _ = writeln!(
+        out,
+        "\n{:>4} {:>4} {:>15} {:>13} {:>15} {:>15} {:>11} {:>15}",
+        "step",
+        "leg",
+        "interleg [deg]",
+        "step time [s]",
+        "stance time [s]",
+        "step length [m]",
+        "speed [m/s]",
+        "energy lost [%]"
+    );
+    for (i, s) in gait.steps.iter().enumerate() {
+        let _ = writeln!(
+            out,
+            "{:>4} {:>4} {:>15.4} {:>13.5} {:>15.5} {:>15.5} {:>11.5} {:>15.4}",
+            i + 1,
+            s.stance_leg,
+            s.interleg_angle.to_degrees(),
+            s.step_time,
+            s.stance_time,
+            s.step_length,
+            s.speed,
+            100.0 * s.energy_loss_fraction
+        );
+    }
+}
+
 /// `gaitlab walk`.
+#[allow(clippy::too_many_arguments)]
 pub fn walk(
     name: &str,
     sets: &[String],
+    froms: &[String],
+    section: Option<&str>,
     opts: &WalkOptions,
     json: bool,
     out: &mut dyn Write,
@@ -134,6 +202,8 @@ pub fn walk(
         name,
         Walk {
             sets,
+            froms,
+            section,
             opts,
             json,
             out,
@@ -187,6 +257,7 @@ impl<M: Model> Observer<M> for Sampler<'_> {
 
 struct Simulate<'a> {
     sets: &'a [String],
+    froms: &'a [String],
     opts: &'a SimOptions,
     steps: usize,
     csv: Option<&'a str>,
@@ -201,7 +272,9 @@ impl ModelVisitor for Simulate<'_> {
         let info = m.info();
         let params = app::parameters(info, self.sets)?;
         let walker = Walker::new(m, params)?;
-        let start: SectionPoint = app::guess_point(&walker)?;
+        let from = app::from_values(info, self.froms)?;
+        let start: SectionPoint =
+            gaitlab_runtime::search::override_state(&walker, &from).map_err(AppError::from)?;
         let mut st: HybridState = section_state(&walker, &start, info.guess_q);
         let mut sim = Simulator::new(&walker, self.opts.clone());
         let out = self.out;
@@ -271,12 +344,18 @@ impl ModelVisitor for Simulate<'_> {
                     return Err(AppError::Gait(e.into()));
                 }
             };
-            let last = events.last().unwrap();
-            let b = walker.bound(last.legs);
-            let interleg =
-                walker
-                    .model
-                    .scalar(gait.interleg_angle, b, &last.q_minus, &last.qd_minus);
+            // The inter-leg angle at touchdown, as `walk` reports it (for walkers with double
+            // support the step ends at lift-off, after the touchdown).
+            let td = events
+                .iter()
+                .rev()
+                .find(|e| (e.mode, e.guard) == gait.touchdown)
+                .or(events.last())
+                .expect("a step ends with an event");
+            let b = walker.bound(td.legs);
+            let interleg = walker
+                .model
+                .scalar(gait.interleg_angle, b, &td.q_minus, &td.qd_minus);
             let (k, v) = walker.energies(st.legs, &st.q, &st.qd);
             if !self.quiet {
                 let _ = writeln!(
@@ -321,6 +400,7 @@ impl ModelVisitor for Simulate<'_> {
 pub fn simulate(
     name: &str,
     sets: &[String],
+    froms: &[String],
     opts: &SimOptions,
     steps: usize,
     csv: Option<&str>,
@@ -332,6 +412,7 @@ pub fn simulate(
         name,
         Simulate {
             sets,
+            froms,
             opts,
             steps,
             csv,

@@ -4,7 +4,7 @@ use std::io::Write;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
-use gaitlab::app::{self, AppError, Search, WalkOptions};
+use gaitlab::app::{self, AppError, WalkOptions};
 use gaitlab::commands;
 
 #[derive(Parser)]
@@ -25,9 +25,46 @@ pub struct ModelArgs {
     /// Override a parameter: NAME=VALUE, with an optional unit (`gamma=2deg`, `k_B=20kN/m`).
     #[arg(long = "set", value_name = "NAME=VALUE")]
     pub set: Vec<String>,
-    /// Integration tolerance (relative and absolute).
-    #[arg(long, default_value_t = 1e-10)]
+    /// Integration tolerance (relative and absolute), in (0, 1).
+    #[arg(long, default_value_t = 1e-10, allow_hyphen_values = true)]
     pub tol: f64,
+}
+
+/// How `walk` looks for gaits.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SearchMethod {
+    /// Every gait reachable: Newton and a long run from the guess, continuation from the
+    /// default parameters, seeded multi-start and deflated Newton, what lies next to unstable
+    /// gaits; the stable gait with the smallest largest multiplier is reported first.
+    All,
+    /// Newton from the spec's guess, then a long run from it (one gait).
+    Guess,
+    /// The thesis's random initial conditions (one gait).
+    Random,
+}
+
+#[derive(clap::Args, Clone, Debug)]
+pub struct SearchArgs {
+    /// How to find the gaits.
+    #[arg(long, value_enum, default_value_t = SearchMethod::All)]
+    search: SearchMethod,
+    /// Seed of the seeded starts (`all`) and of `--search random`.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Attempts of `--search random`.
+    #[arg(long, default_value_t = 500)]
+    attempts: usize,
+    /// Steps of a run from a start before its period is detected (a slowly converging gait
+    /// needs several hundred).
+    #[arg(long, default_value_t = gaitlab_runtime::search::DEFAULT_SETTLE_STEPS)]
+    settle_steps: usize,
+    /// Section points compared to detect the period at the end of a run (the longest period
+    /// detected).
+    #[arg(long, default_value_t = gaitlab_runtime::search::DEFAULT_REPEAT_WINDOW)]
+    repeat_window: usize,
+    /// Seeded starts of multi-start Newton (`--search all`).
+    #[arg(long, default_value_t = gaitlab_runtime::search::DEFAULT_STARTS)]
+    starts: usize,
 }
 
 #[derive(clap::Args, Clone, Debug)]
@@ -75,23 +112,28 @@ enum Command {
     Equations { spec: String },
     /// Validate a spec file (any path): schema, names, expressions, references, masses. Derives nothing.
     Check { file: String },
-    /// Find the periodic gait, its stability and per-step gait characteristics.
+    /// Find the periodic gaits, their stability and per-step gait characteristics: the stable
+    /// gait with the largest margin first, every other gait found after it.
     Walk {
         #[command(flatten)]
         model: ModelArgs,
         /// Print one JSON object on stdout and nothing else.
         #[arg(long)]
         json: bool,
-        /// How to find the first gait: `guess` (Newton from the spec's guess, then a long run)
-        /// or `random` (the thesis's random initial conditions).
-        #[arg(long, default_value = "guess")]
-        search: String,
-        /// Seed of `--search random`.
-        #[arg(long, default_value_t = 1)]
-        seed: u64,
-        /// Attempts of `--search random`.
-        #[arg(long, default_value_t = 500)]
-        attempts: usize,
+        #[command(flatten)]
+        search: SearchArgs,
+        /// Start the search from this state on the Poincaré section instead of the spec's guess:
+        /// NAME=VALUE with the names of the fixed point (`theta1`, `theta1_dot`, ...) and
+        /// optional units (`theta1=-19deg`, `theta1_dot=75deg/s`); components not given come
+        /// from the spec's guess; rates are scaled to the energy for walkers with an energy
+        /// parameter.
+        #[arg(long = "from", value_name = "NAME=VALUE", allow_hyphen_values = true)]
+        from: Vec<String>,
+        /// Also report the gait's states on this section, one per step: a guard of the spec
+        /// (the state just before its event, e.g. `touch_down`) or a scalar of its `[scalars]`
+        /// (where it crosses zero rising, e.g. `apex`).
+        #[arg(long, value_name = "NAME")]
+        section: Option<String>,
     },
     /// Time the step map (with ratios to one evaluation of the equations, measured in the same run).
     Bench {
@@ -236,31 +278,42 @@ enum Command {
         /// Print only the final state.
         #[arg(long)]
         quiet: bool,
+        /// Start from this state on the Poincaré section instead of the spec's guess (names and
+        /// units as `walk --from`; components not given come from the spec's guess).
+        #[arg(long = "from", value_name = "NAME=VALUE", allow_hyphen_values = true)]
+        from: Vec<String>,
     },
 }
 
-fn walk_options(
-    m: &ModelArgs,
-    search: &str,
-    seed: u64,
-    attempts: usize,
-) -> Result<WalkOptions, AppError> {
-    let mut o = WalkOptions::default();
-    o.sim.ode.rtol = m.tol;
-    o.sim.ode.atol = m.tol;
-    o.search = match search {
-        "guess" => Search::Guess,
-        "random" => Search::Random {
-            seed,
-            attempts,
-            steps: 200,
-        },
-        other => {
+fn walk_options(m: &ModelArgs, search: Option<&SearchArgs>) -> Result<WalkOptions, AppError> {
+    let Some(s) = search else {
+        return app::walk_options(m.tol, "all", 1, 1);
+    };
+    let method = match s.search {
+        SearchMethod::All => "all",
+        SearchMethod::Guess => "guess",
+        SearchMethod::Random => "random",
+    };
+    let mut o = app::walk_options(m.tol, method, s.seed, s.attempts)?;
+    for (flag, v, min, max) in [
+        ("--settle-steps", s.settle_steps, 1, app::MAX_SEARCH_COUNT),
+        ("--starts", s.starts, 0, app::MAX_SEARCH_COUNT),
+        (
+            "--repeat-window",
+            s.repeat_window,
+            1,
+            app::MAX_REPEAT_WINDOW,
+        ),
+    ] {
+        if v < min || v > max {
             return Err(AppError::Spec(format!(
-                "unknown --search `{other}` (expected `guess` or `random`)"
+                "{flag} {v}: must be between {min} and {max}"
             )));
         }
-    };
+    }
+    o.search.settle_steps = s.settle_steps;
+    o.search.repeat_window = s.repeat_window;
+    o.search.starts = s.starts;
     Ok(o)
 }
 
@@ -299,16 +352,24 @@ fn run(cli: Cli) -> Result<(), AppError> {
             model,
             json,
             search,
-            seed,
-            attempts,
+            from,
+            section,
         } => {
             let name = app::resolve_spec(&model.spec)?;
-            let opts = walk_options(&model, &search, seed, attempts)?;
-            commands::walk(name, &model.set, &opts, json, &mut out)?;
+            let opts = walk_options(&model, Some(&search))?;
+            commands::walk(
+                name,
+                &model.set,
+                &from,
+                section.as_deref(),
+                &opts,
+                json,
+                &mut out,
+            )?;
         }
         Command::Grf { model, csv, plot } => {
             let name = app::resolve_spec(&model.spec)?;
-            let opts = walk_options(&model, "guess", 0, 0)?;
+            let opts = walk_options(&model, None)?;
             commands::grf(
                 name,
                 &model.set,
@@ -481,12 +542,14 @@ fn run(cli: Cli) -> Result<(), AppError> {
             csv,
             dt,
             quiet,
+            from,
         } => {
             let name = app::resolve_spec(&model.spec)?;
-            let opts = walk_options(&model, "guess", 0, 0)?;
+            let opts = walk_options(&model, None)?;
             commands::simulate(
                 name,
                 &model.set,
+                &from,
                 &opts.sim,
                 steps,
                 csv.as_deref(),

@@ -20,6 +20,11 @@ const UNITS: &[(&str, &str, f64)] = &[
     ("kJ", "energy", 1000.0),
     ("m/s^2", "acceleration", 1.0),
     ("m/s", "speed", 1.0),
+    ("cm/s", "speed", 0.01),
+    ("mm/s", "speed", 0.001),
+    ("rad/s", "angular rate", 1.0),
+    ("deg/s", "angular rate", std::f64::consts::PI / 180.0),
+    ("°/s", "angular rate", std::f64::consts::PI / 180.0),
     ("%", "ratio", 0.01),
     ("1", "ratio", 1.0),
 ];

@@ -32,7 +32,9 @@ fn walk_json_is_one_object_with_the_documented_keys() {
             "stable",
             "floquet",
             "fixed_point",
-            "steps"
+            "steps",
+            "found_by",
+            "other_gaits"
         ]
     );
     assert_eq!(o["model"], "pw");

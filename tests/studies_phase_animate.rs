@@ -76,7 +76,16 @@ fn run_phase(spec: &str, set: &[&str], periods: usize) -> (PathBuf, Vec<Row>) {
 /// Step times of the periodic gait (from `walk --json`).
 fn step_times(spec: &str, set: &[&str]) -> Vec<f64> {
     let mut buf = Vec::new();
-    gaitlab::commands::walk(spec, &sets(set), &WalkOptions::default(), true, &mut buf).unwrap();
+    gaitlab::commands::walk(
+        spec,
+        &sets(set),
+        &[],
+        None,
+        &WalkOptions::default(),
+        true,
+        &mut buf,
+    )
+    .unwrap();
     let v: serde_json::Value = serde_json::from_slice(&buf).unwrap();
     v["steps"]
         .as_array()

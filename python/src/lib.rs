@@ -16,7 +16,7 @@
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::{Path, PathBuf};
 
-use gaitlab::app::{self, AppError, Search, WalkOptions};
+use gaitlab::app::{self, AppError, WalkOptions};
 use gaitlab::study::{self, Shard, StudyCtx};
 use gaitlab_runtime::error::{GaitError, SimError};
 use std::collections::HashMap;
@@ -187,25 +187,9 @@ fn utf8(buf: Vec<u8>) -> String {
     String::from_utf8_lossy(&buf).into_owned()
 }
 
-/// The walk options of `gaitlab walk` (the CLI builds them the same way in src/main.rs).
+/// The walk options of `gaitlab walk` (built as the CLI builds them).
 fn walk_options(tol: f64, search: &str, seed: u64, attempts: usize) -> Result<WalkOptions, AppError> {
-    let mut o = WalkOptions::default();
-    o.sim.ode.rtol = tol;
-    o.sim.ode.atol = tol;
-    o.search = match search {
-        "guess" => Search::Guess,
-        "random" => Search::Random {
-            seed,
-            attempts,
-            steps: 200,
-        },
-        other => {
-            return Err(AppError::Spec(format!(
-                "unknown --search `{other}` (expected `guess` or `random`)"
-            )));
-        }
-    };
-    Ok(o)
+    app::walk_options(tol, search, seed, attempts.max(1))
 }
 
 fn study_ctx(out: &str, seed: u64, shard: Option<&str>, progress: bool) -> Result<StudyCtx, AppError> {
@@ -270,10 +254,10 @@ fn resolve(a: &Args) -> Result<String, AppError> {
 /// `gaitlab walk SPEC --set ... --json`: the JSON text the CLI prints.
 fn walk_json(a: &Args) -> Result<String, AppError> {
     let name = app::resolve_spec(&a.str("spec")?)?;
-    let search = a.opt_str("search")?.unwrap_or_else(|| "guess".into());
+    let search = a.opt_str("search")?.unwrap_or_else(|| "all".into());
     let opts = walk_options(a.f64("tol")?, &search, a.u64("seed")?, a.usize("attempts")?)?;
     let mut out = Vec::new();
-    gaitlab::commands::walk(name, &a.strs("sets")?, &opts, true, &mut out)?;
+    gaitlab::commands::walk(name, &a.strs("sets")?, &[], None, &opts, true, &mut out)?;
     Ok(utf8(out))
 }
 
@@ -286,6 +270,7 @@ fn simulate(a: &Args) -> Result<String, AppError> {
     gaitlab::commands::simulate(
         name,
         &a.strs("sets")?,
+        &[],
         &opts.sim,
         a.usize("steps")?,
         Some(&csv),
@@ -299,7 +284,7 @@ fn simulate(a: &Args) -> Result<String, AppError> {
 /// `gaitlab grf SPEC --csv CSV [--plot PLOT]`: returns what it prints.
 fn grf(a: &Args) -> Result<String, AppError> {
     let name = app::resolve_spec(&a.str("spec")?)?;
-    let opts = walk_options(a.f64("tol")?, "guess", 0, 0)?;
+    let opts = walk_options(a.f64("tol")?, "all", 1, 1)?;
     let (csv, plot) = (a.str("csv")?, a.opt_str("plot")?);
     let mut out = Vec::new();
     gaitlab::commands::grf(name, &a.strs("sets")?, &opts, Some(&csv), plot.as_deref(), &mut out)?;

@@ -96,4 +96,29 @@ pub enum GaitError {
     NoGait(String),
     #[error("the model `{0}` declares no [gait] section")]
     NoGaitSection(String),
+    /// The search found no periodic gait: why each of its sources failed.
+    #[error("no periodic gait found: {}", reasons.join("; "))]
+    NotFound { reasons: Vec<String> },
+}
+
+impl GaitError {
+    /// The message without the "no periodic gait found" prefix (for nesting in other messages).
+    pub fn reason(&self) -> String {
+        match self {
+            GaitError::NoGait(s) => s.clone(),
+            GaitError::NotFound { reasons } => reasons.join("; "),
+            other => other.to_string(),
+        }
+    }
+}
+
+/// Why a run from a start did not settle into a periodic gait.
+#[derive(Clone, Debug, Error, PartialEq)]
+pub enum SettleError {
+    #[error(transparent)]
+    Sim(#[from] SimError),
+    #[error("no periodic gait of period up to {window} after {steps} steps")]
+    NoPeriod { window: usize, steps: usize },
+    #[error("Newton on the {period}-step map from the end of the run: {reason}")]
+    Newton { period: usize, reason: String },
 }

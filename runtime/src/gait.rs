@@ -169,6 +169,9 @@ pub fn period_map_jacobian_fd<M: Model>(
 pub struct NewtonOptions {
     pub tol: f64,
     pub max_iter: usize,
+    /// Give up when after this many iterations the residual has not fallen to a tenth of the
+    /// first one (a start that does not converge; `usize::MAX`: never).
+    pub patience: usize,
 }
 
 impl Default for NewtonOptions {
@@ -176,6 +179,7 @@ impl Default for NewtonOptions {
         NewtonOptions {
             tol: 1e-11,
             max_iter: 40,
+            patience: usize::MAX,
         }
     }
 }
@@ -189,6 +193,22 @@ pub struct FixedPoint {
     pub monodromy: DMatrix<f64>,
     pub residual: f64,
     pub iterations: usize,
+}
+
+impl FixedPoint {
+    /// The same orbit seen through the map of twice as many steps when `steps` is odd
+    /// (P^2k(x*) = x*, D(P^2k) = (DP^k)²): a period-1 gait of equal legs is a fixed point of the
+    /// two-step map that walkers with unequal legs need.
+    pub fn on_even_map(self) -> FixedPoint {
+        if self.steps % 2 == 0 {
+            return self;
+        }
+        FixedPoint {
+            steps: 2 * self.steps,
+            monodromy: &self.monodromy * &self.monodromy,
+            ..self
+        }
+    }
 }
 
 /// Total energy at a section point.
@@ -231,11 +251,50 @@ pub fn find_fixed_point<M: Model>(
     opts: &SimOptions,
     nopts: &NewtonOptions,
 ) -> Result<FixedPoint, GaitError> {
+    find_fixed_point_deflated(walker, guess, k, opts, nopts, &[])
+}
+
+/// Deflation operator of Farrell, Birkisson & Funke (2015), SIAM J. Sci. Comput. 37(4):A2026,
+/// eq. (2.3) with power p = 2 and shift σ = 1:
+///
+/// ```text
+///   M(x) = Π_i ( 1/‖x − x_i‖² + 1 )
+/// ```
+///
+/// over the known solutions x_i. Newton on M(x) F(x) = 0 cannot converge to any x_i. Returns
+/// M(x) and ∇ log M(x).
+fn deflation(x: &[f64], known: &[SectionPoint]) -> (f64, DVector<f64>) {
+    let mut m = 1.0;
+    let mut grad = DVector::zeros(x.len());
+    for k in known.iter().filter(|k| k.x.len() == x.len()) {
+        let d = DVector::from_iterator(x.len(), x.iter().zip(&k.x).map(|(a, b)| a - b));
+        let r2 = d.norm_squared().max(1e-300);
+        let f = 1.0 / r2 + 1.0;
+        m *= f;
+        // d/dx log(1/r² + 1) = (−2 d / r⁴) / (1/r² + 1)
+        grad += d * (-2.0 / (r2 * r2) / f);
+    }
+    (m, grad)
+}
+
+/// [`find_fixed_point`] with the solutions `known` deflated ([`deflation`]): the Newton step
+/// δ_F of the undeflated system becomes δ = δ_F / (1 − ∇log M · δ_F) (Farrell et al. 2015,
+/// eq. 2.6), and backtracking measures the deflated residual M(x)‖F(x)‖. Converges to a fixed
+/// point other than the known ones, or fails.
+pub fn find_fixed_point_deflated<M: Model>(
+    walker: &Walker<M>,
+    guess: &SectionPoint,
+    k: usize,
+    opts: &SimOptions,
+    nopts: &NewtonOptions,
+    known: &[SectionPoint],
+) -> Result<FixedPoint, GaitError> {
     let n = guess.x.len();
     let e_target = target_energy(walker);
     let mut p = guess.clone();
     let mut last_err = String::new();
     let mut prev_res = f64::INFINITY;
+    let mut first_res = f64::INFINITY;
     for it in 0..nopts.max_iter {
         let (px, jac, _) = match period_map(walker, &p, k, opts, true) {
             Ok(r) => r,
@@ -256,6 +315,13 @@ pub fn find_fixed_point<M: Model>(
             (f_ls, a_ls)
         };
         let res = f.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        if it == 0 {
+            first_res = res;
+        } else if it == nopts.patience && res > 0.1 * first_res {
+            return Err(GaitError::NoGait(format!(
+                "Newton made no progress in {it} iterations (residual {res:.3e})"
+            )));
+        }
         // Converged: below the tolerance, or at the precision floor of the integrated map
         // (small, and no longer shrinking quadratically).
         let stalled = res < 1e3 * nopts.tol && res > 0.25 * prev_res;
@@ -270,10 +336,20 @@ pub fn find_fixed_point<M: Model>(
             });
         }
         let rhs = DVector::from_vec(f.iter().map(|v| -v).collect());
-        let dx = match a.clone().svd(true, true).solve(&rhs, 1e-14) {
+        let mut dx = match a.clone().svd(true, true).solve(&rhs, 1e-14) {
             Ok(d) => d,
             Err(e) => return Err(GaitError::NoGait(format!("singular Newton system: {e}"))),
         };
+        let (m_here, grad_log_m) = deflation(&p.x, known);
+        if !known.is_empty() {
+            let denom = 1.0 - grad_log_m.dot(&dx);
+            if !(denom.abs() > 1e-12) || !denom.is_finite() {
+                return Err(GaitError::NoGait(
+                    "deflated Newton step is singular (only known gaits nearby)".into(),
+                ));
+            }
+            dx /= denom;
+        }
         // At the precision floor of the map the step stops shrinking the residual: accept.
         if dx
             .iter()
@@ -304,8 +380,9 @@ pub fn find_fixed_point<M: Model>(
                     if let Some(e) = e_target {
                         tres = tres.max(((energy_at(walker, &trial) - e) / e.abs().max(1.0)).abs());
                     }
-                    let _ = &tx;
-                    if tres < 2.0 * res || lambda < 0.01 {
+                    // Deflated residuals (M = 1 without known solutions).
+                    let m_trial = deflation(&trial.x, known).0;
+                    if m_trial * tres < 2.0 * m_here * res || lambda < 0.01 {
                         p = trial;
                         accepted = true;
                         break;
@@ -427,8 +504,22 @@ pub fn orthonormal_complement(g: &DVector<f64>) -> DMatrix<f64> {
 /// The smallest p in {1, 2, 4, ..., 32} (even only when the legs differ) such that the last
 /// 32 section points repeat with period p to `tol`.
 pub fn detect_period(points: &[SectionPoint], symmetric: bool, tol: f64) -> Option<usize> {
-    let window = 32.min(points.len().saturating_sub(1));
-    for p in [1usize, 2, 4, 8, 16, 32] {
+    detect_period_within(points, symmetric, tol, 32)
+}
+
+/// The smallest p in {1, 2, 4, ...} up to `window` (even only when the legs differ) such that
+/// the last `window` section points repeat with period p to `tol`.
+pub fn detect_period_within(
+    points: &[SectionPoint],
+    symmetric: bool,
+    tol: f64,
+    window: usize,
+) -> Option<usize> {
+    let max_period = window.max(1);
+    let window = window.min(points.len().saturating_sub(1));
+    let periods =
+        std::iter::successors(Some(1usize), |p| p.checked_mul(2)).take_while(|p| *p <= max_period);
+    for p in periods {
         if !symmetric && p % 2 == 1 {
             continue;
         }

@@ -3,6 +3,8 @@
 //! No symbolic dependencies live here: generated code implements [`model::Model`] and the
 //! runtime integrates it ([`ode`]), runs its hybrid dynamics, and analyses the gaits.
 
+pub mod arclength;
+pub mod continuation;
 pub mod error;
 pub mod gait;
 pub mod grf;
@@ -10,6 +12,8 @@ pub mod hybrid;
 pub mod linalg;
 pub mod ode;
 pub mod scalar;
+pub mod search;
+pub mod section;
 pub mod variational;
 pub mod walker;
 

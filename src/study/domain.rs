@@ -248,7 +248,7 @@ impl ModelVisitor for Domain<'_> {
         let counts: Vec<usize> = s.vary.iter().map(|v| v.count).collect();
         let total: usize = counts.iter().product();
         let range = self.ctx.shard.map(|sh| sh.slice(total)).unwrap_or(0..total);
-        let mut wopts = WalkOptions::default();
+        let mut wopts = WalkOptions::single_gait();
         wopts.sim.ode.rtol = s.tol;
         wopts.sim.ode.atol = s.tol;
         create_dir(&self.ctx.out)?;

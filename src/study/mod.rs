@@ -7,7 +7,7 @@
 //! rows, so `gaitlab merge` of shards reproduces a single run exactly.
 
 pub mod animate;
-pub mod arclength;
+pub use gaitlab_runtime::arclength;
 pub mod basin;
 pub mod domain;
 pub mod file;

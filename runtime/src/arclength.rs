@@ -42,13 +42,13 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use gaitlab_runtime::gait::{
+use crate::gait::{
     FixedPoint, NewtonOptions, SectionPoint, energy_at, energy_gradient, find_fixed_point,
     orthonormal_complement, period_map, target_energy,
 };
-use gaitlab_runtime::hybrid::SimOptions;
-use gaitlab_runtime::model::Model;
-use gaitlab_runtime::walker::Walker;
+use crate::hybrid::SimOptions;
+use crate::model::Model;
+use crate::walker::Walker;
 
 /// A fold (turning point) of a branch: the parameter value where the branch turns back, and the
 /// gait there (its monodromy has a Floquet multiplier +1).
