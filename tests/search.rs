@@ -275,3 +275,87 @@ fn a_state_that_falls_says_why() {
     assert_eq!(code, 3, "{err}");
     assert!(err.contains("fell") || err.contains("did not end"), "{err}");
 }
+
+/// `--section apex` (slip: the scalar `apex = theta1` rising through zero) gives, per step of
+/// the orbit, the state with the stance leg vertical.
+#[test]
+fn walk_reports_the_apex_section() {
+    let (code, out, err) = gaitlab(&["walk", "slip", "--json", "--section", "apex"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let s = &v["section"];
+    assert_eq!(s["name"], "apex");
+    assert_eq!(s["kind"], "scalar");
+    let points = s["points"].as_array().unwrap();
+    assert_eq!(points.len(), v["steps"].as_array().unwrap().len());
+    for (p, leg) in points.iter().zip(["A", "B"]) {
+        assert_eq!(p["stance_leg"], leg);
+        assert_eq!(p["mode"], "single_support");
+        let theta1 = p["state"]["theta1"].as_f64().unwrap();
+        assert!(
+            theta1.abs() < 1e-9,
+            "stance leg vertical: theta1 = {theta1}"
+        );
+        assert!(p["state"]["theta1_dot"].as_f64().unwrap() > 0.0, "rising");
+        let t = p["time"].as_f64().unwrap();
+        assert!(t > 0.0 && t < 2.0 * v["steps"][0]["step_time"].as_f64().unwrap());
+    }
+}
+
+/// `--section heel_strike` (a guard): the state just before the impact, where pw's inter-leg
+/// angle −θ₂ is the one `walk` reports for the step.
+#[test]
+fn walk_reports_a_guard_section_just_before_the_event() {
+    let (code, out, err) = gaitlab(&["walk", "pw", "--json", "--section", "heel_strike"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let points = v["section"]["points"].as_array().unwrap();
+    assert_eq!(points.len(), 2);
+    for (p, s) in points.iter().zip(v["steps"].as_array().unwrap()) {
+        let theta2 = p["state"]["theta2"].as_f64().unwrap();
+        let interleg = s["interleg_angle"].as_f64().unwrap();
+        assert!((theta2 + interleg).abs() < 1e-12, "{theta2} vs {interleg}");
+    }
+    let (code, _, err) = gaitlab(&["walk", "pw", "--section", "midair"]);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("midair") && err.contains("heel_strike"),
+        "{err}"
+    );
+}
+
+/// simulate's per-step inter-leg angle is the one `walk` reports (at touchdown, not at the
+/// lift-off that ends a slip step).
+#[test]
+fn simulate_prints_the_interleg_angle_walk_reports() {
+    let (code, out, err) = gaitlab(&["walk", "slip", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let walk_deg = v["steps"][0]["interleg_angle"]
+        .as_f64()
+        .unwrap()
+        .to_degrees();
+    let mut args = vec![
+        "simulate".to_string(),
+        "slip".into(),
+        "--steps".into(),
+        "2".into(),
+    ];
+    for (k, x) in v["fixed_point"].as_object().unwrap() {
+        args.push("--from".into());
+        args.push(format!("{k}={}", x.as_f64().unwrap()));
+    }
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    let (code, out, err) = gaitlab(&args);
+    assert_eq!(code, 0, "{err}");
+    // Table: step, leg, t, step time, interleg [deg], energy.
+    let row = out
+        .lines()
+        .find(|l| l.split_whitespace().next() == Some("1"))
+        .unwrap();
+    let sim_deg: f64 = row.split_whitespace().nth(4).unwrap().parse().unwrap();
+    assert!(
+        (sim_deg - walk_deg).abs() < 1e-3,
+        "simulate {sim_deg} vs walk {walk_deg}"
+    );
+}
