@@ -60,10 +60,12 @@ pub enum CodegenError {
     Emit { spec: String, message: String },
 }
 
-/// Maps byte offsets of a source text to line/column.
+/// Maps byte offsets of a source text to line/column. Columns count characters (not bytes),
+/// as editors do.
 #[derive(Clone, Debug)]
 pub struct LineIndex {
     starts: Vec<usize>,
+    text: String,
 }
 
 impl LineIndex {
@@ -74,17 +76,43 @@ impl LineIndex {
                 starts.push(i + 1);
             }
         }
-        LineIndex { starts }
+        LineIndex {
+            starts,
+            text: text.to_string(),
+        }
     }
 
     pub fn locate(&self, offset: usize) -> Location {
+        let offset = offset.min(self.text.len());
         let line = match self.starts.binary_search(&offset) {
             Ok(i) => i,
             Err(i) => i - 1,
         };
+        let start = self.starts[line];
+        let column = match self.text.get(start..offset) {
+            Some(s) => s.chars().count(),
+            None => offset - start,
+        };
         Location {
             line: line + 1,
-            column: offset - self.starts[line] + 1,
+            column: column + 1,
         }
+    }
+}
+
+/// Line and column of byte `offset` of raw file content (which may not be valid UTF-8).
+pub fn locate_bytes(bytes: &[u8], offset: usize) -> Location {
+    let offset = offset.min(bytes.len());
+    let before = &bytes[..offset];
+    let line_start = before
+        .iter()
+        .rposition(|&b| b == b'\n')
+        .map_or(0, |i| i + 1);
+    Location {
+        line: before.iter().filter(|&&b| b == b'\n').count() + 1,
+        column: String::from_utf8_lossy(&before[line_start..])
+            .chars()
+            .count()
+            + 1,
     }
 }

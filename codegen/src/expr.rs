@@ -52,7 +52,7 @@ impl Rational {
             Some(i) => (&s[..i], s[i + 1..].parse::<i32>().ok()?),
             None => (s, 0),
         };
-        if exp.abs() > 60 {
+        if exp.unsigned_abs() > 60 {
             return None;
         }
         let (int_part, frac_part) = match mantissa.find('.') {
@@ -68,7 +68,9 @@ impl Rational {
         }
         let mut num: i128 = digits.parse().ok()?;
         let mut den: i128 = 1;
-        let scale = exp - frac_part.len() as i32;
+        // More than 38 significant digits cannot fit an i128 anyway.
+        let frac_len = i32::try_from(frac_part.len()).ok().filter(|&n| n <= 200)?;
+        let scale = exp - frac_len;
         if scale >= 0 {
             for _ in 0..scale {
                 num = num.checked_mul(10)?;
@@ -253,11 +255,34 @@ struct Parser<'a> {
     depth: usize,
 }
 
-/// Deepest nesting of parentheses, calls and unary operators accepted.
-const MAX_DEPTH: usize = 200;
+/// Deepest nesting of parentheses, calls and unary operators accepted (the parser recurses
+/// once per level).
+pub const MAX_NESTING: usize = 200;
+
+/// Deepest expression tree accepted, after parsing and again after definitions, functions,
+/// feet and frames are substituted. A sum or product of `n` terms is a chain `n` levels deep
+/// (`a + b + c` is `(a + b) + c`), so this also bounds the length of flat sums. Every walk over
+/// an expression (resolution, evaluation, the symbolic derivation) recurses once per level:
+/// this bound is what keeps them within the stack.
+pub const MAX_DEPTH: usize = 500;
+
+/// Longest expression string accepted, in bytes.
+pub const MAX_EXPR_LEN: usize = 10_000;
+
+/// A parsed subexpression and the depth of its tree.
+type Parsed = (Expr, usize);
 
 impl<'a> Parser<'a> {
     fn new(src: &'a str) -> Result<Self, ParseError> {
+        if src.len() > MAX_EXPR_LEN {
+            return Err(ParseError {
+                offset: 0,
+                message: format!(
+                    "expression is {} bytes long; at most {MAX_EXPR_LEN} are accepted (split it into definitions)",
+                    src.len()
+                ),
+            });
+        }
         let mut lex = Lexer { src, pos: 0 };
         let (tok, span) = lex.next()?;
         Ok(Parser {
@@ -291,45 +316,58 @@ impl<'a> Parser<'a> {
         }
     }
 
-    fn sum(&mut self) -> Result<Expr, ParseError> {
-        let mut lhs = self.product()?;
+    /// Depth of a node whose deepest child is `child` levels deep, refused past [`MAX_DEPTH`]
+    /// (reported at `offset`, the operator that makes it too deep).
+    fn deeper(&self, child: usize, offset: usize) -> Result<usize, ParseError> {
+        let d = child + 1;
+        if d > MAX_DEPTH {
+            return Err(ParseError {
+                offset,
+                message: format!(
+                    "expression is more than {MAX_DEPTH} levels deep (a sum or product of more than {MAX_DEPTH} terms is that deep); split it into definitions and combine those"
+                ),
+            });
+        }
+        Ok(d)
+    }
+
+    fn sum(&mut self) -> Result<Parsed, ParseError> {
+        let (mut lhs, mut dl) = self.product()?;
         loop {
-            match self.tok {
-                Tok::Op("+") => {
-                    self.bump()?;
-                    lhs = Expr::Add(Box::new(lhs), Box::new(self.product()?));
-                }
-                Tok::Op("-") => {
-                    self.bump()?;
-                    lhs = Expr::Sub(Box::new(lhs), Box::new(self.product()?));
-                }
-                _ => return Ok(lhs),
-            }
+            let at = self.span.0;
+            let op: fn(Box<Expr>, Box<Expr>) -> Expr = match self.tok {
+                Tok::Op("+") => Expr::Add,
+                Tok::Op("-") => Expr::Sub,
+                _ => return Ok((lhs, dl)),
+            };
+            self.bump()?;
+            let (rhs, dr) = self.product()?;
+            dl = self.deeper(dl.max(dr), at)?;
+            lhs = op(Box::new(lhs), Box::new(rhs));
         }
     }
 
-    fn product(&mut self) -> Result<Expr, ParseError> {
-        let mut lhs = self.unary()?;
+    fn product(&mut self) -> Result<Parsed, ParseError> {
+        let (mut lhs, mut dl) = self.unary()?;
         loop {
-            match self.tok {
-                Tok::Op("*") => {
-                    self.bump()?;
-                    lhs = Expr::Mul(Box::new(lhs), Box::new(self.unary()?));
-                }
-                Tok::Op("/") => {
-                    self.bump()?;
-                    lhs = Expr::Div(Box::new(lhs), Box::new(self.unary()?));
-                }
-                _ => return Ok(lhs),
-            }
+            let at = self.span.0;
+            let op: fn(Box<Expr>, Box<Expr>) -> Expr = match self.tok {
+                Tok::Op("*") => Expr::Mul,
+                Tok::Op("/") => Expr::Div,
+                _ => return Ok((lhs, dl)),
+            };
+            self.bump()?;
+            let (rhs, dr) = self.unary()?;
+            dl = self.deeper(dl.max(dr), at)?;
+            lhs = op(Box::new(lhs), Box::new(rhs));
         }
     }
 
-    fn unary(&mut self) -> Result<Expr, ParseError> {
+    fn unary(&mut self) -> Result<Parsed, ParseError> {
         self.depth += 1;
-        if self.depth > MAX_DEPTH {
+        if self.depth > MAX_NESTING {
             return self.err(format!(
-                "expression nested more than {MAX_DEPTH} levels deep"
+                "expression nested more than {MAX_NESTING} levels deep"
             ));
         }
         let r = self.unary_inner();
@@ -337,11 +375,13 @@ impl<'a> Parser<'a> {
         r
     }
 
-    fn unary_inner(&mut self) -> Result<Expr, ParseError> {
+    fn unary_inner(&mut self) -> Result<Parsed, ParseError> {
         match self.tok {
             Tok::Op("-") => {
+                let at = self.span.0;
                 self.bump()?;
-                Ok(Expr::Neg(Box::new(self.unary()?)))
+                let (e, d) = self.unary()?;
+                Ok((Expr::Neg(Box::new(e)), self.deeper(d, at)?))
             }
             Tok::Op("+") => {
                 self.bump()?;
@@ -351,21 +391,23 @@ impl<'a> Parser<'a> {
         }
     }
 
-    fn power(&mut self) -> Result<Expr, ParseError> {
-        let base = self.atom()?;
+    fn power(&mut self) -> Result<Parsed, ParseError> {
+        let (base, db) = self.atom()?;
         if self.tok == Tok::Op("^") {
+            let at = self.span.0;
             self.bump()?;
-            let exp = self.unary()?;
-            return Ok(Expr::Pow(Box::new(base), Box::new(exp)));
+            let (exp, de) = self.unary()?;
+            let d = self.deeper(db.max(de), at)?;
+            return Ok((Expr::Pow(Box::new(base), Box::new(exp)), d));
         }
-        Ok(base)
+        Ok((base, db))
     }
 
-    fn atom(&mut self) -> Result<Expr, ParseError> {
+    fn atom(&mut self) -> Result<Parsed, ParseError> {
         match self.tok.clone() {
             Tok::Num(r) => {
                 self.bump()?;
-                Ok(Expr::Num(r))
+                Ok((Expr::Num(r), 1))
             }
             Tok::Ident(name) => {
                 let span = self.span;
@@ -373,9 +415,12 @@ impl<'a> Parser<'a> {
                 if self.tok == Tok::LParen {
                     self.bump()?;
                     let mut args = Vec::new();
+                    let mut depth = 0;
                     if self.tok != Tok::RParen {
                         loop {
-                            args.push(self.sum()?);
+                            let (a, d) = self.sum()?;
+                            args.push(a);
+                            depth = depth.max(d);
                             match self.tok {
                                 Tok::Comma => self.bump()?,
                                 Tok::RParen => break,
@@ -387,11 +432,13 @@ impl<'a> Parser<'a> {
                         }
                     }
                     self.bump()?;
-                    Ok(Expr::Call { name, args, span })
+                    let d = self.deeper(depth, span.0)?;
+                    Ok((Expr::Call { name, args, span }, d))
                 } else {
-                    Ok(Expr::Sym { name, span })
+                    Ok((Expr::Sym { name, span }, 1))
                 }
             }
+            // Every level of parentheses passes through `unary`, which counts the nesting.
             Tok::LParen => {
                 self.bump()?;
                 let e = self.sum()?;
@@ -412,7 +459,7 @@ impl<'a> Parser<'a> {
 /// Parses an expression.
 pub fn parse(src: &str) -> Result<Expr, ParseError> {
     let mut p = Parser::new(src)?;
-    let e = p.sum()?;
+    let (e, _) = p.sum()?;
     if p.tok != Tok::End {
         return p.err(format!("unexpected {} after the expression", p.describe()));
     }
@@ -422,7 +469,7 @@ pub fn parse(src: &str) -> Result<Expr, ParseError> {
 /// Parses a comparison `lhs < rhs` (also `<=`, `>`, `>=`).
 pub fn parse_comparison(src: &str) -> Result<(Expr, Cmp, Expr), ParseError> {
     let mut p = Parser::new(src)?;
-    let lhs = p.sum()?;
+    let (lhs, _) = p.sum()?;
     let cmp = match p.tok {
         Tok::Op("<") => Cmp::Lt,
         Tok::Op("<=") => Cmp::Le,
@@ -436,12 +483,16 @@ pub fn parse_comparison(src: &str) -> Result<(Expr, Cmp, Expr), ParseError> {
         }
     };
     p.bump()?;
-    let rhs = p.sum()?;
+    let (rhs, _) = p.sum()?;
     if p.tok != Tok::End {
         return p.err(format!("unexpected {} after the comparison", p.describe()));
     }
     Ok((lhs, cmp, rhs))
 }
+
+/// An expression grew past its node budget while being built.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct TooLarge;
 
 impl Expr {
     pub fn num(n: i128) -> Expr {
@@ -482,6 +533,72 @@ impl Expr {
     }
     pub fn pow(a: Expr, b: Expr) -> Expr {
         Expr::Pow(Box::new(a), Box::new(b))
+    }
+
+    /// Number of nodes and depth of the tree (a leaf is one level), without recursion: safe on
+    /// trees of any depth.
+    pub fn size_and_depth(&self) -> (usize, usize) {
+        let (mut nodes, mut depth) = (0, 0);
+        let mut stack = vec![(self, 1usize)];
+        while let Some((e, d)) = stack.pop() {
+            nodes += 1;
+            depth = depth.max(d);
+            match e {
+                Expr::Num(_) | Expr::Sym { .. } => {}
+                Expr::Neg(a) => stack.push((a, d + 1)),
+                Expr::Add(a, b)
+                | Expr::Sub(a, b)
+                | Expr::Mul(a, b)
+                | Expr::Div(a, b)
+                | Expr::Pow(a, b) => {
+                    stack.push((a, d + 1));
+                    stack.push((b, d + 1));
+                }
+                Expr::Call { args, .. } => stack.extend(args.iter().map(|a| (a, d + 1))),
+            }
+        }
+        (nodes, depth)
+    }
+
+    /// A copy, counting every node against `budget` and giving up as soon as it runs out
+    /// (so that nothing larger than the budget is ever allocated).
+    pub fn clone_within(&self, budget: &mut usize) -> Result<Expr, TooLarge> {
+        self.substitute_within(&|_| None, budget)
+    }
+
+    /// [`Expr::substitute`] with a node budget: every node of the result, including those of
+    /// substituted copies, is counted against `budget`; gives up as soon as it runs out.
+    pub fn substitute_within<'m>(
+        &self,
+        map: &dyn Fn(&str) -> Option<&'m Expr>,
+        budget: &mut usize,
+    ) -> Result<Expr, TooLarge> {
+        *budget = budget.checked_sub(1).ok_or(TooLarge)?;
+        let s = |e: &Expr, budget: &mut usize| e.substitute_within(map, budget).map(Box::new);
+        Ok(match self {
+            Expr::Num(_) => self.clone(),
+            Expr::Sym { name, .. } => match map(name) {
+                Some(r) => {
+                    *budget += 1;
+                    r.clone_within(budget)?
+                }
+                None => self.clone(),
+            },
+            Expr::Neg(a) => Expr::Neg(s(a, budget)?),
+            Expr::Add(a, b) => Expr::Add(s(a, budget)?, s(b, budget)?),
+            Expr::Sub(a, b) => Expr::Sub(s(a, budget)?, s(b, budget)?),
+            Expr::Mul(a, b) => Expr::Mul(s(a, budget)?, s(b, budget)?),
+            Expr::Div(a, b) => Expr::Div(s(a, budget)?, s(b, budget)?),
+            Expr::Pow(a, b) => Expr::Pow(s(a, budget)?, s(b, budget)?),
+            Expr::Call { name, args, span } => Expr::Call {
+                name: name.clone(),
+                args: args
+                    .iter()
+                    .map(|a| a.substitute_within(map, budget))
+                    .collect::<Result<_, _>>()?,
+                span: *span,
+            },
+        })
     }
 
     /// Visits every symbol (name, span) in the expression.
@@ -534,31 +651,38 @@ impl Expr {
             Expr::Sub(a, b) => a.eval(value)? - b.eval(value)?,
             Expr::Mul(a, b) => a.eval(value)? * b.eval(value)?,
             Expr::Div(a, b) => a.eval(value)? / b.eval(value)?,
-            Expr::Pow(a, b) => {
-                let (x, e) = (a.eval(value)?, b.eval(value)?);
-                if e.fract() == 0.0 && e.abs() < 1e9 {
-                    x.powi(e as i32)
-                } else {
-                    x.powf(e)
-                }
-            }
+            Expr::Pow(a, b) => pow_f64(a.eval(value)?, b.eval(value)?),
             Expr::Call { name, args, .. } => {
                 let v: Vec<f64> = args
                     .iter()
                     .map(|a| a.eval(value))
                     .collect::<Result<_, _>>()?;
-                match (name.as_str(), v.as_slice()) {
-                    ("sin", [x]) => x.sin(),
-                    ("cos", [x]) => x.cos(),
-                    ("tan", [x]) => x.tan(),
-                    ("exp", [x]) => x.exp(),
-                    ("log", [x]) => x.ln(),
-                    ("sqrt", [x]) => x.sqrt(),
-                    _ => return Err(format!("cannot evaluate `{name}` numerically")),
-                }
+                call_f64(name, &v).ok_or_else(|| format!("cannot evaluate `{name}` numerically"))?
             }
         })
     }
+}
+
+/// `x^e` as [`Expr::eval`] computes it (integer exponents exactly by repeated products).
+pub fn pow_f64(x: f64, e: f64) -> f64 {
+    if e.fract() == 0.0 && e.abs() < 1e9 {
+        x.powi(e as i32)
+    } else {
+        x.powf(e)
+    }
+}
+
+/// A built-in function applied to its arguments; `None` for any other function or arity.
+pub fn call_f64(name: &str, args: &[f64]) -> Option<f64> {
+    Some(match (name, args) {
+        ("sin", [x]) => x.sin(),
+        ("cos", [x]) => x.cos(),
+        ("tan", [x]) => x.tan(),
+        ("exp", [x]) => x.exp(),
+        ("log", [x]) => x.ln(),
+        ("sqrt", [x]) => x.sqrt(),
+        _ => return None,
+    })
 }
 
 /// Precedence levels for printing.

@@ -6,14 +6,26 @@
 //! mention only constants (parameters, role-bound per-leg parameters, derived parameters),
 //! coordinates and velocities (`<coordinate>_dot`). No symbolic algebra happens here.
 
+use std::cell::Cell;
 use std::collections::{HashMap, HashSet};
+use std::io::Read;
 use std::path::{Path, PathBuf};
 
 use toml::Spanned;
 
-use crate::error::{LineIndex, Location, SpecError};
-use crate::expr::{self, Cmp, Expr, Span};
+use crate::error::{LineIndex, Location, SpecError, locate_bytes};
+use crate::expr::{self, Cmp, Expr, MAX_DEPTH, Span};
 use crate::spec::{self, Spec, Str};
+
+/// Largest spec file accepted, in bytes (`load` reads no more than this, plus one byte).
+pub const MAX_FILE_BYTES: usize = 1 << 20;
+
+/// Most nodes one resolved expression may have, after definitions, functions, feet and
+/// frames are substituted (each use of a definition inlines a copy).
+pub const MAX_NODES: usize = 20_000;
+
+/// Most nodes all resolved expressions of a spec may have together.
+pub const MAX_TOTAL_NODES: usize = 500_000;
 
 /// Built-in functions of the expression language (all of one argument).
 pub const BUILTIN_FUNCTIONS: &[&str] = &["sin", "cos", "tan", "exp", "log", "sqrt"];
@@ -39,6 +51,39 @@ const RESERVED: &[&str] = &[
     "Ok",
     "Err",
 ];
+/// Type names the generated module already uses (its own items, `gaitlab_runtime::model::*`
+/// and the prelude names it relies on): the model type (the CamelCase of the model name) must
+/// not be one of them.
+const RESERVED_MODEL_TYPES: &[&str] = &[
+    "Self",
+    "Bound",
+    "Scalar",
+    "NQ",
+    "NP",
+    "INFO",
+    "Some",
+    "None",
+    "Model",
+    "ModelInfo",
+    "ParamInfo",
+    "DerivedInfo",
+    "CoordInfo",
+    "LegAssignment",
+    "LegsInfo",
+    "GuardAction",
+    "GuardInfo",
+    "ModeInfo",
+    "ImpactLaw",
+    "ResetInfo",
+    "ConstraintInfo",
+    "PointInfo",
+    "ScalarInfo",
+    "CheckInfo",
+    "GaitInfo",
+    "Crossing",
+];
+/// Names of items in the module that holds every generated model module (`gaitlab::models`).
+const RESERVED_MODEL_NAMES: &[&str] = &["Model", "ModelVisitor", "gaitlab_runtime"];
 /// Names the generated functions use for their own locals (coordinates become locals there).
 const RESERVED_LOCALS: &[&str] = &["q", "qd", "b", "out", "m_out", "h_out", "S"];
 /// Names of the arguments of the generated parameter binding (parameters become locals there).
@@ -280,17 +325,54 @@ pub fn fnv1a(text: &str) -> u64 {
     h
 }
 
-/// Loads and resolves a spec file.
+/// Loads and resolves a spec file. Reads at most [`MAX_FILE_BYTES`] (plus one, to see that a
+/// file is too large), so that an endless file such as `/dev/zero` is refused at once.
 pub fn load(path: &Path) -> Result<Model, crate::CodegenError> {
-    let text = std::fs::read_to_string(path).map_err(|source| crate::CodegenError::Io {
+    let io = |source| crate::CodegenError::Io {
         path: path.to_path_buf(),
         source,
+    };
+    let file = std::fs::File::open(path).map_err(io)?;
+    let mut bytes = Vec::new();
+    file.take(MAX_FILE_BYTES as u64 + 1)
+        .read_to_end(&mut bytes)
+        .map_err(io)?;
+    if bytes.len() > MAX_FILE_BYTES {
+        return Err(too_large_file(path, locate_bytes(&bytes, MAX_FILE_BYTES)).into());
+    }
+    let text = String::from_utf8(bytes).map_err(|e| {
+        let at = e.utf8_error().valid_up_to();
+        let bad = e.as_bytes()[at];
+        SpecError {
+            file: path.to_path_buf(),
+            location: locate_bytes(e.as_bytes(), at),
+            key: String::new(),
+            message: format!("the spec is not valid UTF-8 text (byte {bad:#04x})"),
+        }
     })?;
     Ok(resolve_text(path, &text)?)
 }
 
+fn too_large_file(path: &Path, location: Location) -> SpecError {
+    SpecError {
+        file: path.to_path_buf(),
+        location,
+        key: String::new(),
+        message: format!(
+            "the spec is larger than {MAX_FILE_BYTES} bytes ({} MiB), the largest accepted; the error points at the first byte past the limit",
+            MAX_FILE_BYTES >> 20
+        ),
+    }
+}
+
 /// Parses and resolves spec text (`path` is used for messages and the model name check).
 pub fn resolve_text(path: &Path, text: &str) -> Result<Model, SpecError> {
+    if text.len() > MAX_FILE_BYTES {
+        return Err(too_large_file(
+            path,
+            locate_bytes(text.as_bytes(), MAX_FILE_BYTES),
+        ));
+    }
     let lines = LineIndex::new(text);
     let spec: Spec = toml::from_str(text).map_err(|e| {
         let msg = e.message().to_string();
@@ -317,6 +399,10 @@ pub fn resolve_text(path: &Path, text: &str) -> Result<Model, SpecError> {
         feet: HashMap::new(),
         frames: HashMap::new(),
         symbols: HashMap::new(),
+        total_nodes: Cell::new(0),
+        defaults: Vec::new(),
+        state: None,
+        legs_names: None,
     };
     r.run(&spec)
 }
@@ -433,6 +519,15 @@ struct Resolver<'a> {
     feet: HashMap<String, Foot>,
     frames: HashMap<String, Frame>,
     symbols: HashMap<String, SymKind>,
+    /// Nodes of every resolved expression so far (bounded by [`MAX_TOTAL_NODES`]).
+    total_nodes: Cell<usize>,
+    /// Every constant at the default parameters, per leg assignment (set once the derived
+    /// parameters are resolved; empty before).
+    defaults: Vec<HashMap<String, f64>>,
+    /// Coordinates and velocities of the `[gait] guess` (locked ones 0), with a gait.
+    state: Option<HashMap<String, f64>>,
+    /// The leg names, for messages about the second leg assignment.
+    legs_names: Option<[String; 2]>,
 }
 
 /// What a context admits.
@@ -562,6 +657,9 @@ impl<'a> Resolver<'a> {
                 format!("`{name}` is reserved by the generated code and cannot name a parameter"),
             ));
         }
+        if is_hoisted_field(name) {
+            return Err(self.err(s, key, hoisted_field_message(name)));
+        }
         Ok(())
     }
 
@@ -594,65 +692,291 @@ impl<'a> Resolver<'a> {
         Ok(())
     }
 
-    /// Parses and resolves the expression in `s`.
-    fn expr(&self, s: &Str, key: &str, allow: Allow) -> Result<Expr, SpecError> {
-        let base = self.content_start(s);
-        let e = expr::parse(s.get_ref())
-            .map_err(|pe| self.err_at(base + pe.offset, key, pe.message))?;
-        self.resolve(&e, base, key, allow, &HashMap::new())
+    /// Offset in the spec text of byte `off` of the *value* of the TOML string whose source
+    /// starts at `start` (the opening quote): escapes (`\u00e9`, `\\`, `\"`, line-ending
+    /// backslashes) make the value and the source differ in length.
+    fn value_pos(&self, start: usize, off: usize) -> usize {
+        let text = self.text;
+        let Some(rest) = text.get(start..) else {
+            return start + off;
+        };
+        let (content, basic) = if rest.starts_with("\"\"\"") || rest.starts_with("'''") {
+            let after = &rest[3..];
+            let skip = if after.starts_with("\r\n") {
+                5
+            } else if after.starts_with('\n') {
+                4
+            } else {
+                3
+            };
+            (start + skip, rest.starts_with('"'))
+        } else if rest.starts_with('"') {
+            (start + 1, true)
+        } else if rest.starts_with('\'') {
+            (start + 1, false)
+        } else {
+            return start + off;
+        };
+        let bytes = text.as_bytes();
+        let (mut raw, mut value) = (content, 0usize);
+        while value < off && raw < text.len() {
+            let (raw_len, value_len) = if basic && bytes[raw] == b'\\' {
+                match bytes.get(raw + 1) {
+                    Some(b'u') => (6, hex_char_len(text.get(raw + 2..raw + 6))),
+                    Some(b'U') => (10, hex_char_len(text.get(raw + 2..raw + 10))),
+                    Some(b'x') => (4, hex_char_len(text.get(raw + 2..raw + 4))),
+                    Some(b' ' | b'\t' | b'\r' | b'\n') => {
+                        // Line-ending backslash: it and all whitespace after it vanish.
+                        let n = bytes[raw + 1..]
+                            .iter()
+                            .take_while(|b| b.is_ascii_whitespace())
+                            .count();
+                        (1 + n, 0)
+                    }
+                    _ => (2, 1),
+                }
+            } else {
+                let len = text[raw..].chars().next().map_or(1, char::len_utf8);
+                (len, len)
+            };
+            if value + value_len > off {
+                break; // `off` is inside this escape: point at its backslash
+            }
+            raw += raw_len;
+            value += value_len;
+        }
+        raw.min(text.len())
     }
 
-    fn comparison(&self, s: &Str, key: &str, allow: Allow) -> Result<(Expr, String), SpecError> {
-        let base = self.content_start(s);
-        let (l, cmp, r) = expr::parse_comparison(s.get_ref())
-            .map_err(|pe| self.err_at(base + pe.offset, key, pe.message))?;
-        let l = self.resolve(&l, base, key, allow, &HashMap::new())?;
-        let r = self.resolve(&r, base, key, allow, &HashMap::new())?;
+    /// Parses the expression in `s`, refusing strings longer than [`expr::MAX_EXPR_LEN`].
+    fn parse_expr(&self, s: &Str, key: &str) -> Result<Expr, SpecError> {
+        expr::parse(s.get_ref())
+            .map_err(|pe| self.err_at(self.value_pos(s.span().start, pe.offset), key, pe.message))
+    }
+
+    /// Parses and resolves the expression in `s`, with every check of [`Resolver::finish`].
+    fn expr(&self, s: &Str, key: &str, allow: Allow) -> Result<Expr, SpecError> {
+        let e = self.expr_unchecked(s, key, allow)?;
+        self.finish(e, s, key, &[])
+    }
+
+    /// Parses and resolves the expression in `s`, bounding its size but not evaluating it
+    /// (for keys with checks of their own, such as masses).
+    fn expr_unchecked(&self, s: &Str, key: &str, allow: Allow) -> Result<Expr, SpecError> {
+        let e = self.parse_expr(s, key)?;
+        let mut budget = MAX_NODES;
+        let e = self.resolve(&e, s, key, allow, &HashMap::new(), &mut budget)?;
+        self.bounded(&e, self.content_start(s), key)?;
+        Ok(e)
+    }
+
+    /// Parses and resolves a comparison; returns the condition (positive when it holds), the
+    /// text, and the operator.
+    fn comparison(
+        &self,
+        s: &Str,
+        key: &str,
+        allow: Allow,
+    ) -> Result<(Expr, String, Cmp), SpecError> {
+        let (l, cmp, r) = expr::parse_comparison(s.get_ref()).map_err(|pe| {
+            self.err_at(self.value_pos(s.span().start, pe.offset), key, pe.message)
+        })?;
+        let mut budget = MAX_NODES;
+        let l = self.resolve(&l, s, key, allow, &HashMap::new(), &mut budget)?;
+        let r = self.resolve(&r, s, key, allow, &HashMap::new(), &mut budget)?;
         // Positive when the comparison holds.
         let v = match cmp {
             Cmp::Lt | Cmp::Le => Expr::sub(r, l),
             Cmp::Gt | Cmp::Ge => Expr::sub(l, r),
         };
-        Ok((v, s.get_ref().clone()))
+        let v = self.finish(v, s, key, &[])?;
+        Ok((v, s.get_ref().clone(), cmp))
+    }
+
+    /// The error for an expression that grew past [`MAX_NODES`] at byte `at`.
+    fn too_large(&self, at: usize, key: &str, what: &str) -> SpecError {
+        self.err_at(
+            at,
+            key,
+            format!(
+                "the expression grows to more than {MAX_NODES} nodes{what} (definitions, functions, feet and frames are inlined: every use copies them); simplify it"
+            ),
+        )
+    }
+
+    /// Refuses a resolved expression of more than [`MAX_NODES`] nodes or [`MAX_DEPTH`] levels
+    /// (reported at byte `at`); returns its node count.
+    fn bounded(&self, e: &Expr, at: usize, key: &str) -> Result<usize, SpecError> {
+        let (nodes, depth) = e.size_and_depth();
+        if nodes > MAX_NODES {
+            return Err(self.too_large(at, key, ""));
+        }
+        if depth > MAX_DEPTH {
+            return Err(self.err_at(
+                at,
+                key,
+                format!(
+                    "the expression is {depth} levels deep once definitions, functions, feet and frames are substituted; at most {MAX_DEPTH} are accepted (a sum or product of n terms is n levels deep)"
+                ),
+            ));
+        }
+        Ok(nodes)
+    }
+
+    /// Final checks of a resolved expression of key `key` (source `s`): size and depth, the
+    /// spec's total size, every constant subexpression finite at the default parameters (both
+    /// leg assignments), and with a gait its value finite at the guess (`extra` gives values
+    /// of local symbols, e.g. `t = 0` for feet).
+    fn finish(
+        &self,
+        e: Expr,
+        s: &Str,
+        key: &str,
+        extra: &[(&str, f64)],
+    ) -> Result<Expr, SpecError> {
+        let at = self.content_start(s);
+        self.finish_at(e, at, key, extra)
+    }
+
+    fn finish_at(
+        &self,
+        e: Expr,
+        at: usize,
+        key: &str,
+        extra: &[(&str, f64)],
+    ) -> Result<Expr, SpecError> {
+        let nodes = self.bounded(&e, at, key)?;
+        self.count(nodes, at, key)?;
+        self.check_finite(&e, at, key, extra)?;
+        Ok(e)
+    }
+
+    /// Counts `nodes` against [`MAX_TOTAL_NODES`].
+    fn count(&self, nodes: usize, at: usize, key: &str) -> Result<(), SpecError> {
+        let total = self.total_nodes.get() + nodes;
+        if total > MAX_TOTAL_NODES {
+            return Err(self.err_at(
+                at,
+                key,
+                format!(
+                    "the spec's resolved expressions grow past {MAX_TOTAL_NODES} nodes in total here (definitions, functions, feet and frames are inlined: every use copies them)"
+                ),
+            ));
+        }
+        self.total_nodes.set(total);
+        Ok(())
+    }
+
+    /// Every constant subexpression of `e` must be finite at the default parameters; with a
+    /// gait, `e` itself must be finite at the guess.
+    fn check_finite(
+        &self,
+        e: &Expr,
+        at: usize,
+        key: &str,
+        extra: &[(&str, f64)],
+    ) -> Result<(), SpecError> {
+        for (assignment, values) in self.defaults.iter().enumerate() {
+            if let Err((sub, v)) = const_value(e, values) {
+                return Err(self.err_at(
+                    at,
+                    key,
+                    format!(
+                        "`{}` is {v} at the default parameters{}; every part of an expression that depends only on parameters must be finite",
+                        shorten(&sub.to_string()),
+                        self.assignment_note(assignment)
+                    ),
+                ));
+            }
+        }
+        if let (Some(state), Some(values)) = (&self.state, self.defaults.first()) {
+            let v = e.eval(&|n| {
+                values
+                    .get(n)
+                    .or_else(|| state.get(n))
+                    .copied()
+                    .or_else(|| extra.iter().find(|(x, _)| *x == n).map(|(_, v)| *v))
+            });
+            // `Err`: a symbol without a value (a function argument): nothing to evaluate.
+            if let Ok(v) = v {
+                if !v.is_finite() {
+                    return Err(self.err_at(
+                        at,
+                        key,
+                        format!(
+                            "the expression is {v} at the default parameters and the `[gait] guess` state; it must be finite there"
+                        ),
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// " with leg `B` in the first role" for the second leg assignment.
+    fn assignment_note(&self, assignment: usize) -> String {
+        match (&self.legs_names, assignment) {
+            (Some(names), 1) => format!(" with leg `{}` in the first role", names[1]),
+            _ => String::new(),
+        }
     }
 
     fn resolve(
         &self,
         e: &Expr,
-        base: usize,
+        src: &Str,
         key: &str,
         allow: Allow,
         locals: &HashMap<String, Expr>,
+        budget: &mut usize,
     ) -> Result<Expr, SpecError> {
-        let rec = |x: &Expr| self.resolve(x, base, key, allow, locals).map(Box::new);
+        let start = src.span().start;
+        let pos = |off: usize| self.value_pos(start, off);
+        let whole = self.content_start(src);
+        let node = |budget: &mut usize| -> Result<(), SpecError> {
+            *budget = budget
+                .checked_sub(1)
+                .ok_or_else(|| self.too_large(whole, key, ""))?;
+            Ok(())
+        };
+        let rec = |x: &Expr, budget: &mut usize| {
+            self.resolve(x, src, key, allow, locals, budget)
+                .map(Box::new)
+        };
         Ok(match e {
-            Expr::Num(_) => e.clone(),
+            Expr::Num(_) => {
+                node(budget)?;
+                e.clone()
+            }
             Expr::Sym { name, span } => {
+                let too_large =
+                    |_| self.too_large(pos(span.0), key, &format!(" when `{name}` is substituted"));
                 if let Some(v) = locals.get(name) {
-                    return Ok(v.clone());
+                    return v.clone_within(budget).map_err(too_large);
                 }
                 if name == "pi" {
+                    node(budget)?;
                     return Ok(Expr::sym("pi"));
                 }
                 if let Some(d) = self.defs.get(name) {
-                    return self
-                        .check_allowed(d, base + span.0, key, allow, name)
-                        .map(|_| d.clone());
+                    self.check_allowed(d, pos(span.0), key, allow, name)?;
+                    return d.clone_within(budget).map_err(too_large);
                 }
+                node(budget)?;
                 match self.symbols.get(name) {
                     Some(SymKind::Const) => Expr::sym(name),
                     Some(SymKind::Coord(_)) if allow.coords => Expr::sym(name),
                     Some(SymKind::Vel(_)) if allow.vels => Expr::sym(name),
                     Some(SymKind::Coord(_)) => {
                         return Err(self.err_at(
-                            base + span.0,
+                            pos(span.0),
                             key,
                             format!("coordinate `{name}` is not allowed here (only parameters)"),
                         ));
                     }
                     Some(SymKind::Vel(_)) => {
                         return Err(self.err_at(
-                            base + span.0,
+                            pos(span.0),
                             key,
                             format!("velocity `{name}` is not allowed here (only positions)"),
                         ));
@@ -671,21 +995,40 @@ impl<'a> Resolver<'a> {
                                 .unwrap_or_default();
                             format!("unknown symbol `{name}`{hint}")
                         };
-                        return Err(self.err_at(base + span.0, key, what));
+                        return Err(self.err_at(pos(span.0), key, what));
                     }
                 }
             }
-            Expr::Neg(a) => Expr::Neg(rec(a)?),
-            Expr::Add(a, b) => Expr::Add(rec(a)?, rec(b)?),
-            Expr::Sub(a, b) => Expr::Sub(rec(a)?, rec(b)?),
-            Expr::Mul(a, b) => Expr::Mul(rec(a)?, rec(b)?),
-            Expr::Div(a, b) => Expr::Div(rec(a)?, rec(b)?),
-            Expr::Pow(a, b) => Expr::Pow(rec(a)?, rec(b)?),
+            Expr::Neg(a) => {
+                node(budget)?;
+                Expr::Neg(rec(a, budget)?)
+            }
+            Expr::Add(a, b) => {
+                node(budget)?;
+                Expr::Add(rec(a, budget)?, rec(b, budget)?)
+            }
+            Expr::Sub(a, b) => {
+                node(budget)?;
+                Expr::Sub(rec(a, budget)?, rec(b, budget)?)
+            }
+            Expr::Mul(a, b) => {
+                node(budget)?;
+                Expr::Mul(rec(a, budget)?, rec(b, budget)?)
+            }
+            Expr::Div(a, b) => {
+                node(budget)?;
+                Expr::Div(rec(a, budget)?, rec(b, budget)?)
+            }
+            Expr::Pow(a, b) => {
+                node(budget)?;
+                Expr::Pow(rec(a, budget)?, rec(b, budget)?)
+            }
             Expr::Call { name, args, span } => {
-                let at = base + span.0;
+                let at = pos(span.0);
+                let before = *budget;
                 let args: Vec<Expr> = args
                     .iter()
-                    .map(|a| self.resolve(a, base, key, allow, locals))
+                    .map(|a| self.resolve(a, src, key, allow, locals, budget))
                     .collect::<Result<_, _>>()?;
                 let arity = |n: usize| -> Result<(), SpecError> {
                     if args.len() != n {
@@ -702,14 +1045,40 @@ impl<'a> Resolver<'a> {
                         Ok(())
                     }
                 };
+                // The arguments are counted again as they are copied into the body.
+                fn inline_with<'m>(
+                    body: &Expr,
+                    map: &dyn Fn(&str) -> Option<&'m Expr>,
+                    budget: &mut usize,
+                ) -> Result<Expr, expr::TooLarge> {
+                    body.substitute_within(map, budget)
+                }
+                let inline = |e: Result<Expr, expr::TooLarge>| -> Result<Expr, SpecError> {
+                    let e = e.map_err(|_| {
+                        self.too_large(at, key, &format!(" when `{name}` is inlined"))
+                    })?;
+                    let (_, depth) = e.size_and_depth();
+                    if depth > MAX_DEPTH {
+                        return Err(self.err_at(
+                            at,
+                            key,
+                            format!(
+                                "inlining `{name}` here makes the expression {depth} levels deep; at most {MAX_DEPTH} are accepted"
+                            ),
+                        ));
+                    }
+                    Ok(e)
+                };
                 if BUILTIN_FUNCTIONS.contains(&name.as_str()) {
                     arity(1)?;
+                    node(budget)?;
                     Expr::call(name, args)
                 } else if let Some(f) = self.functions.get(name) {
                     arity(f.args.len())?;
                     let map: HashMap<&str, &Expr> =
                         f.args.iter().map(|s| s.as_str()).zip(args.iter()).collect();
-                    let body = f.body.substitute(&|s| map.get(s).map(|e| (*e).clone()));
+                    *budget = before;
+                    let body = inline(inline_with(&f.body, &|s| map.get(s).copied(), budget))?;
                     self.check_allowed(&body, at, key, allow, name)?;
                     body
                 } else if let Some((foot, part)) = self.foot_function(name) {
@@ -720,8 +1089,9 @@ impl<'a> Resolver<'a> {
                         'y' => &f.y,
                         _ => &f.arc,
                     };
-                    let t = args[0].clone();
-                    body.substitute(&|s| (s == "t").then(|| t.clone()))
+                    let t = &args[0];
+                    *budget = before;
+                    inline(inline_with(body, &|s| (s == "t").then_some(t), budget))?
                 } else {
                     let hint = self
                         .suggest_function(name)
@@ -833,8 +1203,15 @@ impl<'a> Resolver<'a> {
         ))
     }
 
-    /// Position in the slope frame of point `p` given in frame `f`.
-    fn frame_point(&self, f: &str, p: (Expr, Expr)) -> (Expr, Expr) {
+    /// Position in the slope frame of point `p` given in frame `f`; errors (too large a
+    /// result) are reported at byte `at` with key `key`.
+    fn frame_point(
+        &self,
+        f: &str,
+        p: (Expr, Expr),
+        at: usize,
+        key: &str,
+    ) -> Result<(Expr, Expr), SpecError> {
         let fr = &self.frames[f];
         let phi = self.frame_angle(f);
         let (c, s) = (
@@ -854,11 +1231,9 @@ impl<'a> Resolver<'a> {
                 ),
             )
         };
-        match &fr.kind {
+        let (x, y) = match &fr.kind {
             FrameKind::Rolling { origin } => {
-                let foot = &self.feet[fr.foot.as_ref().expect("rolling frames have feet")];
-                let at = |e: &Expr| e.substitute(&|s| (s == "t").then(|| phi.clone()));
-                let (cx, cy, arc) = (at(&foot.x), at(&foot.y), at(&foot.arc));
+                let (cx, cy, arc) = self.foot_at(f, &phi, at, key)?;
                 let (rx, ry) = rot(Expr::sub(p.0, cx), Expr::sub(p.1, cy));
                 (
                     Expr::add(Expr::add(origin.0.clone(), arc), rx),
@@ -870,14 +1245,38 @@ impl<'a> Resolver<'a> {
                 pivot,
                 child_pivot,
             } => {
-                let (px, py) = self.frame_point(parent, pivot.clone());
+                let (px, py) = self.frame_point(parent, pivot.clone(), at, key)?;
                 let (rx, ry) = rot(
                     Expr::sub(p.0, child_pivot.0.clone()),
                     Expr::sub(p.1, child_pivot.1.clone()),
                 );
                 (Expr::add(px, rx), Expr::add(py, ry))
             }
-        }
+        };
+        self.bounded(&x, at, key)?;
+        self.bounded(&y, at, key)?;
+        Ok((x, y))
+    }
+
+    /// The foot of frame `f` at contact angle `phi`: contact point (x, y) in the frame and arc
+    /// length, bounded in size.
+    fn foot_at(
+        &self,
+        f: &str,
+        phi: &Expr,
+        at: usize,
+        key: &str,
+    ) -> Result<(Expr, Expr, Expr), SpecError> {
+        let fr = &self.frames[f];
+        let foot = &self.feet[fr.foot.as_ref().expect("rolling frames have feet")];
+        let sub = |e: &Expr| {
+            let mut budget = MAX_NODES;
+            e.substitute_within(&|s| (s == "t").then_some(phi), &mut budget)
+                .map_err(|_| {
+                    self.too_large(at, key, &format!(" when the foot of frame `{f}` is placed"))
+                })
+        };
+        Ok((sub(&foot.x)?, sub(&foot.y)?, sub(&foot.arc)?))
     }
 
     /// Absolute angle of frame `f` from the slope normal.
@@ -892,12 +1291,18 @@ impl<'a> Resolver<'a> {
     }
 
     /// Contact point of the foot of frame `f` (thesis 3.25–3.26).
-    fn contact_point(&self, f: &str) -> Option<(Expr, Expr)> {
-        let fr = &self.frames[f];
-        let foot = &self.feet[fr.foot.as_ref()?];
+    fn contact_point(
+        &self,
+        f: &str,
+        at: usize,
+        key: &str,
+    ) -> Result<Option<(Expr, Expr)>, SpecError> {
+        if self.frames[f].foot.is_none() {
+            return Ok(None);
+        }
         let phi = self.frame_angle(f);
-        let at = |e: &Expr| e.substitute(&|s| (s == "t").then(|| phi.clone()));
-        Some(self.frame_point(f, (at(&foot.x), at(&foot.y))))
+        let (x, y, _) = self.foot_at(f, &phi, at, key)?;
+        self.frame_point(f, (x, y), at, key).map(Some)
     }
 
     fn frame_ref(&self, s: &Str, key: &str) -> Result<String, SpecError> {
@@ -956,6 +1361,27 @@ impl<'a> Resolver<'a> {
                     .unwrap_or_default()
             })
             .collect();
+        if RESERVED_MODEL_TYPES.contains(&self.model_type.as_str()) {
+            return Err(self.err(
+                &m.name,
+                "model.name",
+                format!(
+                    "model name `{}` would name the generated model type `{}`, which the generated code already uses; choose another name",
+                    m.name.get_ref(),
+                    self.model_type
+                ),
+            ));
+        }
+        if RESERVED_MODEL_NAMES.contains(&m.name.get_ref().as_str()) {
+            return Err(self.err(
+                &m.name,
+                "model.name",
+                format!(
+                    "model name `{}` is reserved: the generated module would clash with an item of the module that holds the models",
+                    m.name.get_ref()
+                ),
+            ));
+        }
         let stem = self.file.file_stem().and_then(|s| s.to_str()).unwrap_or("");
         if !stem.is_empty() && stem != m.name.get_ref() {
             return Err(self.err(
@@ -1060,6 +1486,9 @@ impl<'a> Resolver<'a> {
                 }
                 for (role, suffix) in l.roles.iter().enumerate() {
                     let rname = format!("{base}_{suffix}");
+                    if is_hoisted_field(&rname) {
+                        return Err(self.err(at, "legs.per_leg", hoisted_field_message(&rname)));
+                    }
                     self.declare_generated(
                         &rname,
                         at,
@@ -1076,6 +1505,7 @@ impl<'a> Resolver<'a> {
             }
         }
         let legs = legs.map(|(l, _)| l);
+        self.legs_names = legs.as_ref().map(|l| l.names.clone());
 
         // Coordinates.
         let mut coords = Vec::new();
@@ -1097,6 +1527,30 @@ impl<'a> Resolver<'a> {
         }
         if coords.is_empty() {
             return Err(self.err(&m.name, "coordinates", "the spec declares no [coordinates]; a walker needs at least one generalized coordinate"));
+        }
+
+        // The `[gait] guess` state (locked coordinates 0), at which every expression is
+        // evaluated once resolved; unknown names in the guess are reported with the gait.
+        if let Some(g) = &spec.gait {
+            let mut state = HashMap::new();
+            for c in &coords {
+                state.insert(c.name.clone(), 0.0);
+                state.insert(format!("{}_dot", c.name), 0.0);
+            }
+            for (k, v) in g.get_ref().guess.get_ref() {
+                let x = *v.get_ref();
+                if !x.is_finite() {
+                    return Err(self.err(
+                        v,
+                        &format!("gait.guess.{}", k.get_ref()),
+                        format!("the guess of `{}` is {x}; it must be finite", k.get_ref()),
+                    ));
+                }
+                if let Some(slot) = state.get_mut(k.get_ref()) {
+                    *slot = x;
+                }
+            }
+            self.state = Some(state);
         }
 
         // Derived parameters, in declaration order (each may use earlier ones).
@@ -1123,6 +1577,28 @@ impl<'a> Resolver<'a> {
                     .unwrap_or_default(),
             });
             self.symbols.insert(name.get_ref().clone(), SymKind::Const);
+        }
+
+        // Every constant at the default parameters, for both leg assignments: from here on,
+        // every resolved expression is evaluated (`finish`).
+        for assignment in 0..(if legs.is_some() { 2 } else { 1 }) {
+            let values =
+                default_constants(&params, &role_params, &derived, legs.as_ref(), assignment)
+                    .map_err(|(n, msg)| {
+                        let d = spec
+                            .derived
+                            .iter()
+                            .find(|(k, _)| k.get_ref() == &n)
+                            .map(|(_, v)| v.get_ref().expr.span().start)
+                            .unwrap_or(0);
+                        self.err_at(d, &format!("derived.{n}"), msg)
+                    })?;
+            self.defaults.push(values);
+        }
+        for (d, (name, decl)) in derived.iter().zip(&spec.derived) {
+            let s = &decl.get_ref().expr;
+            let key = format!("derived.{}.expr", name.get_ref());
+            self.check_finite(&d.expr, self.content_start(s), &key, &[])?;
         }
 
         // Feet (before functions and definitions so both may use them).
@@ -1169,35 +1645,60 @@ impl<'a> Resolver<'a> {
                         .radius
                         .as_ref()
                         .ok_or_else(|| self.err(decl, &key, "a circular foot needs `radius`"))?;
-                    let r = self.expr(r, &format!("{key}.radius"), CONSTS)?;
+                    let rkey = format!("{key}.radius");
+                    let rs = r;
+                    let r = self.expr(rs, &rkey, CONSTS)?;
+                    if let Some(values) = self.defaults.first() {
+                        for (assignment, values) in std::iter::once(values)
+                            .chain(self.defaults.get(1))
+                            .enumerate()
+                        {
+                            match r.eval(&|s| values.get(s).copied()) {
+                                Ok(v) if v >= 0.0 => {}
+                                Ok(v) => {
+                                    return Err(self.err(
+                                        rs,
+                                        &rkey,
+                                        format!(
+                                            "the radius of foot `{}` is {v} at the default parameters{}; a radius cannot be negative",
+                                            name.get_ref(),
+                                            self.assignment_note(assignment)
+                                        ),
+                                    ));
+                                }
+                                Err(e) => return Err(self.err(rs, &rkey, e)),
+                            }
+                        }
+                    }
                     let t = Expr::sym("t");
                     // Thesis 3.2–3.4.
-                    Foot {
+                    let foot = Foot {
                         x: Expr::mul(r.clone(), Expr::call("sin", vec![t.clone()])),
                         y: Expr::sub(
                             r.clone(),
                             Expr::mul(r.clone(), Expr::call("cos", vec![t.clone()])),
                         ),
                         arc: Expr::mul(r, t),
+                    };
+                    let at = self.content_start(rs);
+                    let t0 = [("t", 0.0)];
+                    Foot {
+                        x: self.finish_at(foot.x, at, &rkey, &t0)?,
+                        y: self.finish_at(foot.y, at, &rkey, &t0)?,
+                        arc: self.finish_at(foot.arc, at, &rkey, &t0)?,
                     }
                 }
                 "curve" => {
                     let mut parts = Vec::new();
                     for (field, v) in [("x", &d.x), ("y", &d.y), ("arc", &d.arc)] {
                         let s = v.as_ref().ok_or_else(|| self.err(decl, &key, format!("a `curve` foot needs `{field}` (an expression of the contact angle `t`)")))?;
-                        let base = self.content_start(s);
-                        let e = expr::parse(s.get_ref()).map_err(|pe| {
-                            self.err_at(base + pe.offset, &format!("{key}.{field}"), pe.message)
-                        })?;
+                        let fkey = format!("{key}.{field}");
+                        let e = self.parse_expr(s, &fkey)?;
                         let mut locals = HashMap::new();
                         locals.insert("t".to_string(), Expr::sym("t"));
-                        parts.push(self.resolve(
-                            &e,
-                            base,
-                            &format!("{key}.{field}"),
-                            CONSTS,
-                            &locals,
-                        )?);
+                        let mut budget = MAX_NODES;
+                        let e = self.resolve(&e, s, &fkey, CONSTS, &locals, &mut budget)?;
+                        parts.push(self.finish(e, s, &fkey, &[("t", 0.0)])?);
                     }
                     let arc = parts.pop().unwrap();
                     let y = parts.pop().unwrap();
@@ -1251,10 +1752,11 @@ impl<'a> Resolver<'a> {
                 locals.insert(a.get_ref().clone(), Expr::sym(a.get_ref()));
                 args.push(a.get_ref().clone());
             }
-            let base = self.content_start(&d.expr);
-            let e = expr::parse(d.expr.get_ref())
-                .map_err(|pe| self.err_at(base + pe.offset, &format!("{key}.expr"), pe.message))?;
-            let body = self.resolve(&e, base, &format!("{key}.expr"), STATE, &locals)?;
+            let ekey = format!("{key}.expr");
+            let e = self.parse_expr(&d.expr, &ekey)?;
+            let mut budget = MAX_NODES;
+            let body = self.resolve(&e, &d.expr, &ekey, STATE, &locals, &mut budget)?;
+            let body = self.finish(body, &d.expr, &ekey, &[])?;
             self.functions
                 .insert(name.get_ref().clone(), UserFn { args, body });
         }
@@ -1341,6 +1843,12 @@ impl<'a> Resolver<'a> {
             self.frames
                 .insert(name.get_ref().clone(), Frame { angle, kind, foot });
             let abs = self.frame_angle(name.get_ref());
+            let abs = self.finish_at(
+                abs,
+                self.content_start(&d.angle),
+                &format!("{key}.angle"),
+                &[],
+            )?;
             let aname = format!("{}_angle", name.get_ref());
             self.declare_generated(&aname, name, &key, "the absolute angle of a frame")?;
             self.defs.insert(aname, abs);
@@ -1376,11 +1884,11 @@ impl<'a> Resolver<'a> {
                 return Err(self.err(name, &key, format!("duplicate body `{}`", name.get_ref())));
             }
             let d = decl.get_ref();
-            let mass = self.expr(&d.mass, &format!("{key}.mass"), CONSTS)?;
+            let mass = self.expr_unchecked(&d.mass, &format!("{key}.mass"), CONSTS)?;
             let inertia = d
                 .inertia
                 .as_ref()
-                .map(|s| self.expr(s, &format!("{key}.inertia"), CONSTS))
+                .map(|s| self.expr_unchecked(s, &format!("{key}.inertia"), CONSTS))
                 .transpose()?;
             let (x, y) = self.position(decl, &key, &d.frame, &d.at, &d.x, &d.y, &None)?;
             let angle = match (&d.frame, &d.angle) {
@@ -1424,6 +1932,20 @@ impl<'a> Resolver<'a> {
             Some(g) => {
                 let gd = g.get_ref();
                 let gg = self.expr(&gd.g, "gravity.g", CONSTS)?;
+                for (assignment, values) in self.defaults.iter().enumerate() {
+                    if let Ok(v) = gg.eval(&|s| values.get(s).copied()) {
+                        if v < 0.0 {
+                            return Err(self.err(
+                                &gd.g,
+                                "gravity.g",
+                                format!(
+                                    "gravity is {v} at the default parameters{}; it cannot be negative (the slope sets its direction)",
+                                    self.assignment_note(assignment)
+                                ),
+                            ));
+                        }
+                    }
+                }
                 let slope = gd
                     .slope
                     .as_ref()
@@ -1466,16 +1988,20 @@ impl<'a> Resolver<'a> {
                         .collect::<Result<Vec<_>, _>>()?
                 }
                 (None, Some(f)) => {
-                    let f = self.frame_ref(f, &format!("{key}.rolling"))?;
-                    let (cx, cy) = self.contact_point(&f).ok_or_else(|| {
+                    let rkey = format!("{key}.rolling");
+                    let fs = f;
+                    let f = self.frame_ref(fs, &rkey)?;
+                    let at = self.content_start(fs);
+                    let (cx, cy) = self.contact_point(&f, at, &rkey)?.ok_or_else(|| {
                         self.err(decl, &key, format!("frame `{f}` has no foot to roll on"))
                     })?;
-                    let fr = &self.frames[&f];
-                    let foot = &self.feet[fr.foot.as_ref().unwrap()];
                     let phi = self.frame_angle(&f);
-                    let arc = foot.arc.substitute(&|s| (s == "t").then(|| phi.clone()));
+                    let (_, _, arc) = self.foot_at(&f, &phi, at, &rkey)?;
                     // Rolling without slip (thesis 5.20–5.21): X_c − s(φ) and Y_c stay at their values at touch-down.
-                    vec![Expr::sub(cx, arc), cy]
+                    vec![
+                        self.finish_at(Expr::sub(cx, arc), at, &rkey, &[])?,
+                        self.finish_at(cy, at, &rkey, &[])?,
+                    ]
                 }
                 _ => {
                     return Err(self.err(
@@ -1587,7 +2113,7 @@ impl<'a> Resolver<'a> {
                     gd.direction.get_ref()
                 )];
                 for (ci, c) in gd.require.iter().enumerate() {
-                    let (e, t) = self.comparison(c, &format!("{gk}.require[{ci}]"), STATE)?;
+                    let (e, t, _) = self.comparison(c, &format!("{gk}.require[{ci}]"), STATE)?;
                     conditions.push(e);
                     texts.push(t);
                 }
@@ -1731,16 +2257,44 @@ impl<'a> Resolver<'a> {
         for (i, c) in spec.checks.iter().enumerate() {
             let key = format!("checks[{i}].require");
             let d = c.get_ref();
-            let (expr, text) = self.comparison(&d.require, &key, CONSTS)?;
+            let (expr, text, cmp) = self.comparison(&d.require, &key, CONSTS)?;
             let mut ps = Vec::new();
-            let base = expr::parse_comparison(d.require.get_ref()).expect("parsed above");
-            for e in [&base.0, &base.2] {
-                e.visit_symbols(&mut |s, _| {
-                    if self.symbols.get(s) == Some(&SymKind::Const) && !ps.contains(&s.to_string())
-                    {
-                        ps.push(s.to_string())
-                    }
-                });
+            if let Ok(base) = expr::parse_comparison(d.require.get_ref()) {
+                for e in [&base.0, &base.2] {
+                    e.visit_symbols(&mut |s, _| {
+                        if self.symbols.get(s) == Some(&SymKind::Const)
+                            && !ps.contains(&s.to_string())
+                        {
+                            ps.push(s.to_string())
+                        }
+                    });
+                }
+            }
+            // Checked with leg A in role 1 (docs/spec.md 4.2), as the runtime does.
+            if let Some(values) = self.defaults.first() {
+                let v = expr.eval(&|s| values.get(s).copied());
+                let holds = match (&v, cmp) {
+                    (Ok(v), Cmp::Lt | Cmp::Gt) => *v > 0.0,
+                    (Ok(v), Cmp::Le | Cmp::Ge) => *v >= 0.0,
+                    (Err(_), _) => false,
+                };
+                if !holds {
+                    let shown = ps
+                        .iter()
+                        .map(|p| format!("{p} = {}", values.get(p).copied().unwrap_or(f64::NAN)))
+                        .collect::<Vec<_>>()
+                        .join(", ");
+                    return Err(self.err(
+                        &d.require,
+                        &key,
+                        format!(
+                            "the spec's own check fails at the default parameters: {}: `{}` fails{}",
+                            d.message.get_ref(),
+                            d.require.get_ref(),
+                            if shown.is_empty() { String::new() } else { format!(" with {shown}") }
+                        ),
+                    ));
+                }
             }
             checks.push(Check {
                 expr,
@@ -1800,6 +2354,24 @@ impl<'a> Resolver<'a> {
                 }
             }
         }
+        // The parts of masses and inertias, and the derived parameters, must be finite too.
+        for (bi, b) in bodies.iter().enumerate() {
+            let (name, decl) = spec.bodies.get_index(bi).unwrap();
+            let d = decl.get_ref();
+            self.count(
+                b.mass.size_and_depth().0,
+                self.content_start(&d.mass),
+                &b.mass_key,
+            )?;
+            self.check_finite(&b.mass, self.content_start(&d.mass), &b.mass_key, &[])?;
+            if let (Some(i), Some(s)) = (&b.inertia, &d.inertia) {
+                let key = format!("bodies.{}.inertia", name.get_ref());
+                self.count(i.size_and_depth().0, self.content_start(s), &key)?;
+                self.check_finite(i, self.content_start(s), &key, &[])?;
+            }
+        }
+
+        self.check_generated_names(spec)?;
 
         let mut symbols = self.symbols.clone();
         symbols.retain(|_, _| true);
@@ -1833,6 +2405,99 @@ impl<'a> Resolver<'a> {
         })
     }
 
+    /// The generator turns names into function names (codegen/src/emit.rs): `point_P`,
+    /// `point_P_jacobian`, `point_P_bias`, `constraint_C` (and `_jacobian`, `_bias`), `mode_M`,
+    /// `scalar_S`, `reset_R_set`/`_map`/`_map_jacobian`, besides fixed ones such as
+    /// `point_com`. Two keys must not lead to the same function.
+    fn check_generated_names(&self, spec: &Spec) -> Result<(), SpecError> {
+        // function name -> (what it is, key, offset); key empty for the generator's own.
+        let mut seen: HashMap<String, (String, String, usize)> = HashMap::new();
+        for (f, what) in [
+            ("mass_matrix", "the mass matrix"),
+            ("coriolis_matrix", "the Coriolis matrix"),
+            ("potential_gradient", "the potential gradient"),
+            ("kinetic_energy", "the kinetic energy"),
+            ("potential_energy", "the potential energy"),
+            ("point_com", "the centre of mass"),
+            ("point_com_jacobian", "the Jacobian of the centre of mass"),
+            ("point_com_bias", "the bias term of the centre of mass"),
+        ] {
+            seen.insert(f.to_string(), (what.to_string(), String::new(), 0));
+        }
+        let mut names: Vec<(String, String, String, usize)> = Vec::new();
+        let mut add = |kind: &str, name: &Str, key: String, parts: &[(&str, &str)]| {
+            for (suffix, what) in parts {
+                names.push((
+                    format!("{kind}_{}{suffix}", name.get_ref()),
+                    format!("{what}{kind} `{}`", name.get_ref()),
+                    key.clone(),
+                    name.span().start,
+                ));
+            }
+        };
+        let triple = [
+            ("", ""),
+            ("_jacobian", "the Jacobian of "),
+            ("_bias", "the bias term of "),
+        ];
+        for (n, _) in &spec.constraints {
+            add(
+                "constraint",
+                n,
+                format!("constraints.{}", n.get_ref()),
+                &triple,
+            );
+        }
+        for (n, _) in &spec.points {
+            add("point", n, format!("points.{}", n.get_ref()), &triple);
+        }
+        for (i, md) in spec.modes.iter().enumerate() {
+            add(
+                "mode",
+                &md.get_ref().name,
+                format!("modes[{i}].name"),
+                &[("", "")],
+            );
+        }
+        for (n, _) in &spec.scalars {
+            add("scalar", n, format!("scalars.{}", n.get_ref()), &[("", "")]);
+        }
+        for (n, _) in &spec.resets {
+            add(
+                "reset",
+                n,
+                format!("resets.{}", n.get_ref()),
+                &[
+                    ("_set", "the `set` of "),
+                    ("_map", "the `map` of "),
+                    ("_map_jacobian", "the `map` Jacobian of "),
+                ],
+            );
+        }
+        for (f, what, key, at) in names {
+            if let Some((other, okey, oat)) = seen.get(&f) {
+                let whose = if okey.is_empty() {
+                    format!("the generated function for {other}")
+                } else {
+                    let l = self.loc(*oat);
+                    format!(
+                        "the function for {other} (key `{okey}`, line {}, column {})",
+                        l.line, l.column
+                    )
+                };
+                return Err(self.err_at(
+                    at,
+                    &key,
+                    format!(
+                        "the generated function `{f}` for {what} would have the same name as {whose}; rename one of them"
+                    ),
+                ));
+            }
+            seen.insert(f, (what, key, at));
+        }
+        Ok(())
+    }
+
     #[allow(clippy::too_many_arguments)]
     fn position<T>(
         &self,
@@ -1846,14 +2511,20 @@ impl<'a> Resolver<'a> {
     ) -> Result<(Expr, Expr), SpecError> {
         match (frame, at, x, y, contact) {
             (Some(f), Some(a), None, None, None) => {
-                let f = self.frame_ref(f, &format!("{key}.frame"))?;
+                let fkey = format!("{key}.frame");
+                let f_name = self.frame_ref(f, &fkey)?;
                 let p = self.pair(a, &format!("{key}.at"), CONFIG)?;
-                Ok(self.frame_point(&f, p))
+                let at = self.content_start(f);
+                let (x, y) = self.frame_point(&f_name, p, at, &fkey)?;
+                Ok((self.finish_at(x, at, &fkey, &[])?, self.finish_at(y, at, &fkey, &[])?))
             }
             (None, None, Some(x), Some(y), None) => Ok((self.expr(x, &format!("{key}.x"), CONFIG)?, self.expr(y, &format!("{key}.y"), CONFIG)?)),
             (None, None, None, None, Some(c)) => {
-                let f = self.frame_ref(c, &format!("{key}.contact"))?;
-                self.contact_point(&f).ok_or_else(|| self.err(c, &format!("{key}.contact"), format!("frame `{f}` has no foot")))
+                let ckey = format!("{key}.contact");
+                let f = self.frame_ref(c, &ckey)?;
+                let at = self.content_start(c);
+                let (x, y) = self.contact_point(&f, at, &ckey)?.ok_or_else(|| self.err(c, &ckey, format!("frame `{f}` has no foot")))?;
+                Ok((self.finish_at(x, at, &ckey, &[])?, self.finish_at(y, at, &ckey, &[])?))
             }
             _ => Err(self.err(decl, key, "give the position as `frame` + `at = [x, y]`, or as `x` and `y`, or (points) as `contact = \"frame\"`")),
         }
@@ -2069,4 +2740,91 @@ fn edit_distance(a: &str, b: &str) -> usize {
 /// Where a location is, for messages about spans inside expressions.
 pub fn span_location(text: &str, span: Span) -> Location {
     LineIndex::new(text).locate(span.0)
+}
+
+/// UTF-8 length of the character a `\u`/`\U`/`\x` escape with hex digits `hex` stands for.
+fn hex_char_len(hex: Option<&str>) -> usize {
+    hex.and_then(|h| u32::from_str_radix(h, 16).ok())
+        .and_then(char::from_u32)
+        .map_or(1, char::len_utf8)
+}
+
+/// The first `MAX` characters of `s`, with `…` if cut.
+fn shorten(s: &str) -> String {
+    const MAX: usize = 60;
+    match s.char_indices().nth(MAX) {
+        Some((i, _)) => format!("{}…", &s[..i]),
+        None => s.to_string(),
+    }
+}
+
+/// Value of `e` if it is constant (every symbol has a value in `values`), after checking that
+/// every constant subexpression is finite: `Err` gives the smallest one that is not, with its
+/// value. `Ok(None)`: `e` depends on something without a value (a coordinate, velocity, local).
+fn const_value<'e>(
+    e: &'e Expr,
+    values: &HashMap<String, f64>,
+) -> Result<Option<f64>, (&'e Expr, f64)> {
+    let v = match e {
+        Expr::Num(r) => r.to_f64(),
+        Expr::Sym { name, .. } => match values.get(name) {
+            Some(v) => *v,
+            None => return Ok(None),
+        },
+        Expr::Neg(a) => match const_value(a, values)? {
+            Some(x) => -x,
+            None => return Ok(None),
+        },
+        Expr::Add(a, b) | Expr::Sub(a, b) | Expr::Mul(a, b) | Expr::Div(a, b) | Expr::Pow(a, b) => {
+            let (x, y) = (const_value(a, values)?, const_value(b, values)?);
+            let (Some(x), Some(y)) = (x, y) else {
+                return Ok(None);
+            };
+            match e {
+                Expr::Add(..) => x + y,
+                Expr::Sub(..) => x - y,
+                Expr::Mul(..) => x * y,
+                Expr::Div(..) => x / y,
+                _ => expr::pow_f64(x, y),
+            }
+        }
+        Expr::Call { name, args, .. } => {
+            let mut v = Vec::with_capacity(args.len());
+            let mut constant = true;
+            for a in args {
+                match const_value(a, values)? {
+                    Some(x) => v.push(x),
+                    None => constant = false,
+                }
+            }
+            if !constant {
+                return Ok(None);
+            }
+            match expr::call_f64(name, &v) {
+                Some(x) => x,
+                None => return Ok(None),
+            }
+        }
+    };
+    if v.is_finite() {
+        Ok(Some(v))
+    } else {
+        Err((e, v))
+    }
+}
+
+/// `k<digits>_<digits>`: the fields of the generated parameter struct that hold hoisted
+/// parameter-only subexpressions.
+fn is_hoisted_field(name: &str) -> bool {
+    let Some(rest) = name.strip_prefix('k') else {
+        return false;
+    };
+    let digits = |s: &str| !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit());
+    matches!(rest.split_once('_'), Some((a, b)) if digits(a) && digits(b))
+}
+
+fn hoisted_field_message(name: &str) -> String {
+    format!(
+        "`{name}` is reserved for generated fields of the parameter struct (`k`, digits, `_`, digits) and cannot name a parameter"
+    )
 }
