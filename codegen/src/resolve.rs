@@ -745,6 +745,16 @@ impl<'a> Resolver<'a> {
             raw += raw_len;
             value += value_len;
         }
+        // A line-ending backslash right at `off` contributes nothing: skip it.
+        while basic
+            && bytes.get(raw) == Some(&b'\\')
+            && bytes.get(raw + 1).is_some_and(|b| b.is_ascii_whitespace())
+        {
+            raw += 1 + bytes[raw + 1..]
+                .iter()
+                .take_while(|b| b.is_ascii_whitespace())
+                .count();
+        }
         raw.min(text.len())
     }
 

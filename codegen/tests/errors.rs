@@ -1682,3 +1682,565 @@ fn deep_nesting_child() {
         assert_eq!(e.location.line, line(PEND, "bob = {"), "{e}");
     }
 }
+
+// ------------------------------------------------------------------------------------------
+// Hostile and careless input (issue 10): bounded size and depth, no exponential substitution,
+// every expression and check evaluated at the defaults, no colliding generated names, columns
+// through string escapes. Each test uses the exact input class of the issue.
+// ------------------------------------------------------------------------------------------
+
+/// Runs `f`, failing if it takes longer than a few seconds (a bound, not a benchmark).
+#[track_caller]
+fn quickly<T>(f: impl FnOnce() -> T) -> T {
+    let start = std::time::Instant::now();
+    let r = f();
+    let s = start.elapsed().as_secs_f64();
+    assert!(s < 10.0, "took {s:.1} s");
+    r
+}
+
+/// PEND with a `[definitions]` section (lines `defs`) and the body's `x` replaced by `x`.
+fn pend_with_definitions(defs: &str, x: &str) -> String {
+    let text = edit(
+        PEND,
+        "[bodies]\n",
+        &format!("[definitions]\n{defs}\n[bodies]\n"),
+    );
+    edit(&text, "x = \"L*sin(theta1)\"", &format!("x = \"{x}\""))
+}
+
+/// Column (1-based, in characters) of `inner` inside the unique `needle` of `text`.
+fn char_col(text: &str, needle: &str, inner: &str) -> (usize, usize) {
+    let offset = text.find(needle).unwrap() + needle.find(inner).unwrap();
+    let line_start = text[..offset].rfind('\n').map_or(0, |i| i + 1);
+    (
+        text[..offset].matches('\n').count() + 1,
+        text[line_start..offset].chars().count() + 1,
+    )
+}
+
+#[test]
+fn flat_sum_of_ten_thousand_terms_is_refused_by_length() {
+    let sum = vec!["1"; 10_000].join("+");
+    let text = edit(PEND, "mass = \"m\"", &format!("mass = \"{sum}\""));
+    let e = quickly(|| fail("pend", &text));
+    expect(
+        &e,
+        line(PEND, "bob = {"),
+        "bodies.bob.mass",
+        &["19999 bytes long", "at most 10000"],
+    );
+}
+
+#[test]
+fn flat_sum_deeper_than_the_limit_is_refused_at_the_operator() {
+    let sum = vec!["m"; 600].join("+");
+    let text = edit(PEND, "mass = \"m\"", &format!("mass = \"{sum}\""));
+    let e = quickly(|| fail("pend", &text));
+    expect(
+        &e,
+        line(PEND, "bob = {"),
+        "bodies.bob.mass",
+        &["more than 500 levels deep", "sum or product"],
+    );
+    // The 500th `+` makes the chain 501 levels deep.
+    let (l, c) = pos_in(&text, "mass = \"m+", "m+");
+    expect_at(&e, (l, c + 999));
+    // A sum of 400 terms is fine (and its mass is 400 m).
+    let sum = vec!["m"; 400].join("+");
+    let m = ok(
+        "pend",
+        &edit(PEND, "mass = \"m\"", &format!("mass = \"{sum}\"")),
+    );
+    assert_eq!(m.bodies[0].mass.size_and_depth(), (799, 400));
+}
+
+#[test]
+fn long_products_unary_chains_powers_and_calls_are_bounded() {
+    for (what, deep, fragment) in [
+        ("product", vec!["m"; 700].join("*"), "levels deep"),
+        (
+            "unary minus chain",
+            format!("{}m", "- ".repeat(3000)),
+            "nested more than 200",
+        ),
+        (
+            "power tower",
+            vec!["m"; 3000].join("^"),
+            "nested more than 200",
+        ),
+        (
+            "nested calls",
+            format!("{}m{}", "sqrt(".repeat(1500), ")".repeat(1500)),
+            "nested more than 200",
+        ),
+    ] {
+        let text = edit(PEND, "mass = \"m\"", &format!("mass = \"{deep}\""));
+        let e = quickly(|| fail("pend", &text));
+        assert_eq!(e.key, "bodies.bob.mass", "{what}: {e}");
+        assert!(e.message.contains(fragment), "{what}: {e}");
+    }
+}
+
+#[test]
+fn doubling_definitions_are_refused_at_the_first_too_large_one() {
+    // d0 = "theta1 + theta1", d1 = "d0 + d0", ...: d_k has 2^(k+2) - 1 nodes.
+    let mut defs = String::from("d0 = \"theta1 + theta1\"\n");
+    for k in 1..22 {
+        defs.push_str(&format!("d{k} = \"d{} + d{}\"\n", k - 1, k - 1));
+    }
+    let text = pend_with_definitions(&defs, "d21");
+    let e = quickly(|| fail("pend", &text));
+    expect(
+        &e,
+        line(&text, "d13 = "),
+        "definitions.d13",
+        &["more than 20000 nodes", "`d12`"],
+    );
+    // At the use of `d12` that makes it too large: the second.
+    expect_at(&e, pos_in(&text, "d13 = \"d12 + d12\"", "d12\""));
+}
+
+#[test]
+fn doubling_functions_are_refused_at_the_first_too_large_one() {
+    let mut funcs = String::from("[functions]\nf0 = { args = [\"u\"], expr = \"u + u\" }\n");
+    for k in 1..22 {
+        funcs.push_str(&format!(
+            "f{k} = {{ args = [\"u\"], expr = \"f{}(u) + f{}(u)\" }}\n",
+            k - 1,
+            k - 1
+        ));
+    }
+    let text = edit(PEND, "[bodies]\n", &format!("{funcs}\n[bodies]\n"));
+    let text = edit(&text, "x = \"L*sin(theta1)\"", "x = \"f21(theta1)\"");
+    let e = quickly(|| fail("pend", &text));
+    expect(
+        &e,
+        line(&text, "f13 = "),
+        "functions.f13.expr",
+        &["more than 20000 nodes", "`f12` is inlined"],
+    );
+}
+
+#[test]
+fn a_chain_of_thousands_of_definitions_is_refused_by_depth() {
+    let mut defs = String::from("d0 = \"theta1\"\n");
+    for k in 1..5000 {
+        defs.push_str(&format!("d{k} = \"d{} + 1\"\n", k - 1));
+    }
+    let text = pend_with_definitions(&defs, "d4999");
+    let e = quickly(|| fail("pend", &text));
+    expect(
+        &e,
+        line(&text, "d500 = "),
+        "definitions.d500",
+        &["501 levels deep", "at most 500"],
+    );
+}
+
+#[test]
+fn many_copies_of_a_large_definition_are_refused_by_the_total() {
+    // d11 has 8191 nodes; each `e<i> = "d11"` copies it.
+    let mut defs = String::from("d0 = \"theta1 + theta1\"\n");
+    for k in 1..12 {
+        defs.push_str(&format!("d{k} = \"d{} + d{}\"\n", k - 1, k - 1));
+    }
+    for i in 0..200 {
+        defs.push_str(&format!("e{i} = \"d11\"\n"));
+    }
+    let text = pend_with_definitions(&defs, "L*sin(theta1)");
+    let e = quickly(|| fail("pend", &text));
+    assert!(e.key.starts_with("definitions.e"), "{e}");
+    assert!(e.message.contains("500000 nodes in total"), "{e}");
+    let name = &e.key["definitions.".len()..];
+    assert_eq!(
+        e.location.line,
+        line(&text, &format!("\n{name} = \"d11\"")) + 1,
+        "{e}"
+    );
+}
+
+#[test]
+fn nested_toml_arrays_do_not_overflow_the_stack() {
+    let text = format!(
+        "{PEND}\n[extra]\nv = {}1{}\n",
+        "[".repeat(100_000),
+        "]".repeat(100_000)
+    );
+    let e = quickly(|| fail("pend", &text));
+    assert!(e.message.starts_with("TOML"), "{e}");
+}
+
+#[test]
+fn huge_exponents_are_out_of_range_numbers() {
+    for n in [
+        "1e-2147483648",
+        "1e2147483647",
+        "1e99999999999",
+        &format!("0.{}1", "0".repeat(5000)),
+    ] {
+        let text = edit(PEND, "mass = \"m\"", &format!("mass = \"{n}\""));
+        let e = fail("pend", &text);
+        expect(
+            &e,
+            line(PEND, "bob = {"),
+            "bodies.bob.mass",
+            &["out-of-range number"],
+        );
+    }
+}
+
+#[test]
+fn oversized_and_endless_files_are_refused_quickly() {
+    let big = format!("{PEND}\n{}", "# padding\n".repeat(120_000));
+    let e = quickly(|| fail("pend", &big));
+    assert!(e.message.contains("larger than 1048576 bytes"), "{e}");
+    assert!(e.location.line > 1, "{e}");
+    // `check /dev/zero`: `load` reads no more than the limit.
+    if std::path::Path::new("/dev/zero").exists() {
+        let e = quickly(|| gaitlab_codegen::load(std::path::Path::new("/dev/zero")));
+        let e = e.err().expect("/dev/zero is refused");
+        assert!(e.to_string().contains("larger than 1048576 bytes"), "{e}");
+    }
+}
+
+#[test]
+fn non_utf8_files_are_refused_with_a_location() {
+    let dir = std::env::temp_dir().join(format!("gaitlab-codegen-utf8-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join("pend.toml");
+    let mut bytes = PEND.as_bytes().to_vec();
+    let at = PEND.find("One-mass").unwrap();
+    bytes[at] = 0xff;
+    std::fs::write(&p, &bytes).unwrap();
+    let e = gaitlab_codegen::load(&p).err().expect("refused");
+    let _ = std::fs::remove_dir_all(&dir);
+    match e {
+        gaitlab_codegen::CodegenError::Spec(e) => {
+            assert_eq!(
+                e.location,
+                gaitlab_codegen::Location {
+                    line: 3,
+                    column: 10
+                },
+                "{e}"
+            );
+            assert!(e.message.contains("not valid UTF-8"), "{e}");
+        }
+        other => panic!("expected a spec error, got {other}"),
+    }
+}
+
+#[test]
+fn gravity_and_slope_are_evaluated_at_the_defaults() {
+    let e = fail("pend", &edit(PEND, "g = \"g\"", "g = \"1/0\""));
+    expect(
+        &e,
+        line(PEND, "g = \"g\""),
+        "gravity.g",
+        &["`1/0` is inf at the default parameters"],
+    );
+    let e = fail("pend", &edit(PEND, "g = \"g\"", "g = \"-g\""));
+    expect(
+        &e,
+        line(PEND, "g = \"g\""),
+        "gravity.g",
+        &["gravity is -9.81", "cannot be negative"],
+    );
+    let text = edit(PEND, "g = \"g\"\n", "g = \"g\"\nslope = \"log(-1)\"\n");
+    let e = fail("pend", &text);
+    expect(
+        &e,
+        line(&text, "slope = "),
+        "gravity.slope",
+        &["`log(-1)` is NaN"],
+    );
+}
+
+#[test]
+fn a_negative_foot_radius_is_refused() {
+    let text = edit(WALKER, "radius = \"R\"", "radius = \"-5\"");
+    let e = fail("walker", &text);
+    expect(
+        &e,
+        line(&text, "round = "),
+        "feet.round.radius",
+        &["radius of foot `round` is -5", "cannot be negative"],
+    );
+    let text = edit(WALKER, "radius = \"R\"", "radius = \"R - 1\"");
+    let e = fail("walker", &text);
+    expect(
+        &e,
+        line(&text, "round = "),
+        "feet.round.radius",
+        &["is -0.7"],
+    );
+    // A zero radius (a point foot) is allowed.
+    ok("walker", &edit(WALKER, "radius = \"R\"", "radius = \"0\""));
+}
+
+#[test]
+fn non_finite_frames_points_guards_and_resets_are_refused() {
+    let cases: [(&str, &str, &str, &str); 6] = [
+        (
+            "angle = \"theta2\"",
+            "angle = \"theta2 + 1/0\"",
+            "frames.swing.angle",
+            "`1/0` is inf",
+        ),
+        (
+            ", pivot = [\"0\", \"L\"]",
+            ", pivot = [\"0\", \"log(-1)\"]",
+            "frames.swing.pivot[1]",
+            "`log(-1)` is NaN",
+        ),
+        (
+            "when = \"swing_contact_y\"",
+            "when = \"swing_contact_y + 1/0\"",
+            "modes[0].guards[0].when",
+            "`1/0` is inf",
+        ),
+        (
+            "require = [\"theta2 < 0\"]",
+            "require = [\"theta2 < log(-1)\"]",
+            "modes[0].guards[0].require[0]",
+            "is NaN",
+        ),
+        (
+            "map.theta2 = \"-theta2\"",
+            "map.theta2 = \"-theta2 + log(-1)\"",
+            "resets.heel_strike.map.theta2",
+            "`log(-1)` is NaN",
+        ),
+        // Not constant, but infinite at the guess (theta1 = -0.3).
+        (
+            "map.theta1 = \"theta1 + theta2\"",
+            "map.theta1 = \"1/(theta1 + 0.3)\"",
+            "resets.heel_strike.map.theta1",
+            "inf at the default parameters and the `[gait] guess` state",
+        ),
+    ];
+    for (from, to, key, fragment) in cases {
+        let text = edit(WALKER, from, to);
+        let e = fail("walker", &text);
+        expect(&e, line(&text, to), key, &[fragment]);
+    }
+    let text = edit(
+        WALKER,
+        "stance_contact = { contact = \"stance\" }\n",
+        "stance_contact = { contact = \"stance\" }\nbad = { x = \"1/0\", y = \"0\" }\n",
+    );
+    let e = fail("walker", &text);
+    expect(&e, line(&text, "bad = "), "points.bad.x", &["`1/0` is inf"]);
+}
+
+#[test]
+fn nan_and_inf_in_the_guess_are_refused() {
+    for v in ["nan", "inf", "-inf"] {
+        let text = edit(WALKER, "theta1 = -0.3", &format!("theta1 = {v}"));
+        let e = fail("walker", &text);
+        expect(
+            &e,
+            line(&text, "guess = "),
+            "gait.guess.theta1",
+            &["must be finite"],
+        );
+    }
+}
+
+#[test]
+fn the_specs_own_checks_hold_at_the_defaults() {
+    let with = |require: &str| {
+        format!(
+            "{WALKER}\n[[checks]]\nrequire = \"{require}\"\nmessage = \"the foot radius must be smaller than the leg length\"\n"
+        )
+    };
+    let text = with("R > L");
+    let e = fail("walker", &text);
+    expect(
+        &e,
+        line(&text, "require = \"R > L\""),
+        "checks[0].require",
+        &[
+            "the foot radius must be smaller than the leg length",
+            "`R > L` fails with R = 0.3, L = 1",
+        ],
+    );
+    let e = fail("walker", &with("1 < 0"));
+    expect(
+        &e,
+        line(&with("1 < 0"), "require = \"1 < 0\""),
+        "checks[0].require",
+        &["`1 < 0` fails"],
+    );
+    // `>=` accepts equality, `>` does not.
+    ok("walker", &with("R >= 0.3"));
+    ok("walker", &with("R < L"));
+    fail("walker", &with("R > 0.3"));
+}
+
+#[test]
+fn colliding_generated_function_names_are_refused() {
+    let text = edit(
+        WALKER,
+        "stance_contact = { contact = \"stance\" }\n",
+        "stance_contact = { contact = \"stance\" }\nhip_jacobian = { frame = \"stance\", at = [\"0\", \"0\"] }\n",
+    );
+    let e = fail("walker", &text);
+    expect(
+        &e,
+        line(&text, "hip_jacobian = "),
+        "points.hip_jacobian",
+        &["`point_hip_jacobian`", "key `points.hip`", "rename one"],
+    );
+    let text = edit(
+        WALKER,
+        "roll = { rolling = \"stance\" }\n",
+        "roll = { rolling = \"stance\" }\nroll_bias = { equations = [\"theta1\"] }\n",
+    );
+    let e = fail("walker", &text);
+    expect(
+        &e,
+        line(&text, "roll_bias = "),
+        "constraints.roll_bias",
+        &["`constraint_roll_bias`", "key `constraints.roll`"],
+    );
+    let text = edit(
+        WALKER,
+        "stance_contact = { contact = \"stance\" }\n",
+        "stance_contact = { contact = \"stance\" }\ncom = { frame = \"stance\", at = [\"0\", \"0\"] }\n",
+    );
+    let e = fail("walker", &text);
+    expect(
+        &e,
+        line(&text, "com = "),
+        "points.com",
+        &["`point_com`", "centre of mass"],
+    );
+}
+
+#[test]
+fn model_names_whose_generated_type_or_module_would_clash_are_refused() {
+    for (name, ty) in [
+        ("bound", "Bound"),
+        ("scalar", "Scalar"),
+        ("mode_info", "ModeInfo"),
+        ("self_", "Self"),
+        ("n_q", "NQ"),
+    ] {
+        let text = edit(PEND, "name = \"pend\"", &format!("name = \"{name}\""));
+        let e = fail(name, &text);
+        expect(
+            &e,
+            line(PEND, "name = \"pend\""),
+            "model.name",
+            &[&format!("`{ty}`")],
+        );
+    }
+    let text = edit(PEND, "name = \"pend\"", "name = \"gaitlab_runtime\"");
+    let e = fail("gaitlab_runtime", &text);
+    expect(
+        &e,
+        line(PEND, "name = \"pend\""),
+        "model.name",
+        &["reserved"],
+    );
+}
+
+#[test]
+fn parameter_names_of_generated_fields_are_refused() {
+    let text = edit(
+        PEND,
+        "m = { value",
+        "k0_1 = { value = 1.0, unit = \"1\", doc = \"x\" }\nm = { value",
+    );
+    let e = fail("pend", &text);
+    expect(
+        &e,
+        line(&text, "k0_1 = "),
+        "parameters.k0_1",
+        &["reserved for generated fields"],
+    );
+    ok(
+        "pend",
+        &edit(
+            PEND,
+            "m = { value",
+            "k0 = { value = 1.0, unit = \"1\", doc = \"x\" }\nm = { value",
+        ),
+    );
+}
+
+#[test]
+fn columns_are_right_after_escapes_in_strings() {
+    // `\u0020` is 6 characters of source for 1 of value.
+    let text = edit(
+        PEND,
+        "x = \"L*sin(theta1)\"",
+        "x = \"\\u0020\\u0020L*sin(thta1)\"",
+    );
+    let e = fail("pend", &text);
+    expect_at(
+        &e,
+        pos_in(&text, "x = \"\\u0020\\u0020L*sin(thta1)", "thta1"),
+    );
+    // `\t`, `\\` and `\"`: the column is that of the offending character in the source.
+    let text = edit(
+        PEND,
+        "x = \"L*sin(theta1)\"",
+        "x = \"\\t\\tL*sin(theta1) \\\\ L\"",
+    );
+    let e = fail("pend", &text);
+    expect(
+        &e,
+        line(PEND, "bob = {"),
+        "bodies.bob.x",
+        &["unexpected character `\\`"],
+    );
+    expect_at(
+        &e,
+        pos_in(&text, "x = \"\\t\\tL*sin(theta1) \\\\ L", "\\\\ L"),
+    );
+    let text = edit(PEND, "x = \"L*sin(theta1)\"", "x = \"\\u00e9\"");
+    let e = fail("pend", &text);
+    expect(
+        &e,
+        line(PEND, "bob = {"),
+        "bodies.bob.x",
+        &["unexpected character `é`"],
+    );
+    expect_at(&e, pos_in(&text, "x = \"\\u00e9", "\\u00e9"));
+    let text = edit(PEND, "x = \"L*sin(theta1)\"", "x = \"\\U0001F600 + thta1\"");
+    let e = fail("pend", &text);
+    expect_at(&e, pos_in(&text, "x = \"\\U0001F600", "\\U"));
+    let text = edit(
+        PEND,
+        "x = \"L*sin(theta1)\"",
+        "x = \"L*sin(theta1) + \\\"m\\\"\"",
+    );
+    let e = fail("pend", &text);
+    expect_at(&e, pos_in(&text, "x = \"L*sin(theta1) + \\\"m", "\\\"m"));
+    // Non-ASCII characters before the error count as one column each.
+    let text = edit(
+        PEND,
+        "bob = { mass",
+        "bob = { doc = \"pendule à tige\", mass",
+    );
+    let text = edit(&text, "x = \"L*sin(theta1)\"", "x = \"L*sin(thta1)\"");
+    let e = fail("pend", &text);
+    expect_at(&e, char_col(&text, "x = \"L*sin(thta1)", "thta1"));
+    // A line-ending backslash in a multi-line string drops the newline and the indentation.
+    let text = pend_with_definitions("z = \"\"\"theta1 + \\\n      thta1\"\"\"\n", "z");
+    let e = fail("pend", &text);
+    expect(
+        &e,
+        line(&text, "      thta1"),
+        "definitions.z",
+        &["unknown symbol `thta1`"],
+    );
+    expect_at(&e, pos_in(&text, "      thta1", "thta1"));
+    // Literal strings have no escapes.
+    let text = edit(PEND, "x = \"L*sin(theta1)\"", "x = 'L*sin(thta1)'");
+    let e = fail("pend", &text);
+    expect_at(&e, pos_in(&text, "x = 'L*sin(thta1)", "thta1"));
+}
