@@ -61,41 +61,43 @@ pub enum CodegenError {
 }
 
 /// Maps byte offsets of a source text to line/column. Columns count characters (not bytes),
-/// as editors do.
+/// as editors do; `locate` takes constant time, so that even a file of one long line can be
+/// located often.
 #[derive(Clone, Debug)]
 pub struct LineIndex {
     starts: Vec<usize>,
-    text: String,
+    /// Number of characters that start before each byte offset (and the end).
+    chars: Vec<u32>,
 }
 
 impl LineIndex {
     pub fn new(text: &str) -> Self {
         let mut starts = vec![0];
+        let mut chars = Vec::with_capacity(text.len() + 1);
+        let mut n = 0u32;
         for (i, b) in text.bytes().enumerate() {
+            chars.push(n);
+            if b & 0xC0 != 0x80 {
+                n = n.saturating_add(1);
+            }
             if b == b'\n' {
                 starts.push(i + 1);
             }
         }
-        LineIndex {
-            starts,
-            text: text.to_string(),
-        }
+        chars.push(n);
+        LineIndex { starts, chars }
     }
 
     pub fn locate(&self, offset: usize) -> Location {
-        let offset = offset.min(self.text.len());
+        let offset = offset.min(self.chars.len() - 1);
         let line = match self.starts.binary_search(&offset) {
             Ok(i) => i,
             Err(i) => i - 1,
         };
         let start = self.starts[line];
-        let column = match self.text.get(start..offset) {
-            Some(s) => s.chars().count(),
-            None => offset - start,
-        };
         Location {
             line: line + 1,
-            column: column + 1,
+            column: (self.chars[offset] - self.chars[start]) as usize + 1,
         }
     }
 }

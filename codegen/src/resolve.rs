@@ -1329,13 +1329,13 @@ impl<'a> Resolver<'a> {
 
     fn constraint_index(
         &self,
-        constraints: &[Constraint],
+        constraints: &HashMap<String, usize>,
         s: &Str,
         key: &str,
     ) -> Result<usize, SpecError> {
         constraints
-            .iter()
-            .position(|c| &c.name == s.get_ref())
+            .get(s.get_ref())
+            .copied()
             .ok_or_else(|| self.err(s, key, format!("unknown constraint `{}`", s.get_ref())))
     }
 
@@ -2061,7 +2061,17 @@ impl<'a> Resolver<'a> {
                 "the spec declares no [[modes]]; declare at least one",
             ));
         }
-        let reset_names: Vec<String> = spec.resets.keys().map(|k| k.get_ref().clone()).collect();
+        // Name -> index (first declaration), for references in constant time.
+        let index = |names: &mut dyn Iterator<Item = String>| {
+            let mut m = HashMap::new();
+            for (i, n) in names.enumerate() {
+                m.entry(n).or_insert(i);
+            }
+            m
+        };
+        let reset_ids = index(&mut spec.resets.keys().map(|k| k.get_ref().clone()));
+        let mode_ids = index(&mut mode_names.iter().cloned());
+        let constraint_ids = index(&mut constraints.iter().map(|c| c.name.clone()));
         let mut modes = Vec::new();
         for (mi, md) in spec.modes.iter().enumerate() {
             let d = md.get_ref();
@@ -2085,7 +2095,7 @@ impl<'a> Resolver<'a> {
             let cons = d
                 .constraints
                 .iter()
-                .map(|s| self.constraint_index(&constraints, s, &format!("{mk}.constraints")))
+                .map(|s| self.constraint_index(&constraint_ids, s, &format!("{mk}.constraints")))
                 .collect::<Result<Vec<_>, _>>()?;
             let mut guards = Vec::new();
             for (gi, g) in d.guards.iter().enumerate() {
@@ -2141,30 +2151,24 @@ impl<'a> Resolver<'a> {
                         }
                     }
                     (None, Some(n)) => {
-                        let next = mode_names
-                            .iter()
-                            .position(|x| x == n.get_ref())
-                            .ok_or_else(|| {
-                                self.err(
-                                    n,
-                                    &format!("{gk}.next"),
-                                    format!("unknown mode `{}`", n.get_ref()),
-                                )
-                            })?;
+                        let next = mode_ids.get(n.get_ref()).copied().ok_or_else(|| {
+                            self.err(
+                                n,
+                                &format!("{gk}.next"),
+                                format!("unknown mode `{}`", n.get_ref()),
+                            )
+                        })?;
                         let reset = match &gd.reset {
                             None => None,
-                            Some(r) => Some(
-                                reset_names
-                                    .iter()
-                                    .position(|x| x == r.get_ref())
-                                    .ok_or_else(|| {
-                                        self.err(
-                                            r,
-                                            &format!("{gk}.reset"),
-                                            format!("unknown reset `{}`", r.get_ref()),
-                                        )
-                                    })?,
-                            ),
+                            Some(r) => {
+                                Some(reset_ids.get(r.get_ref()).copied().ok_or_else(|| {
+                                    self.err(
+                                        r,
+                                        &format!("{gk}.reset"),
+                                        format!("unknown reset `{}`", r.get_ref()),
+                                    )
+                                })?)
+                            }
                         };
                         Action::Transition { next, reset }
                     }
@@ -2222,7 +2226,7 @@ impl<'a> Resolver<'a> {
             let contact = d
                 .contact
                 .iter()
-                .map(|s| self.constraint_index(&constraints, s, &format!("{key}.contact")))
+                .map(|s| self.constraint_index(&constraint_ids, s, &format!("{key}.contact")))
                 .collect::<Result<Vec<_>, _>>()?;
             if let (Some(p), false) = (&d.push_off, d.impact.get_ref() == "energy_conserving") {
                 return Err(self.err(
@@ -2722,8 +2726,16 @@ pub fn default_constants(
 
 /// The closest candidate within edit distance 2 (ties broken by name, so hints are stable).
 fn best_match<'a>(name: &str, candidates: impl Iterator<Item = &'a str>) -> Option<String> {
+    // Edit distances cost the product of the lengths: no hints for very long names, and only
+    // candidates within 2 of the length can be within distance 2.
+    if name.len() > 64 {
+        return None;
+    }
     let mut best: Option<(usize, &str)> = None;
     for c in candidates {
+        if c.len().abs_diff(name.len()) > 2 {
+            continue;
+        }
         let d = edit_distance(name, c);
         if d <= 2 && d < name.len() && best.is_none_or(|(bd, bc)| d < bd || (d == bd && c < bc)) {
             best = Some((d, c));

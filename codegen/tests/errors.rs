@@ -2244,3 +2244,37 @@ fn columns_are_right_after_escapes_in_strings() {
     let e = fail("pend", &text);
     expect_at(&e, pos_in(&text, "x = 'L*sin(thta1)", "thta1"));
 }
+
+#[test]
+fn one_long_line_of_declarations_and_long_names_are_handled_quickly() {
+    // 15 000 parameters in one inline table on one line (about 700 kB), then a typo.
+    let params = "[parameters]\nL = { value = 1.0, unit = \"m\", doc = \"rod length\" }\nm = { value = 2.0, unit = \"kg\", doc = \"bob mass\" }\ng = { value = 9.81, unit = \"m/s^2\", doc = \"gravitational acceleration\" }\n";
+    let mut one = String::from(
+        "parameters = { L = { value = 1.0, unit = \"m\", doc = \"\" }, m = { value = 2.0, unit = \"kg\", doc = \"\" }, g = { value = 9.81, unit = \"\", doc = \"\" }",
+    );
+    for i in 0..15_000 {
+        one.push_str(&format!(
+            ", p{i} = {{ value = 1, unit = \"\", doc = \"é\" }}"
+        ));
+    }
+    one.push_str(" }\n");
+    let text = format!("{one}{}", edit(PEND, params, ""));
+    let text = edit(&text, "x = \"L*sin(theta1)\"", "x = \"L*sin(thta1)\"");
+    let e = quickly(|| fail("pend", &text));
+    expect(
+        &e,
+        line(&text, "bob = {"),
+        "bodies.bob.x",
+        &["did you mean `theta1`?"],
+    );
+    // A long unknown name next to a long declared one: no quadratic hint search.
+    let long = "a".repeat(9_000);
+    let text = edit(
+        PEND,
+        "m = { value",
+        &format!("{long}b = {{ value = 1.0, unit = \"1\", doc = \"x\" }}\nm = {{ value"),
+    );
+    let text = edit(&text, "x = \"L*sin(theta1)\"", &format!("x = \"{long}c\""));
+    let e = quickly(|| fail("pend", &text));
+    assert!(e.message.starts_with("unknown symbol"), "{e}");
+}
