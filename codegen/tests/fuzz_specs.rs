@@ -333,10 +333,12 @@ fn check_error(path: &Path, text: &str, e: &SpecError) -> Result<(), String> {
     }
     if e.key.is_empty() && !whole_file {
         // Only a TOML error before any key or table header may lack a key.
-        let before: Vec<&str> = text.split('\n').take(e.location.line).collect();
+        let before: Vec<&str> = text.split('\n').take(e.location.line - 1).collect();
         let keyed = before.iter().any(|l| {
             let l = l.trim_start();
-            l.starts_with('[') || (l.contains('=') && !l.starts_with('#'))
+            l.starts_with('[')
+                || (!l.starts_with('#')
+                    && l.split_once('=').is_some_and(|(k, _)| !k.trim().is_empty()))
         });
         // ... or one in a table header without a name (`[`, `[]`, `[[ ]]`).
         let line = text
