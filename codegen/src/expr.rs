@@ -264,7 +264,7 @@ pub const MAX_NESTING: usize = 200;
 /// (`a + b + c` is `(a + b) + c`), so this also bounds the length of flat sums. Every walk over
 /// an expression (resolution, evaluation, the symbolic derivation) recurses once per level:
 /// this bound is what keeps them within the stack.
-pub const MAX_DEPTH: usize = 500;
+pub const MAX_DEPTH: usize = 250;
 
 /// Longest expression string accepted, in bytes.
 pub const MAX_EXPR_LEN: usize = 10_000;

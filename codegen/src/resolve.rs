@@ -449,6 +449,16 @@ fn key_from_toml_message(
             } else if let Some((k, _)) = trimmed.split_once('=') {
                 entry_key = k.trim().trim_matches('"').to_string();
                 entry_offset = offset + (line.len() - line.trim_start().len());
+            } else if error_line && !trimmed.starts_with('#') {
+                // A key without `= value` (or a header broken across lines): the bare key as
+                // written.
+                let k: String = trimmed
+                    .chars()
+                    .take_while(|c| c.is_alphanumeric() || matches!(c, '_' | '-' | '.'))
+                    .collect();
+                if !k.is_empty() {
+                    entry_key = k;
+                }
             }
         }
         // Track brackets outside strings to see whether the entry continues on later lines.

@@ -1741,18 +1741,18 @@ fn flat_sum_deeper_than_the_limit_is_refused_at_the_operator() {
         &e,
         line(PEND, "bob = {"),
         "bodies.bob.mass",
-        &["more than 500 levels deep", "sum or product"],
+        &["more than 250 levels deep", "sum or product"],
     );
-    // The 500th `+` makes the chain 501 levels deep.
+    // The 250th `+` makes the chain 251 levels deep.
     let (l, c) = pos_in(&text, "mass = \"m+", "m+");
-    expect_at(&e, (l, c + 999));
-    // A sum of 400 terms is fine (and its mass is 400 m).
-    let sum = vec!["m"; 400].join("+");
+    expect_at(&e, (l, c + 499));
+    // A sum of 200 terms is fine.
+    let sum = vec!["m"; 200].join("+");
     let m = ok(
         "pend",
         &edit(PEND, "mass = \"m\"", &format!("mass = \"{sum}\"")),
     );
-    assert_eq!(m.bodies[0].mass.size_and_depth(), (799, 400));
+    assert_eq!(m.bodies[0].mass.size_and_depth(), (399, 200));
 }
 
 #[test]
@@ -1832,9 +1832,9 @@ fn a_chain_of_thousands_of_definitions_is_refused_by_depth() {
     let e = quickly(|| fail("pend", &text));
     expect(
         &e,
-        line(&text, "d500 = "),
-        "definitions.d500",
-        &["501 levels deep", "at most 500"],
+        line(&text, "d250 = "),
+        "definitions.d250",
+        &["251 levels deep", "at most 250"],
     );
 }
 
@@ -2277,4 +2277,68 @@ fn one_long_line_of_declarations_and_long_names_are_handled_quickly() {
     let text = edit(&text, "x = \"L*sin(theta1)\"", &format!("x = \"{long}c\""));
     let e = quickly(|| fail("pend", &text));
     assert!(e.message.starts_with("unknown symbol"), "{e}");
+}
+
+#[test]
+fn expressions_at_the_depth_limit_fit_in_a_small_stack() {
+    // The deepest trees the limits let through (a 249-term chain, with a 249-term definition
+    // or function body substituted at its deepest leaf) resolve, or are refused, on a thread
+    // with a 1 MiB stack: half of what test threads get.
+    let chain = |first: &str, term: &str| {
+        let mut v = vec![first.to_string()];
+        v.extend(std::iter::repeat_n(term.to_string(), 248));
+        v.join(" + ")
+    };
+    let defs = format!("d0 = \"{}\"", chain("theta1", "theta1"));
+    let funcs = format!(
+        "[functions]\nf = {{ args = [\"u\"], expr = \"{}\" }}\n",
+        chain("u", "theta1")
+    );
+    let cases = [
+        pend_with_definitions(&defs, &chain("d0", "1")),
+        pend_with_definitions(&defs, &chain("d0", "d0")),
+        edit(
+            &pend_with_definitions(&defs, "f(d0)"),
+            "[definitions]",
+            &format!("{funcs}\n[definitions]"),
+        ),
+        edit(
+            &pend_with_definitions(&defs, &chain("f(d0)", "1")),
+            "[definitions]",
+            &format!("{funcs}\n[definitions]"),
+        ),
+    ];
+    for text in cases {
+        let r = std::thread::Builder::new()
+            .stack_size(1 << 20)
+            .spawn(move || resolve("pend", &text).err())
+            .unwrap()
+            .join()
+            .expect("no panic");
+        let e = r.expect("too deep or too large");
+        assert!(
+            e.message.contains("levels deep") || e.message.contains("20000 nodes"),
+            "{e}"
+        );
+    }
+}
+
+#[test]
+fn a_key_without_a_value_is_named() {
+    // Found by the fuzzer: a newline typed into `[[modes.guards]]`.
+    let text = edit(
+        WALKER,
+        "[[modes.guards]]\nname = \"heel_strike\"",
+        "[[\nmodes.guards]]\nname = \"heel_strike\"",
+    );
+    let e = fail("walker", &text);
+    assert!(e.message.starts_with("TOML"), "{e}");
+    assert!(!e.key.is_empty(), "{e}");
+    let text = edit(
+        PEND,
+        "title = \"One-mass pendulum\"\n",
+        "title = \"One-mass pendulum\"\nsubtitle\n",
+    );
+    let e = fail("pend", &text);
+    expect(&e, line(&text, "subtitle"), "model.subtitle", &["TOML"]);
 }
