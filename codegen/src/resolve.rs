@@ -918,16 +918,16 @@ impl<'a> Resolver<'a> {
                     .or_else(|| extra.iter().find(|(x, _)| *x == n).map(|(_, v)| *v))
             });
             // `Err`: a symbol without a value (a function argument): nothing to evaluate.
-            if let Ok(v) = v {
-                if !v.is_finite() {
-                    return Err(self.err_at(
-                        at,
-                        key,
-                        format!(
-                            "the expression is {v} at the default parameters and the `[gait] guess` state; it must be finite there"
-                        ),
-                    ));
-                }
+            if let Ok(v) = v
+                && !v.is_finite()
+            {
+                return Err(self.err_at(
+                    at,
+                    key,
+                    format!(
+                        "the expression is {v} at the default parameters and the `[gait] guess` state; it must be finite there"
+                    ),
+                ));
             }
         }
         Ok(())
@@ -1953,17 +1953,17 @@ impl<'a> Resolver<'a> {
                 let gd = g.get_ref();
                 let gg = self.expr(&gd.g, "gravity.g", CONSTS)?;
                 for (assignment, values) in self.defaults.iter().enumerate() {
-                    if let Ok(v) = gg.eval(&|s| values.get(s).copied()) {
-                        if v < 0.0 {
-                            return Err(self.err(
-                                &gd.g,
-                                "gravity.g",
-                                format!(
-                                    "gravity is {v} at the default parameters{}; it cannot be negative (the slope sets its direction)",
-                                    self.assignment_note(assignment)
-                                ),
-                            ));
-                        }
+                    if let Ok(v) = gg.eval(&|s| values.get(s).copied())
+                        && v < 0.0
+                    {
+                        return Err(self.err(
+                            &gd.g,
+                            "gravity.g",
+                            format!(
+                                "gravity is {v} at the default parameters{}; it cannot be negative (the slope sets its direction)",
+                                self.assignment_note(assignment)
+                            ),
+                        ));
                     }
                 }
                 let slope = gd

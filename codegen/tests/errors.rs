@@ -1899,7 +1899,9 @@ fn oversized_and_endless_files_are_refused_quickly() {
     // `check /dev/zero`: `load` reads no more than the limit.
     if std::path::Path::new("/dev/zero").exists() {
         let e = quickly(|| gaitlab_codegen::load(std::path::Path::new("/dev/zero")));
-        let e = e.err().expect("/dev/zero is refused");
+        let Err(e) = e else {
+            panic!("/dev/zero is refused")
+        };
         assert!(e.to_string().contains("larger than 1048576 bytes"), "{e}");
     }
 }
@@ -1913,7 +1915,9 @@ fn non_utf8_files_are_refused_with_a_location() {
     let at = PEND.find("One-mass").unwrap();
     bytes[at] = 0xff;
     std::fs::write(&p, &bytes).unwrap();
-    let e = gaitlab_codegen::load(&p).err().expect("refused");
+    let Err(e) = gaitlab_codegen::load(&p) else {
+        panic!("refused")
+    };
     let _ = std::fs::remove_dir_all(&dir);
     match e {
         gaitlab_codegen::CodegenError::Spec(e) => {

@@ -194,7 +194,7 @@ fn apply(text: &str, m: &Mutation) -> String {
         5 => {
             // A definition duplicated (same name or a new one).
             let l = lines[i].clone();
-            let l = if m.n % 2 == 0 {
+            let l = if m.n.is_multiple_of(2) {
                 l
             } else {
                 l.replacen('=', &format!("{} =", m.c.is_alphanumeric() as u8), 1)
@@ -203,7 +203,7 @@ fn apply(text: &str, m: &Mutation) -> String {
         }
         6 => {
             // A long flat sum (or product) of a declared name.
-            let op = if m.n % 2 == 0 { "+" } else { "*" };
+            let op = if m.n.is_multiple_of(2) { "+" } else { "*" };
             let sum = vec![some_name(m.n); 1 + m.n % 1200].join(op);
             replace_string(&mut lines, &sum);
         }
