@@ -375,8 +375,11 @@ fn run_case(name: &str, text: String, via_file: Option<&Path>) -> Result<(), Str
         Some(dir) => dir.join(format!("{name}.toml")),
         None => PathBuf::from(format!("specs/{name}.toml")),
     };
-    if via_file.is_some() {
-        std::fs::write(&path, &text).map_err(|e| e.to_string())?;
+    if let Some(dir) = via_file {
+        // (Re)created for each case: something may clean the temporary directory meanwhile.
+        std::fs::create_dir_all(dir)
+            .and_then(|_| std::fs::write(&path, &text))
+            .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
     }
     let (tx, rx) = std::sync::mpsc::channel();
     let (p, t, file) = (path.clone(), text.clone(), via_file.is_some());
