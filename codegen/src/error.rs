@@ -60,31 +60,61 @@ pub enum CodegenError {
     Emit { spec: String, message: String },
 }
 
-/// Maps byte offsets of a source text to line/column.
+/// Maps byte offsets of a source text to line/column. Columns count characters (not bytes),
+/// as editors do; `locate` takes constant time, so that even a file of one long line can be
+/// located often.
 #[derive(Clone, Debug)]
 pub struct LineIndex {
     starts: Vec<usize>,
+    /// Number of characters that start before each byte offset (and the end).
+    chars: Vec<u32>,
 }
 
 impl LineIndex {
     pub fn new(text: &str) -> Self {
         let mut starts = vec![0];
+        let mut chars = Vec::with_capacity(text.len() + 1);
+        let mut n = 0u32;
         for (i, b) in text.bytes().enumerate() {
+            chars.push(n);
+            if b & 0xC0 != 0x80 {
+                n = n.saturating_add(1);
+            }
             if b == b'\n' {
                 starts.push(i + 1);
             }
         }
-        LineIndex { starts }
+        chars.push(n);
+        LineIndex { starts, chars }
     }
 
     pub fn locate(&self, offset: usize) -> Location {
+        let offset = offset.min(self.chars.len() - 1);
         let line = match self.starts.binary_search(&offset) {
             Ok(i) => i,
             Err(i) => i - 1,
         };
+        let start = self.starts[line];
         Location {
             line: line + 1,
-            column: offset - self.starts[line] + 1,
+            column: (self.chars[offset] - self.chars[start]) as usize + 1,
         }
+    }
+}
+
+/// Line and column of byte `offset` of raw file content (which may not be valid UTF-8).
+pub fn locate_bytes(bytes: &[u8], offset: usize) -> Location {
+    let offset = offset.min(bytes.len());
+    let before = &bytes[..offset];
+    let line_start = before
+        .iter()
+        .rposition(|&b| b == b'\n')
+        .map_or(0, |i| i + 1);
+    Location {
+        line: before.iter().filter(|&&b| b == b'\n').count() + 1,
+        column: String::from_utf8_lossy(&before[line_start..])
+            .chars()
+            .count()
+            + 1,
     }
 }
