@@ -3,23 +3,17 @@
 
 mod common;
 
-use std::process::Command;
-
 use common::walker;
 use gaitlab::app::{self, Search, WalkOptions};
 use gaitlab::models::simplest::Simplest;
 
 fn gaitlab(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_gaitlab"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8(out.stdout).unwrap(),
-        String::from_utf8(out.stderr).unwrap(),
-    )
+    common::run_cli(env!("CARGO_BIN_EXE_gaitlab"), args)
+}
+
+/// Whether a real multiplier lies beyond +1 (a saddle: the short-period gait's signature).
+fn has_real_multiplier_above_one(m: &[(f64, f64)]) -> bool {
+    m.iter().any(|(re, im)| im.abs() < 1e-12 && *re > 1.0)
 }
 
 fn modulus(m: &[(f64, f64)]) -> f64 {
@@ -49,10 +43,7 @@ fn both_garcia_gaits_are_found_at_the_papers_slope() {
     assert!((short.fixed_point.point.x[2] - GARCIA_SHORT.1).abs() < 1e-7);
     assert!(!short.stable);
     assert!(
-        short
-            .multipliers
-            .iter()
-            .any(|(re, im)| im.abs() < 1e-12 && *re > 1.0),
+        has_real_multiplier_above_one(&short.multipliers),
         "{:?}",
         short.multipliers
     );
@@ -86,10 +77,7 @@ fn the_stable_long_gait_is_reported_at_gamma_0_015() {
         .expect("the short gait is among the others");
     assert!(short.fixed_point.point.x[0] < best.fixed_point.point.x[0]);
     assert!(
-        short
-            .multipliers
-            .iter()
-            .any(|(re, im)| im.abs() < 1e-12 && *re > 1.0),
+        has_real_multiplier_above_one(&short.multipliers),
         "{:?}",
         short.multipliers
     );

@@ -2341,18 +2341,9 @@ impl<'a> Resolver<'a> {
         let mut consts: Vec<String> = params.iter().map(|p| p.name.clone()).collect();
         consts.extend(role_params.iter().map(|r| r.name.clone()));
         consts.extend(derived.iter().map(|d| d.name.clone()));
-        for assignment in 0..(if legs.is_some() { 2 } else { 1 }) {
-            let values =
-                default_constants(&params, &role_params, &derived, legs.as_ref(), assignment)
-                    .map_err(|(n, msg)| {
-                        let d = spec
-                            .derived
-                            .iter()
-                            .find(|(k, _)| k.get_ref() == &n)
-                            .map(|(_, v)| v.get_ref().expr.span().start)
-                            .unwrap_or(0);
-                        self.err_at(d, &format!("derived.{n}"), msg)
-                    })?;
+        // The constants at the defaults were evaluated (and checked) once, per leg assignment,
+        // right after `[derived]`.
+        for values in &self.defaults {
             for (bi, b) in bodies.iter().enumerate() {
                 let mv = b.mass.eval(&|s| values.get(s).copied());
                 let bad = match mv {

@@ -90,3 +90,18 @@ pub fn col(h: &[String], name: &str) -> usize {
         .position(|c| c == name)
         .unwrap_or_else(|| panic!("no column {name} in {h:?}"))
 }
+
+/// Runs the CLI binary `exe` (the crate's `CARGO_BIN_EXE_gaitlab`) in the crate directory:
+/// (exit code, stdout, stderr).
+pub fn run_cli(exe: &str, args: &[&str]) -> (i32, String, String) {
+    let out = std::process::Command::new(exe)
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8(out.stdout).unwrap(),
+        String::from_utf8(out.stderr).unwrap(),
+    )
+}
