@@ -71,7 +71,13 @@ pub fn resolve_spec(arg: &str) -> Result<&'static str, AppError> {
             bundled().join(", ")
         )));
     };
-    if path.exists() && (arg.ends_with(".toml") || arg.contains('/')) {
+    let is_path = arg.ends_with(".toml") || arg.contains('/');
+    if is_path && !path.is_file() {
+        return Err(AppError::Spec(format!(
+            "{arg}: no such spec file (the bundled `{name}` is run by its name alone: `{name}`)"
+        )));
+    }
+    if is_path {
         let text = std::fs::read_to_string(path)
             .map_err(|e| AppError::Io(format!("cannot read {arg}: {e}")))?;
         if gaitlab_codegen::resolve::fnv1a(&text) != info.spec_hash {

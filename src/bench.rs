@@ -126,6 +126,21 @@ impl ModelVisitor for Bench<'_> {
                 ));
             }
         }
+        // What `walk` costs: the whole gait search (with the characteristics of every gait),
+        // the default all-gaits search and the single-gait one (issue 8: interactive).
+        for (label, strategy) in [
+            ("gait search of `walk` (--search all)", app::Search::All),
+            ("gait search of `walk --search guess`", app::Search::Guess),
+        ] {
+            let mut o = wo.clone();
+            o.search.strategy = strategy;
+            let t = time(
+                || drop(std::hint::black_box(app::find_gaits(&walker, &o).ok())),
+                3,
+                1,
+            );
+            rows.push((label.into(), t, None));
+        }
         let _ = writeln!(
             out,
             "gaitlab bench: {} at its periodic gait, {blocks} blocks, minimum (median) per call",

@@ -86,11 +86,20 @@ pub struct StudyArgs {
     pub no_progress: bool,
 }
 
+/// Largest `--threads` accepted.
+const MAX_THREADS: usize = 256;
+
 fn study_ctx(a: &StudyArgs) -> Result<gaitlab::study::StudyCtx, AppError> {
     if let Some(n) = a.threads {
-        let _ = rayon::ThreadPoolBuilder::new()
-            .num_threads(n.max(1))
-            .build_global();
+        if n == 0 || n > MAX_THREADS {
+            return Err(AppError::Spec(format!(
+                "--threads {n}: must be between 1 and {MAX_THREADS}"
+            )));
+        }
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build_global()
+            .map_err(|e| AppError::Spec(format!("--threads {n}: cannot start the threads: {e}")))?;
     }
     Ok(gaitlab::study::StudyCtx {
         out: a.out.clone().into(),

@@ -151,6 +151,29 @@ fn bad_input_fails_clearly() {
     );
 }
 
+/// A path that names no file is an error, not the bundled spec of the same name; `--threads`
+/// is bounded (docs/limits.md).
+#[test]
+fn a_missing_spec_file_and_too_many_threads_are_errors() {
+    for arg in ["/nonexistent/dir/pw.toml", "../pw.toml"] {
+        let (code, _, err) = gaitlab(&["equations", arg]);
+        assert_eq!(code, 2, "{arg}: {err}");
+        assert!(err.contains("no such spec file"), "{err}");
+    }
+    let (code, _, err) = gaitlab(&[
+        "sweep",
+        "pw",
+        "--vary",
+        "gamma=1deg:2deg:3",
+        "--out",
+        "/tmp/gaitlab-threads-test",
+        "--threads",
+        "3000",
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("--threads 3000"), "{err}");
+}
+
 #[test]
 fn a_walker_that_falls_says_so() {
     let (code, _, err) = gaitlab(&["simulate", "pw", "--steps", "30", "--set", "gamma=0.2"]);
