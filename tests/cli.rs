@@ -1,18 +1,11 @@
 //! The command line: the JSON contract of `walk`, the CSV of `simulate`, and clear failures.
 
+mod common;
+
 use std::process::Command;
 
 fn gaitlab(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_gaitlab"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8(out.stdout).unwrap(),
-        String::from_utf8(out.stderr).unwrap(),
-    )
+    common::run_cli(env!("CARGO_BIN_EXE_gaitlab"), args)
 }
 
 #[test]
