@@ -458,7 +458,7 @@ pub fn section_report<M: Model>(
     };
     let found = crossings(walker, &g.fixed_point.point, nsteps, section, &opts.sim)
         .map_err(GaitError::from)?;
-    let leg_names = info.legs.map(|l| l.names).unwrap_or(["A", "B"]);
+    let leg_names = info.leg_names();
     let points = found
         .into_iter()
         .map(|c| {

@@ -12,7 +12,7 @@ use crate::app::{self, AppError, WalkOptions};
 use crate::models::{self, ModelVisitor};
 
 fn leg_name(info: &gaitlab_runtime::model::ModelInfo, leg: usize) -> &'static str {
-    info.legs.map(|l| l.names[leg]).unwrap_or(["A", "B"][leg])
+    info.leg_names()[leg]
 }
 
 struct Walk<'a> {
@@ -122,11 +122,7 @@ fn write_gait(
     gait: &app::Gait,
     title: &str,
 ) {
-    let maxm = gait
-        .multipliers
-        .iter()
-        .map(|(a, b)| a.hypot(*b))
-        .fold(0.0, f64::max);
+    let maxm = gaitlab_runtime::search::max_modulus(&gait.multipliers);
     let _ = writeln!(
         out,
         "{title}: period {}, {} (largest Floquet multiplier modulus {:.6}); found by {}",
@@ -496,7 +492,7 @@ impl ModelVisitor for Grf<'_> {
                 }
             }
         }
-        let leg_names = info.legs.map(|l| l.names).unwrap_or(["A", "B"]);
+        let leg_names = info.leg_names();
         Ok(GrfCurves {
             period: t_end - t0,
             weight,

@@ -576,7 +576,7 @@ pub fn characteristics<M: Model>(
 ) -> Result<Vec<StepCharacteristics>, SimError> {
     let info = walker.info;
     let gait = info.gait.expect("gait");
-    let legs_names = info.legs.map(|l| l.names).unwrap_or(["A", "B"]);
+    let legs_names = info.leg_names();
     // Simulate enough steps to see every step's touchdown, lift-off and the next touchdown;
     // walkers with double support also record their ground reaction forces.
     let with_grf = gait.liftoff.is_some();

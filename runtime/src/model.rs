@@ -245,6 +245,10 @@ impl ModelInfo {
     pub fn n_constraint_rows(&self) -> usize {
         self.constraints.iter().map(|c| c.rows).sum()
     }
+    /// Names of the two legs (`[legs] names`; "A" and "B" for a spec without `[legs]`).
+    pub fn leg_names(&self) -> [&'static str; 2] {
+        self.legs.map(|l| l.names).unwrap_or(["A", "B"])
+    }
     pub fn default_params(&self) -> Vec<f64> {
         self.parameters.iter().map(|p| p.default).collect()
     }

@@ -225,7 +225,7 @@ impl Geometry {
         let g = info
             .gait
             .ok_or_else(|| AppError::Spec(format!("`{}` has no [gait] section", info.name)))?;
-        let names = info.legs.map(|l| l.names).unwrap_or(["A", "B"]);
+        let names = info.leg_names();
         let has_r = info.legs.is_some_and(|l| l.per_leg.contains(&"R"));
         let radius = [0, 1].map(|leg| {
             if !has_r {

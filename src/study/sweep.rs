@@ -249,7 +249,7 @@ impl ModelVisitor for Sweep<'_> {
                 let mut rows = Vec::new();
                 for (id, fp) in sols {
                     let mult = floquet(&w, &fp);
-                    let stable = mult.iter().map(|(a, b)| a.hypot(*b)).fold(0.0, f64::max) < 1.0;
+                    let stable = gaitlab_runtime::search::max_modulus(&mult) < 1.0;
                     let nsteps = if fp.steps % 2 == 1 {
                         2 * fp.steps
                     } else {
