@@ -1508,7 +1508,7 @@ fn swap_legs_without_legs_points_at_swap_legs() {
 // ------------------------------------------------------------------------------------------
 
 fn specs_dir() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs")
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../specs")
 }
 
 #[test]

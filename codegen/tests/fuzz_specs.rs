@@ -64,7 +64,7 @@ unsafe impl GlobalAlloc for Capped {
 static ALLOCATOR: Capped = Capped;
 
 fn bundled() -> Vec<(String, String)> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs");
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../specs");
     let mut v: Vec<(String, String)> = std::fs::read_dir(&dir)
         .expect("specs/ is readable")
         .map(|e| e.expect("directory entry").path())

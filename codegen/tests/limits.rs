@@ -9,7 +9,7 @@ use gaitlab_codegen::resolve::{MAX_FILE_BYTES, MAX_NODES, MAX_TOTAL_NODES};
 use gaitlab_codegen::{Model, load};
 
 fn bundled() -> Vec<PathBuf> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs");
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../specs");
     let mut v: Vec<PathBuf> = std::fs::read_dir(&dir)
         .expect("specs/ is readable")
         .map(|e| e.expect("directory entry").path())
