@@ -2,9 +2,8 @@
 //! fixed points and multipliers, symmetry of the legs, stability from the variational
 //! equations, period doubling.
 
-mod common;
 
-use common::walker;
+use crate::common::walker;
 use gaitlab::app::{self, WalkOptions};
 use gaitlab::models::{compass::Compass, pw::Pw, simplest::Simplest};
 use gaitlab_runtime::gait::{

@@ -8,8 +8,8 @@ use gaitlab::study::domain::{DomainSettings, domain, merge_domains};
 use gaitlab::study::{Shard, StudyCtx, Vary, read_manifest};
 use gaitlab_runtime::walker::Walker;
 
-mod common;
-use common::{col, read, table};
+use crate::common;
+use crate::common::{col, read, table};
 
 fn out_dir(name: &str) -> PathBuf {
     common::fresh_dir("studies_domain_basin", name)

@@ -7,8 +7,8 @@ use gaitlab::app;
 use gaitlab::study::sweep::{Method, SweepSettings, merge_sweeps, sweep};
 use gaitlab::study::{Shard, StudyCtx, Vary, file, read_manifest};
 
-mod common;
-use common::{col, read, table};
+use crate::common;
+use crate::common::{col, read, table};
 
 fn out_dir(name: &str) -> PathBuf {
     common::fresh_dir("studies_sweep", name)

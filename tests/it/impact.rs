@@ -4,9 +4,8 @@
 //! before and after; the new stance foot neither slips nor bounces; the configuration is
 //! unchanged by the relabelling.
 
-mod common;
 
-use common::walker;
+use crate::common::walker;
 use gaitlab::models::{compass::Compass, pw::Pw};
 use gaitlab_runtime::gait::{SectionPoint, simulate_steps};
 use gaitlab_runtime::hybrid::{EventRecord, SimOptions};

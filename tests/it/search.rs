@@ -1,9 +1,9 @@
 //! The gait search (issue: find the gait the walker actually walks): every periodic gait found
 //! and classified, the stable one first, whatever the start; `--from`; determinism.
 
-mod common;
+use crate::common;
 
-use common::walker;
+use crate::common::walker;
 use gaitlab::app::{self, Search, WalkOptions};
 use gaitlab::models::simplest::Simplest;
 

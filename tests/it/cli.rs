@@ -1,6 +1,6 @@
 //! The command line: the JSON contract of `walk`, the CSV of `simulate`, and clear failures.
 
-mod common;
+use crate::common;
 
 use std::process::Command;
 

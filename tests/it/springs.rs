@@ -2,9 +2,9 @@
 //! mode switch, ground reaction forces (two ways), Geyer-type walking, leg symmetry, and clear
 //! errors for impossible parameters.
 
-mod common;
+use crate::common;
 
-use common::walker;
+use crate::common::walker;
 use gaitlab::app::{self, WalkOptions};
 use gaitlab::models::{slip::Slip, slpw::Slpw};
 use gaitlab_runtime::gait::{

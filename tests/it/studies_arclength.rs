@@ -23,8 +23,8 @@ use gaitlab_runtime::gait::{
 use gaitlab_runtime::model::Model;
 use gaitlab_runtime::walker::Walker;
 
-mod common;
-use common::read;
+use crate::common;
+use crate::common::read;
 
 fn out_dir(name: &str) -> PathBuf {
     common::fresh_dir("studies_arclength", name)

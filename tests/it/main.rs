@@ -1,0 +1,17 @@
+//! The integration tests, as one test binary: every file beside this one is a module, so that the
+//! library and all bundled models are linked once rather than once per file (docs/build.md).
+//! `tests/bootstrap.rs` stays a binary of its own, for `GAITLAB_BLESS=1 cargo test --test bootstrap`.
+
+mod common;
+
+mod cli;
+mod energy;
+mod gaits;
+mod impact;
+mod mechanics;
+mod search;
+mod springs;
+mod studies_arclength;
+mod studies_domain_basin;
+mod studies_phase_animate;
+mod studies_sweep;
