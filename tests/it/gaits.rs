@@ -2,7 +2,6 @@
 //! fixed points and multipliers, symmetry of the legs, stability from the variational
 //! equations, period doubling.
 
-
 use crate::common::walker;
 use gaitlab::app::{self, WalkOptions};
 use gaitlab::models::{compass::Compass, pw::Pw, simplest::Simplest};

@@ -4,7 +4,6 @@
 //! before and after; the new stance foot neither slips nor bounces; the configuration is
 //! unchanged by the relabelling.
 
-
 use crate::common::walker;
 use gaitlab::models::{compass::Compass, pw::Pw};
 use gaitlab_runtime::gait::{SectionPoint, simulate_steps};

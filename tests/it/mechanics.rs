@@ -1,7 +1,6 @@
 //! The derived equations: structure (symmetry, skew-symmetry, thesis form of N), a hand-derived
 //! closed form, and the point-foot limit of the rolling foot.
 
-
 use crate::common::{Rng, assert_close, walker};
 use gaitlab::models::{ModelVisitor, compass::Compass, pw::Pw, simplest::Simplest};
 use gaitlab_runtime::model::{LegAssignment, Model};

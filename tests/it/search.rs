@@ -347,3 +347,30 @@ fn simulate_prints_the_interleg_angle_walk_reports() {
         "simulate {sim_deg} vs walk {walk_deg}"
     );
 }
+
+/// On level ground the passive walker has only neutrally stable orbits with sub-millimetre
+/// steps (about 1.3 mm on a 1 m leg): periodic, but not walking. They are reported as no gait,
+/// exit 3, with the step length and the walker's size in the reason.
+#[test]
+fn level_ground_micro_steps_are_not_a_gait() {
+    let (code, out, err) = gaitlab(&["walk", "pw", "--set", "gamma=0"]);
+    assert_eq!(code, 3, "stdout: {out}\nstderr: {err}");
+    assert!(err.contains("does not walk"), "{err}");
+    assert!(
+        err.contains("from the stance contact to the centre of mass"),
+        "{err}"
+    );
+    assert!(out.is_empty(), "{out}");
+}
+
+/// A shallow slope still walks: the simplest walker at γ = 0.0005 takes steps of about
+/// 2 sin(0.95 γ^(1/3)) ≈ 0.15 leg lengths (Garcia et al. 1998's scaling θ* ≈ 0.95 γ^(1/3)),
+/// far above the 1 % bound.
+#[test]
+fn a_shallow_slope_still_walks() {
+    let (code, out, err) = gaitlab(&["walk", "simplest", "--set", "gamma=0.0005", "--json"]);
+    assert_eq!(code, 0, "stderr: {err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let step = v["steps"][0]["step_length"].as_f64().unwrap();
+    assert!(step > 0.1 && step < 0.2, "step length {step}");
+}

@@ -30,6 +30,7 @@
 
 mod homotopy;
 pub mod orbit;
+pub mod progress;
 mod settle;
 mod start;
 
@@ -186,6 +187,9 @@ struct Catalogue<'w, M: Model> {
     gaits: Vec<FoundGait>,
     /// The section points of each gait's orbit (same order as `gaits`).
     orbits: Vec<Vec<SectionPoint>>,
+    /// The section points of the periodic orbits rejected because they do not walk
+    /// ([`progress::check_progress`]): known, so that they are not found and checked again.
+    rejected: Vec<Vec<SectionPoint>>,
     failures: Vec<String>,
 }
 
@@ -197,6 +201,7 @@ impl<'w, M: Model> Catalogue<'w, M> {
             symmetric: legs_symmetric(walker),
             gaits: Vec::new(),
             orbits: Vec::new(),
+            rejected: Vec::new(),
             failures: Vec::new(),
         }
     }
@@ -210,16 +215,22 @@ impl<'w, M: Model> Catalogue<'w, M> {
         self.gaits.len() >= MAX_GAITS
     }
 
-    /// Whether the point lies on a known orbit.
+    /// Whether the point lies on a known orbit (a gait or a rejected orbit).
     fn is_known(&self, p: &SectionPoint) -> bool {
         self.orbits
             .iter()
+            .chain(&self.rejected)
             .any(|o| orbit::on_orbit(o, p, self.symmetric))
     }
 
-    /// Every orbit point found so far (for deflation).
+    /// Every orbit point found so far, gaits and rejected orbits (for deflation).
     fn known_points(&self) -> Vec<SectionPoint> {
-        self.orbits.iter().flatten().cloned().collect()
+        self.orbits
+            .iter()
+            .chain(&self.rejected)
+            .flatten()
+            .cloned()
+            .collect()
     }
 
     /// Adds a fixed point (reduced to its minimal period) unless its orbit is known. Returns
@@ -244,14 +255,15 @@ impl<'w, M: Model> Catalogue<'w, M> {
         if self.is_known(&fp.point) {
             return false;
         }
+        let orbit = orbit::orbit_points(self.walker, &fp.point, fp.steps, self.sim);
+        if let Err(short) = progress::check_progress(self.walker, &fp, self.sim) {
+            self.fail(&found_by, short);
+            self.rejected.push(orbit);
+            return false;
+        }
         let multipliers = floquet(self.walker, &fp);
         let stable = max_modulus(&multipliers) < 1.0;
-        self.orbits.push(orbit::orbit_points(
-            self.walker,
-            &fp.point,
-            fp.steps,
-            self.sim,
-        ));
+        self.orbits.push(orbit);
         self.gaits.push(FoundGait {
             period: fp.steps,
             fixed_point: fp,
