@@ -59,7 +59,7 @@ impl From<AppError> for Failure {
                 },
                 Some(s.to_string()),
             ),
-            AppError::Gait(GaitError::NoGait(r)) => ("NoGaitError", "no_gait", Some(r.clone())),
+            AppError::Gait(GaitError::NoGait(r)) => ("NoGaitError", "no_gait", Some(r.to_string())),
             AppError::Gait(g @ GaitError::NoGaitSection(_)) => {
                 ("NoGaitError", "no_gait_section", Some(g.to_string()))
             }

@@ -3,7 +3,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::error::{GaitError, SimError};
+use crate::error::{EnergyError, GaitError, NoGait, RandomAttempt, SimError};
 use crate::grf::{GrfRecorder, peaks};
 use crate::hybrid::{EventRecord, HybridState, Observer, Quiet, SimOptions, Simulator};
 use crate::model::{LegAssignment, Model};
@@ -292,16 +292,18 @@ pub fn find_fixed_point_deflated<M: Model>(
     let n = guess.x.len();
     let e_target = target_energy(walker);
     let mut p = guess.clone();
-    let mut last_err = String::new();
+    let mut last_err: Option<SimError> = None;
     let mut prev_res = f64::INFINITY;
     let mut first_res = f64::INFINITY;
     for it in 0..nopts.max_iter {
         let (px, jac, _) = match period_map(walker, &p, k, opts, true) {
             Ok(r) => r,
-            Err(e) => {
-                return Err(GaitError::NoGait(format!(
-                    "Newton iterate {it} left the gait: {e}"
-                )));
+            Err(source) => {
+                return Err(NoGait::LeftGait {
+                    iterate: it,
+                    source,
+                }
+                .into());
             }
         };
         let jac = jac.unwrap();
@@ -318,9 +320,11 @@ pub fn find_fixed_point_deflated<M: Model>(
         if it == 0 {
             first_res = res;
         } else if it == nopts.patience && res > 0.1 * first_res {
-            return Err(GaitError::NoGait(format!(
-                "Newton made no progress in {it} iterations (residual {res:.3e})"
-            )));
+            return Err(NoGait::NoProgress {
+                iterations: it,
+                residual: res,
+            }
+            .into());
         }
         // Converged: below the tolerance, or at the precision floor of the integrated map
         // (small, and no longer shrinking quadratically).
@@ -338,15 +342,13 @@ pub fn find_fixed_point_deflated<M: Model>(
         let rhs = DVector::from_vec(f.iter().map(|v| -v).collect());
         let mut dx = match a.clone().svd(true, true).solve(&rhs, 1e-14) {
             Ok(d) => d,
-            Err(e) => return Err(GaitError::NoGait(format!("singular Newton system: {e}"))),
+            Err(reason) => return Err(NoGait::SingularNewton { reason }.into()),
         };
         let (m_here, grad_log_m) = deflation(&p.x, known);
         if !known.is_empty() {
             let denom = 1.0 - grad_log_m.dot(&dx);
             if !(denom.abs() > 1e-12) || !denom.is_finite() {
-                return Err(GaitError::NoGait(
-                    "deflated Newton step is singular (only known gaits nearby)".into(),
-                ));
+                return Err(NoGait::SingularDeflation.into());
             }
             dx /= denom;
         }
@@ -388,20 +390,22 @@ pub fn find_fixed_point_deflated<M: Model>(
                         break;
                     }
                 }
-                Err(e) => last_err = e.to_string(),
+                Err(e) => last_err = Some(e),
             }
             lambda *= 0.5;
         }
         if !accepted {
-            return Err(GaitError::NoGait(format!(
-                "Newton iteration stalled at residual {res:.3e} ({last_err})"
-            )));
+            return Err(NoGait::Stalled {
+                residual: res,
+                last: last_err,
+            }
+            .into());
         }
     }
-    Err(GaitError::NoGait(format!(
-        "Newton iteration did not converge in {} iterations",
-        nopts.max_iter
-    )))
+    Err(NoGait::NotConverged {
+        max_iter: nopts.max_iter,
+    }
+    .into())
 }
 
 /// The Newton residual and its Jacobian at `p` (with `px` = P^k(p), `jac` = DP^k(p)).
@@ -734,7 +738,7 @@ pub fn random_search<M: Model>(
     use rand::{Rng, SeedableRng};
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
     let symmetric = legs_symmetric(walker);
-    let mut last = String::from("no attempt");
+    let mut last = RandomAttempt::None;
     for attempt in 0..attempts {
         let mut p = guess.clone();
         for v in p.x.iter_mut() {
@@ -750,12 +754,12 @@ pub fn random_search<M: Model>(
         let run = match simulate_steps(walker, &p, steps, opts) {
             Ok(r) => r,
             Err(e) => {
-                last = e.to_string();
+                last = RandomAttempt::Sim(e);
                 continue;
             }
         };
         let Some(period) = detect_period(&run.points, symmetric, 1e-6) else {
-            last = "no periodic gait after the transient".into();
+            last = RandomAttempt::NoPeriod;
             continue;
         };
         // Refine from the last point with leg A in stance.
@@ -767,12 +771,15 @@ pub fn random_search<M: Model>(
             .unwrap_or(run.points.last().unwrap());
         match find_fixed_point(walker, start, period, opts, &NewtonOptions::default()) {
             Ok(fp) => return Ok((fp, attempt + 1)),
-            Err(e) => last = e.to_string(),
+            Err(e) => last = RandomAttempt::Newton(Box::new(e)),
         }
     }
-    Err(GaitError::NoGait(format!(
-        "random search: no stable gait in {attempts} attempts of {steps} steps (last: {last})"
-    )))
+    Err(NoGait::RandomSearch {
+        attempts,
+        steps,
+        last,
+    }
+    .into())
 }
 
 /// Scales the velocities of a section point so that its total energy is `e`.
@@ -780,16 +787,17 @@ pub fn with_energy<M: Model>(
     walker: &Walker<M>,
     p: &SectionPoint,
     e: f64,
-) -> Result<SectionPoint, String> {
+) -> Result<SectionPoint, EnergyError> {
     let st = section_state(walker, p, walker.info.guess_q);
     let (k, v) = walker.energies(p.legs, &st.q, &st.qd);
     if e <= v {
-        return Err(format!(
-            "the energy {e} is below the potential energy {v:.6} of the initial configuration"
-        ));
+        return Err(EnergyError::BelowPotential {
+            energy: e,
+            potential: v,
+        });
     }
     if !(k > 0.0) {
-        return Err("the initial guess has no velocity to scale".into());
+        return Err(EnergyError::NoVelocity);
     }
     let s = ((e - v) / k).sqrt();
     let mut out = p.clone();
@@ -798,4 +806,138 @@ pub fn with_energy<M: Model>(
         *v *= s;
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::error::NoGait;
+    use crate::testing::{self, ALPHA, close, wheel};
+
+    fn point(theta: f64, omega: f64) -> SectionPoint {
+        SectionPoint {
+            x: vec![theta, omega],
+            legs: LegAssignment::A_STANCE,
+        }
+    }
+
+    /// Newton converges to the closed-form fixed point `(−α, ω*)` and the Floquet multipliers
+    /// are η² and 0 ([`crate::testing`]).
+    #[test]
+    fn fixed_point_and_multipliers_of_the_rimless_wheel() {
+        let (w, b) = (testing::walker(), wheel());
+        let fp = find_fixed_point(
+            &w,
+            &point(-ALPHA + 0.02, 1.2),
+            1,
+            &SimOptions::default(),
+            &NewtonOptions::default(),
+        )
+        .unwrap();
+        assert!((fp.point.x[0] + ALPHA).abs() < 1e-10, "{:?}", fp.point);
+        assert!(close(fp.point.x[1], b.omega_star(), 1e-9), "{:?}", fp.point);
+        assert!(fp.residual < 1e-9);
+        let mult = floquet(&w, &fp);
+        assert_eq!(mult.len(), 2);
+        assert!(close(mult[0].0, b.eta().powi(2), 1e-8), "{mult:?}");
+        assert!(
+            mult[0].1.abs() < 1e-12 && mult[1].0.hypot(mult[1].1) < 1e-8,
+            "{mult:?}"
+        );
+    }
+
+    /// The gait is stable (η² < 1): a run from elsewhere settles onto ω*.
+    #[test]
+    fn runs_settle_onto_the_fixed_point() {
+        let (w, b) = (testing::walker(), wheel());
+        let run = simulate_steps(&w, &point(-ALPHA, 2.5), 80, &SimOptions::default()).unwrap();
+        assert_eq!(run.points.len(), 81);
+        assert_eq!(run.events.len(), 80);
+        let last = run.points.last().unwrap();
+        assert!(close(last.x[1], b.omega_star(), 1e-8), "{last:?}");
+        assert_eq!(detect_period(&run.points, true, 1e-6), Some(1));
+    }
+
+    /// Newton from a start that rolls back fails on its first iterate, with the fall as source.
+    #[test]
+    fn newton_from_a_falling_start_left_the_gait() {
+        let w = testing::walker();
+        let e = find_fixed_point(
+            &w,
+            &point(-ALPHA, 0.0),
+            1,
+            &SimOptions::default(),
+            &NewtonOptions::default(),
+        )
+        .unwrap_err();
+        let GaitError::NoGait(NoGait::LeftGait { iterate: 0, source }) = &e else {
+            panic!("{e:?}")
+        };
+        assert!(
+            matches!(source, SimError::Fell { step: 0, .. }),
+            "{source:?}"
+        );
+        assert_eq!(
+            e.to_string(),
+            format!("no periodic gait found: Newton iterate 0 left the gait: {source}")
+        );
+        assert_eq!(
+            e.reason(),
+            format!("Newton iterate 0 left the gait: {source}")
+        );
+    }
+
+    #[test]
+    fn newton_out_of_iterations() {
+        let w = testing::walker();
+        let nopts = NewtonOptions {
+            max_iter: 1,
+            ..NewtonOptions::default()
+        };
+        let e = find_fixed_point(&w, &point(-ALPHA, 2.5), 1, &SimOptions::default(), &nopts)
+            .unwrap_err();
+        assert_eq!(e, GaitError::NoGait(NoGait::NotConverged { max_iter: 1 }));
+        assert_eq!(
+            e.to_string(),
+            "no periodic gait found: Newton iteration did not converge in 1 iterations"
+        );
+    }
+
+    /// Scaling the rates reaches the energy `½ J θ̇² + V`; below the potential energy it cannot.
+    #[test]
+    fn with_energy_scales_the_rates() {
+        let (w, b) = (testing::walker(), wheel());
+        let p = point(-ALPHA, 1.0);
+        let target = testing::energy(&b, -ALPHA, 2.0);
+        let scaled = with_energy(&w, &p, target).unwrap();
+        assert!(close(scaled.x[1], 2.0, 1e-12), "{scaled:?}");
+        assert!(close(energy_at(&w, &scaled), target, 1e-14));
+        let e = with_energy(&w, &p, 1.0).unwrap_err();
+        let EnergyError::BelowPotential {
+            energy: 1.0,
+            potential: v,
+        } = e
+        else {
+            panic!("{e:?}")
+        };
+        assert!(close(v, testing::energy(&b, -ALPHA, 0.0), 1e-14));
+        assert_eq!(
+            e.to_string(),
+            format!(
+                "the energy 1 is below the potential energy {v:.6} of the initial configuration"
+            )
+        );
+        let e = with_energy(&w, &point(-ALPHA, 0.0), target).unwrap_err();
+        assert_eq!(e, EnergyError::NoVelocity);
+    }
+
+    /// The random search finds the stable gait.
+    #[test]
+    fn random_search_finds_the_gait() {
+        let (w, b) = (testing::walker(), wheel());
+        let (fp, attempts) =
+            random_search(&w, &point(-ALPHA, 1.5), 7, 20, 60, &SimOptions::default()).unwrap();
+        assert!(attempts >= 1);
+        assert!(close(fp.point.x[1], b.omega_star(), 1e-9), "{:?}", fp.point);
+    }
 }

@@ -2,8 +2,8 @@
 //! continue; one *step* runs from the gait's section event to the next.
 
 use crate::error::{DynamicsError, SimError};
-use crate::model::{Crossing, GuardAction, LegAssignment, Model};
-use crate::ode::{self, DenseStep, Direction, EventSet, IntegrateError, OdeRhs, Solver};
+use crate::model::{GuardAction, GuardInfo, LegAssignment, Model};
+use crate::ode::{self, DenseStep, Direction, EventSet, OdeRhs, Solver};
 use crate::scalar::Scalar;
 use crate::walker::{Walker, Work};
 
@@ -129,17 +129,43 @@ impl<M: Model> OdeRhs for ModeRhs<'_, M, f64> {
     }
 }
 
-fn direction(c: Crossing) -> Direction {
-    match c {
-        Crossing::Rising => Direction::Rising,
-        Crossing::Falling => Direction::Falling,
-        Crossing::Either => Direction::Either,
+/// A right-hand side whose leading components are the free state `[q_f, q̇_f]` of a mode, so
+/// that the mode's guards can be evaluated on it (a [`ModeRhs`], or the variational system
+/// that carries one).
+pub trait ModeGuarded {
+    /// The mode's guard functions `h_k(q, q̇)` at the free state leading `y`, into `out`.
+    fn guard_values(&mut self, y: &[f64], out: &mut [f64]);
+    /// Whether every side condition of guard `i` holds (is positive) at the free state leading
+    /// `y`.
+    fn conditions_hold(&mut self, i: usize, y: &[f64]) -> bool;
+}
+
+impl<M: Model> ModeGuarded for ModeRhs<'_, M, f64> {
+    fn guard_values(&mut self, y: &[f64], out: &mut [f64]) {
+        self.load(y);
+        let b = self.walker.bound(self.legs);
+        for (k, g) in self.walker.info.modes[self.mode].guards.iter().enumerate() {
+            out[k] = self
+                .walker
+                .model
+                .guard(g.function, b, &self.work.q, &self.work.qd);
+        }
+    }
+    fn conditions_hold(&mut self, i: usize, y: &[f64]) -> bool {
+        self.load(y);
+        let b = self.walker.bound(self.legs);
+        let g = &self.walker.info.modes[self.mode].guards[i];
+        g.conditions.iter().all(|&c| {
+            self.walker
+                .model
+                .condition(c, b, &self.work.q, &self.work.qd)
+                > 0.0
+        })
     }
 }
 
-/// Guards of the current mode of a [`ModeRhs`].
+/// Guards of one mode, as the integrator's events.
 pub struct Guards {
-    n: usize,
     dirs: Vec<Direction>,
 }
 
@@ -147,38 +173,46 @@ impl Guards {
     pub fn new<M: Model>(walker: &Walker<M>, mode: usize) -> Self {
         let g = walker.info.modes[mode].guards;
         Guards {
-            n: g.len(),
-            dirs: g.iter().map(|g| direction(g.direction)).collect(),
+            dirs: g.iter().map(|g| g.direction).collect(),
         }
     }
 }
 
-impl<'w, M: Model> EventSet<ModeRhs<'w, M, f64>> for Guards {
+impl<R: OdeRhs + ModeGuarded> EventSet<R> for Guards {
     fn count(&self) -> usize {
-        self.n
+        self.dirs.len()
     }
     fn direction(&self, i: usize) -> Direction {
         self.dirs[i]
     }
-    fn guards(&mut self, rhs: &mut ModeRhs<'w, M, f64>, _t: f64, y: &[f64], out: &mut [f64]) {
-        rhs.load(y);
-        let info = rhs.walker.info;
-        let b = rhs.walker.bound(rhs.legs);
-        for (k, g) in info.modes[rhs.mode].guards.iter().enumerate() {
-            out[k] = rhs
-                .walker
-                .model
-                .guard(g.function, b, &rhs.work.q, &rhs.work.qd);
-        }
+    fn guards(&mut self, rhs: &mut R, _t: f64, y: &[f64], out: &mut [f64]) {
+        rhs.guard_values(y, out);
     }
-    fn accept(&mut self, rhs: &mut ModeRhs<'w, M, f64>, i: usize, _t: f64, y: &[f64]) -> bool {
-        rhs.load(y);
-        let info = rhs.walker.info;
-        let b = rhs.walker.bound(rhs.legs);
-        let g = &info.modes[rhs.mode].guards[i];
-        g.conditions
-            .iter()
-            .all(|&c| rhs.walker.model.condition(c, b, &rhs.work.q, &rhs.work.qd) > 0.0)
+    fn accept(&mut self, rhs: &mut R, i: usize, _t: f64, y: &[f64]) -> bool {
+        rhs.conditions_hold(i, y)
+    }
+}
+
+/// The error of a step that ended without its section event before `max_time` had passed.
+pub(crate) fn step_too_long<M: Model>(walker: &Walker<M>, step: usize, max_time: f64) -> SimError {
+    let gait = walker.info.gait.expect("a [gait] section");
+    let g = &walker.info.modes[gait.section.0].guards[gait.section.1];
+    SimError::StepTooLong {
+        step,
+        max_time,
+        guard: g.name.into(),
+    }
+}
+
+/// `Err(SimError::Fell)` if the guard that fired at `t` stops the walker.
+pub(crate) fn check_not_fallen(guard: &GuardInfo, step: usize, t: f64) -> Result<(), SimError> {
+    match guard.action {
+        GuardAction::Fail { message } => Err(SimError::Fell {
+            step,
+            t,
+            message: message.into(),
+        }),
+        GuardAction::Transition { .. } => Ok(()),
     }
 }
 
@@ -323,49 +357,26 @@ impl<'w, M: Model> Simulator<'w, M> {
             self.solver
                 .integrate(rhs, guards, state.t, &y, t_limit, &ode_opts, None)
         };
-        let out = out.map_err(|e| match e {
-            IntegrateError::Rhs { t, source } => SimError::Dynamics {
-                t,
-                mode: md.name.into(),
-                source,
-            },
-            other => SimError::Integrate {
-                t: state.t,
-                mode: md.name.into(),
-                message: other.to_string(),
-            },
-        })?;
+        let out = out.map_err(|e| SimError::integrating(state.t, md.name, e))?;
         add_stats(&mut self.stats, &out.stats);
         if out.h_next.is_finite() && out.h_next > 0.0 {
             self.h_hint[state.mode] = out.h_next;
         }
         let Some(hit) = out.event else {
-            let gait = info.gait.expect("gait");
-            let g = &info.modes[gait.section.0].guards[gait.section.1];
-            return Err(SimError::StepTooLong {
-                step: state.step,
-                max_time: self.max_step_time(),
-                guard: g.name.into(),
-            });
+            return Err(step_too_long(w, state.step, self.max_step_time()));
         };
         // Full pre-event state.
         rhs.load(&out.y);
         let q_minus = rhs.work.q.clone();
         let qd_minus = rhs.work.qd.clone();
         let guard = &md.guards[hit.index];
-        if let GuardAction::Fail { message } = guard.action {
-            return Err(SimError::Fell {
-                step: state.step,
-                t: hit.t,
-                message: message.into(),
-            });
-        }
+        check_not_fallen(guard, state.step, hit.t)?;
         let (ke_minus, _) = w.energies(state.legs, &q_minus, &qd_minus);
         let (next, legs_after) = w
             .transition(state.mode, hit.index, state.legs, &mut rhs.work)
-            .map_err(|message| SimError::Reset {
+            .map_err(|source| SimError::Reset {
                 reset: guard.name.into(),
-                message,
+                source,
             })?;
         let q_plus = rhs.work.q.clone();
         let qd_plus = rhs.work.qd.clone();
@@ -416,4 +427,141 @@ fn add_stats(a: &mut ode::Stats, b: &ode::Stats) {
     a.rejected += b.rejected;
     a.rhs_evals += b.rhs_evals;
     a.guard_evals += b.guard_evals;
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::testing::{self, ALPHA, RimlessWheel, close, wheel};
+
+    /// The state just after a touchdown, rolling forward at `omega`.
+    fn after_touchdown(omega: f64) -> HybridState {
+        HybridState {
+            t: 0.0,
+            mode: 0,
+            legs: LegAssignment::A_STANCE,
+            q: vec![0.0, 0.0, -ALPHA],
+            qd: vec![0.0, 0.0, omega],
+            anchors: vec![],
+            step: 0,
+        }
+    }
+
+    /// Total energy at every dense-output sample of the trajectory.
+    struct EnergyProbe<'w> {
+        walker: &'w Walker<RimlessWheel>,
+        energies: Vec<f64>,
+    }
+    impl Observer<RimlessWheel> for EnergyProbe<'_> {
+        const SEGMENTS: bool = true;
+        fn segment(&mut self, seg: &Segment<'_, RimlessWheel>, dense: &DenseStep) {
+            let (mut y, mut q, mut qd) = (vec![0.0; dense.dim()], vec![0.0; 3], vec![0.0; 3]);
+            for k in 0..=4 {
+                let t = dense.t0() + (dense.t1() - dense.t0()) * k as f64 / 4.0;
+                dense.eval(t, &mut y);
+                seg.full_state(&y, &mut q, &mut qd);
+                let (ke, pe) = self.walker.energies(seg.legs, &q, &qd);
+                self.energies.push(ke + pe);
+            }
+        }
+    }
+
+    /// The touchdown guard fires at θ = α after `∫ dθ / θ̇` (quadrature of the energy
+    /// integral), the energy is conserved until then, and the impact keeps the fraction η² of
+    /// the kinetic energy ([`crate::testing`]).
+    #[test]
+    fn one_step_of_the_rimless_wheel() {
+        let (w, b) = (testing::walker(), wheel());
+        let omega = 1.7;
+        let mut state = after_touchdown(omega);
+        let (ke0, pe0) = w.energies(state.legs, &state.q, &state.qd);
+        let mut sim = Simulator::new(&w, SimOptions::default());
+        let mut probe = EnergyProbe {
+            walker: &w,
+            energies: vec![],
+        };
+        let events = sim.step(&mut state, &mut probe).unwrap();
+        assert_eq!(events.len(), 1);
+        let ev = &events[0];
+        assert_eq!((ev.mode, ev.guard, ev.next_mode, ev.step), (0, 0, 0, 0));
+        assert_eq!(state.step, 1);
+        let t_closed_form = b.step_time(-ALPHA, omega, 4000);
+        assert!(
+            close(ev.t, t_closed_form, 1e-9),
+            "{} vs {t_closed_form}",
+            ev.t
+        );
+        assert!((ev.q_minus[2] - ALPHA).abs() < 1e-11, "{:?}", ev.q_minus);
+        assert!(RimlessWheel.guard(0, &b, &ev.q_minus, &ev.qd_minus).abs() < 1e-11);
+        assert!(probe.energies.len() > 4);
+        for e in &probe.energies {
+            assert!(close(*e, ke0 + pe0, 1e-9), "{e} vs {}", ke0 + pe0);
+        }
+        let pe_minus = w.energies(ev.legs, &ev.q_minus, &ev.qd_minus).1;
+        assert!(close(ev.ke_minus + pe_minus, ke0 + pe0, 1e-9));
+        assert!(close(ev.ke_plus / ev.ke_minus, b.eta().powi(2), 1e-12));
+        assert!(close(state.qd[2], b.eta() * ev.qd_minus[2], 1e-12));
+        assert!((state.q[2] + ALPHA).abs() < 1e-11);
+        assert!(ev.contact_impulse.is_empty());
+    }
+
+    /// Without the speed to pass over the vertical the wheel rolls back until its hub hits the
+    /// slope: the failing guard ends the run.
+    #[test]
+    fn rolling_back_is_a_fall() {
+        let w = testing::walker();
+        let mut state = after_touchdown(0.0);
+        let mut sim = Simulator::new(&w, SimOptions::default());
+        let e = sim.step(&mut state, &mut Quiet).unwrap_err();
+        let SimError::Fell { step, t, message } = &e else {
+            panic!("{e:?}")
+        };
+        assert_eq!((*step, message.as_str()), (0, "the hub touched the slope"));
+        assert!(*t > 0.0);
+        assert_eq!(
+            e.to_string(),
+            format!("the walker fell at step 0 (t = {t:.4} s): the hub touched the slope")
+        );
+    }
+
+    #[test]
+    fn a_step_longer_than_the_limit_is_an_error() {
+        let w = testing::walker();
+        let opts = SimOptions {
+            max_step_time: Some(0.01),
+            ..SimOptions::default()
+        };
+        let e = Simulator::new(&w, opts)
+            .step(&mut after_touchdown(1.7), &mut Quiet)
+            .unwrap_err();
+        assert_eq!(
+            e,
+            SimError::StepTooLong {
+                step: 0,
+                max_time: 0.01,
+                guard: "touchdown".into()
+            }
+        );
+    }
+
+    /// The guards of a mode use the directions of the model's guards.
+    #[test]
+    fn guards_follow_the_model() {
+        let w = testing::walker();
+        let g = Guards::new(&w, 0);
+        let mut rhs: ModeRhs<'_, RimlessWheel> =
+            ModeRhs::new(&w, 0, LegAssignment::A_STANCE, &[0.0; 3]);
+        assert_eq!(EventSet::<ModeRhs<'_, RimlessWheel>>::count(&g), 2);
+        assert_eq!(
+            EventSet::<ModeRhs<'_, RimlessWheel>>::direction(&g, 0),
+            Direction::Falling
+        );
+        let mut out = [0.0; 2];
+        rhs.guard_values(&[ALPHA, 1.0], &mut out);
+        assert!(
+            out[0].abs() < 1e-15 && close(out[1], ALPHA.cos(), 1e-15),
+            "{out:?}"
+        );
+        assert!(rhs.conditions_hold(0, &[ALPHA, 1.0]));
+    }
 }

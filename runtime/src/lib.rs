@@ -14,6 +14,8 @@ pub mod ode;
 pub mod scalar;
 pub mod search;
 pub mod section;
+#[cfg(test)]
+pub(crate) mod testing;
 pub mod variational;
 pub mod walker;
 

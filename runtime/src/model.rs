@@ -14,13 +14,9 @@
 
 use crate::scalar::Scalar;
 
-/// Crossing direction of a guard.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Crossing {
-    Rising,
-    Falling,
-    Either,
-}
+/// Crossing direction of a guard: the integrator's event direction (generated code names it
+/// `Crossing`).
+pub use crate::ode::Direction as Crossing;
 
 /// Documentation of one parameter of a spec.
 #[derive(Clone, Copy, Debug)]

@@ -298,4 +298,146 @@ mod tests {
         assert!((d.eps[0] + 0.25).abs() < 1e-15);
         assert_eq!(Dual::<1>::var(2.0, 0).powi(0).eps[0], 0.0);
     }
+
+    mod properties {
+        //! Every operation of [`Dual`]: the value is the `f64` operation, and the derivative
+        //! parts equal central differences of the `f64` operation and the closed-form
+        //! derivative, on domains away from singularities.
+
+        use super::super::*;
+        use proptest::prelude::*;
+
+        /// Step of the central differences `(f(x + h) − f(x − h)) / 2h` (truncation
+        /// `h² f‴ / 6`, round-off `ε f / h`: both below 1e-9 on these domains).
+        const H: f64 = 1e-5;
+
+        fn central(f: impl Fn(f64) -> f64, x: f64) -> f64 {
+            (f(x + H) - f(x - H)) / (2.0 * H)
+        }
+
+        fn assert_close(got: f64, want: f64, tol: f64, what: &str) -> Result<(), TestCaseError> {
+            prop_assert!(
+                (got - want).abs() <= tol * (1.0 + want.abs()),
+                "{what}: {got} vs {want}"
+            );
+            Ok(())
+        }
+
+        /// `op` on `Dual::var(x)` against the `f64` operation `f` and its derivative `df`.
+        fn check_unary(
+            op: impl Fn(Dual<1>) -> Dual<1>,
+            f: impl Fn(f64) -> f64,
+            df: f64,
+            x: f64,
+        ) -> Result<(), TestCaseError> {
+            let d = op(Dual::var(x, 0));
+            assert_close(d.re, f(x), 1e-15, "value")?;
+            assert_close(d.eps[0], df, 1e-13, "closed-form derivative")?;
+            assert_close(d.eps[0], central(&f, x), 1e-6, "central differences")
+        }
+
+        /// `op` on `(Dual::var(x, 0), Dual::var(y, 1))` against `f` and its partials.
+        fn check_binary(
+            op: impl Fn(Dual<2>, Dual<2>) -> Dual<2>,
+            f: impl Fn(f64, f64) -> f64,
+            (dfdx, dfdy): (f64, f64),
+            x: f64,
+            y: f64,
+        ) -> Result<(), TestCaseError> {
+            let d = op(Dual::var(x, 0), Dual::var(y, 1));
+            assert_close(d.re, f(x, y), 1e-15, "value")?;
+            assert_close(d.eps[0], dfdx, 1e-13, "∂/∂x closed form")?;
+            assert_close(d.eps[1], dfdy, 1e-13, "∂/∂y closed form")?;
+            assert_close(d.eps[0], central(|x| f(x, y), x), 1e-6, "∂/∂x differences")?;
+            assert_close(d.eps[1], central(|y| f(x, y), y), 1e-6, "∂/∂y differences")
+        }
+
+        /// Magnitudes in [0.2, 5] of either sign (divisors).
+        fn nonzero() -> impl Strategy<Value = f64> {
+            prop_oneof![0.2..5.0f64, -5.0..-0.2f64]
+        }
+
+        proptest! {
+            #[test]
+            fn add(x in -10.0..10.0f64, y in -10.0..10.0f64) {
+                check_binary(|a, b| a + b, |a, b| a + b, (1.0, 1.0), x, y)?;
+                check_binary(|mut a, b| { a += b; a }, |a, b| a + b, (1.0, 1.0), x, y)?;
+                check_unary(|a| a + y, |a| a + y, 1.0, x)?;
+            }
+
+            #[test]
+            fn sub(x in -10.0..10.0f64, y in -10.0..10.0f64) {
+                check_binary(|a, b| a - b, |a, b| a - b, (1.0, -1.0), x, y)?;
+                check_binary(|mut a, b| { a -= b; a }, |a, b| a - b, (1.0, -1.0), x, y)?;
+                check_unary(|a| a - y, |a| a - y, 1.0, x)?;
+                check_unary(|a| -a, |a| -a, -1.0, x)?;
+            }
+
+            #[test]
+            fn mul(x in -10.0..10.0f64, y in -10.0..10.0f64) {
+                check_binary(|a, b| a * b, |a, b| a * b, (y, x), x, y)?;
+                check_binary(|mut a, b| { a *= b; a }, |a, b| a * b, (y, x), x, y)?;
+                check_unary(|a| a * y, |a| a * y, y, x)?;
+            }
+
+            #[test]
+            fn div(x in -10.0..10.0f64, y in nonzero()) {
+                check_binary(|a, b| a / b, |a, b| a / b, (1.0 / y, -x / (y * y)), x, y)?;
+                check_unary(|a| a / y, |a| a / y, 1.0 / y, x)?;
+                check_unary(|a| a.recip(), |a| 1.0 / a, -1.0 / (y * y), y)?;
+            }
+
+            #[test]
+            fn sin_cos(x in -6.0..6.0f64) {
+                check_unary(|a| a.sin(), f64::sin, x.cos(), x)?;
+                check_unary(|a| a.cos(), f64::cos, -x.sin(), x)?;
+                // sin² + cos² = 1 has derivative zero.
+                let d = Dual::<1>::var(x, 0);
+                let one = d.sin() * d.sin() + d.cos() * d.cos();
+                prop_assert!((one.re - 1.0).abs() < 1e-15 && one.eps[0].abs() < 1e-15);
+            }
+
+            #[test]
+            fn tan(x in -1.4..1.4f64) {
+                check_unary(|a| a.tan(), f64::tan, 1.0 / x.cos().powi(2), x)?;
+            }
+
+            #[test]
+            fn exp_ln(x in -5.0..5.0f64, y in 0.05..20.0f64) {
+                check_unary(|a| a.exp(), f64::exp, x.exp(), x)?;
+                check_unary(|a| a.ln(), f64::ln, 1.0 / y, y)?;
+                // ln(exp(x)) = x: derivative one.
+                let d = Dual::<1>::var(x, 0).exp().ln();
+                prop_assert!((d.eps[0] - 1.0).abs() < 1e-14);
+            }
+
+            #[test]
+            fn sqrt(x in 0.05..20.0f64) {
+                check_unary(|a| a.sqrt(), f64::sqrt, 0.5 / x.sqrt(), x)?;
+                // √x · √x = x: derivative one.
+                let r = Dual::<1>::var(x, 0).sqrt();
+                prop_assert!(((r * r).eps[0] - 1.0).abs() < 1e-14);
+            }
+
+            #[test]
+            fn powi(x in nonzero(), n in -4i32..=5) {
+                let df = if n == 0 { 0.0 } else { n as f64 * x.powi(n - 1) };
+                check_unary(|a| a.powi(n), |a| a.powi(n), df, x)?;
+            }
+
+            #[test]
+            fn powf(x in 0.2..5.0f64, e in -2.5..2.5f64) {
+                check_unary(|a| a.powf(e), |a| a.powf(e), e * x.powf(e - 1.0), x)?;
+            }
+
+            /// Constants carry no derivative; `zero` is the constant 0.
+            #[test]
+            fn constants(c in -10.0..10.0f64) {
+                let k = Dual::<3>::cst(c);
+                prop_assert_eq!((k.re, k.eps), (c, [0.0; 3]));
+                prop_assert_eq!(Dual::<3>::zero(), Dual::<3>::cst(0.0));
+                prop_assert_eq!(<Dual<3> as Scalar>::re(k), c);
+            }
+        }
+    }
 }

@@ -13,10 +13,13 @@
 
 use nalgebra::DMatrix;
 
-use crate::error::{DynamicsError, SimError};
-use crate::hybrid::{EventRecord, HybridState, ModeRhs, SimOptions};
-use crate::model::{Crossing, GuardAction, LegAssignment, Model};
-use crate::ode::{Direction, EventSet, IntegrateError, OdeRhs, Solver};
+use crate::error::{DynamicsError, ResetError, SimError};
+use crate::hybrid::{
+    EventRecord, Guards, HybridState, ModeGuarded, ModeRhs, SimOptions, check_not_fallen,
+    step_too_long,
+};
+use crate::model::{LegAssignment, Model};
+use crate::ode::{OdeRhs, Solver};
 use crate::scalar::{Dual, Scalar};
 use crate::walker::{Walker, Work};
 
@@ -139,34 +142,13 @@ impl<M: Model> OdeRhs for VarRhs<'_, M> {
     }
 }
 
-struct VarGuards {
-    n: usize,
-    dirs: Vec<Direction>,
-}
-
-impl<'w, M: Model> EventSet<VarRhs<'w, M>> for VarGuards {
-    fn count(&self) -> usize {
-        self.n
+/// The guards see the state part `y[..dim]` of `[y; Φ]`.
+impl<M: Model> ModeGuarded for VarRhs<'_, M> {
+    fn guard_values(&mut self, y: &[f64], out: &mut [f64]) {
+        self.f64rhs.guard_values(&y[..self.dim], out);
     }
-    fn direction(&self, i: usize) -> Direction {
-        self.dirs[i]
-    }
-    fn guards(&mut self, rhs: &mut VarRhs<'w, M>, _t: f64, y: &[f64], out: &mut [f64]) {
-        let r = &mut rhs.f64rhs;
-        r.load(&y[..rhs.dim]);
-        let b = r.walker.bound(r.legs);
-        for (k, g) in r.walker.info.modes[r.mode].guards.iter().enumerate() {
-            out[k] = r.walker.model.guard(g.function, b, &r.work.q, &r.work.qd);
-        }
-    }
-    fn accept(&mut self, rhs: &mut VarRhs<'w, M>, i: usize, _t: f64, y: &[f64]) -> bool {
-        let r = &mut rhs.f64rhs;
-        r.load(&y[..rhs.dim]);
-        let b = r.walker.bound(r.legs);
-        let g = &r.walker.info.modes[r.mode].guards[i];
-        g.conditions
-            .iter()
-            .all(|&c| r.walker.model.condition(c, b, &r.work.q, &r.work.qd) > 0.0)
+    fn conditions_hold(&mut self, i: usize, y: &[f64]) -> bool {
+        self.f64rhs.conditions_hold(i, &y[..self.dim])
     }
 }
 
@@ -185,7 +167,7 @@ fn linearise_k<M: Model, const K: usize>(
     legs: LegAssignment,
     q_locked: &[f64],
     y: &[f64],
-) -> Result<(Linearised, usize, LegAssignment, Vec<f64>, Vec<f64>), String> {
+) -> Result<(Linearised, usize, LegAssignment, Vec<f64>, Vec<f64>), ResetError> {
     let info = walker.info;
     let yd: Vec<Dual<K>> = y
         .iter()
@@ -272,51 +254,17 @@ pub fn step_with_jacobian<M: Model>(
             jac: vec![0.0; dim * dim],
             f64rhs: ModeRhs::new(walker, st.mode, st.legs, &st.q),
         };
-        let dirs = md
-            .guards
-            .iter()
-            .map(|g| match g.direction {
-                Crossing::Rising => Direction::Rising,
-                Crossing::Falling => Direction::Falling,
-                Crossing::Either => Direction::Either,
-            })
-            .collect();
-        let mut guards = VarGuards {
-            n: md.guards.len(),
-            dirs,
-        };
+        let mut guards = Guards::new(walker, st.mode);
         let mut o = opts.ode.clone();
         o.error_dims = Some(dim);
         let out = solver
             .integrate(&mut rhs, &mut guards, st.t, &y0, t_limit, &o, None)
-            .map_err(|e| match e {
-                IntegrateError::Rhs { t, source } => SimError::Dynamics {
-                    t,
-                    mode: md.name.into(),
-                    source,
-                },
-                other => SimError::Integrate {
-                    t: st.t,
-                    mode: md.name.into(),
-                    message: other.to_string(),
-                },
-            })?;
+            .map_err(|e| SimError::integrating(st.t, md.name, e))?;
         let Some(hit) = out.event else {
-            let g = &info.modes[gait.section.0].guards[gait.section.1];
-            return Err(SimError::StepTooLong {
-                step: st.step,
-                max_time,
-                guard: g.name.into(),
-            });
+            return Err(step_too_long(walker, st.step, max_time));
         };
         let g = &md.guards[hit.index];
-        if let GuardAction::Fail { message } = g.action {
-            return Err(SimError::Fell {
-                step: st.step,
-                t: hit.t,
-                message: message.into(),
-            });
-        }
+        check_not_fallen(g, st.step, hit.t)?;
         let y = &out.y[..dim];
         let phi_minus = DMatrix::from_row_slice(dim, n0, &out.y[dim..]);
         // f⁻, ∇h, ∂R/∂y and the post-event state.
@@ -328,16 +276,16 @@ pub fn step_with_jacobian<M: Model>(
         let f_minus = nalgebra::DVector::from_column_slice(&rhs.f);
         let (lin, next, legs_after, q_after, qd_after) =
             with_dim!(dim, K => linearise_k::<M, K>(walker, st.mode, hit.index, st.legs, &st.q, y))
-                .map_err(|message| SimError::Reset {
+                .map_err(|source| SimError::Reset {
                     reset: g.name.into(),
-                    message,
+                    source,
                 })?;
         let grad = nalgebra::DVector::from_column_slice(&lin.grad_h);
         let hdot = grad.dot(&f_minus);
         if hdot.abs() < 1e-300 {
             return Err(SimError::Reset {
                 reset: g.name.into(),
-                message: "the guard is crossed tangentially (grazing)".into(),
+                source: ResetError::Grazing,
             });
         }
         let dr = DMatrix::from_row_slice(lin.n_out, dim, &lin.dr);
@@ -393,5 +341,75 @@ pub fn step_with_jacobian<M: Model>(
                 jacobian: phi,
             });
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::gait::{SectionPoint, period_map_jacobian_fd, section_state};
+    use crate::hybrid::{Quiet, Simulator};
+    use crate::testing::{self, ALPHA, wheel};
+
+    fn point(theta: f64, omega: f64) -> SectionPoint {
+        SectionPoint {
+            x: vec![theta, omega],
+            legs: LegAssignment::A_STANCE,
+        }
+    }
+
+    /// At the fixed point the Jacobian from the variational equations and saltation is the
+    /// closed form `[[0, 0], [a, η²]]` ([`crate::testing`]).
+    #[test]
+    fn jacobian_at_the_fixed_point_is_the_closed_form() {
+        let (w, b) = (testing::walker(), wheel());
+        let start = section_state(&w, &point(-ALPHA, b.omega_star()), w.info.guess_q);
+        let r = step_with_jacobian(&w, &start, &SimOptions::default()).unwrap();
+        let closed = b.step_jacobian();
+        for i in 0..2 {
+            for j in 0..2 {
+                let d = (r.jacobian[(i, j)] - closed[i][j]).abs();
+                assert!(d < 1e-8, "({i},{j}): {} vs {}", r.jacobian, closed[i][j]);
+            }
+        }
+        assert!((r.state.qd[2] - b.omega_star()).abs() < 1e-9);
+        assert_eq!(r.state.step, 1);
+    }
+
+    /// Away from the fixed point the Jacobian equals central differences of the step map, and
+    /// the state after the step is the one of plain simulation.
+    #[test]
+    fn jacobian_matches_finite_differences() {
+        let w = testing::walker();
+        let opts = SimOptions::default();
+        let p = point(-ALPHA + 0.05, 1.9);
+        let start = section_state(&w, &p, w.info.guess_q);
+        let r = step_with_jacobian(&w, &start, &opts).unwrap();
+        let fd = period_map_jacobian_fd(&w, &p, 1, &opts, 1e-6).unwrap();
+        for i in 0..2 {
+            for j in 0..2 {
+                let d = (r.jacobian[(i, j)] - fd[(i, j)]).abs();
+                assert!(d < 1e-6, "({i},{j}): {} vs {fd}", r.jacobian);
+            }
+        }
+        let mut plain = start.clone();
+        let events = Simulator::new(&w, opts)
+            .step(&mut plain, &mut Quiet)
+            .unwrap();
+        assert_eq!(events.len(), r.events.len());
+        assert!((events[0].t - r.events[0].t).abs() < 1e-9);
+        for (a, b) in plain.qd.iter().zip(&r.state.qd) {
+            assert!((a - b).abs() < 1e-9, "{:?} vs {:?}", plain.qd, r.state.qd);
+        }
+    }
+
+    #[test]
+    fn a_fall_is_reported_with_the_jacobian_too() {
+        let w = testing::walker();
+        let start = section_state(&w, &point(-ALPHA, 0.0), w.info.guess_q);
+        let e = step_with_jacobian(&w, &start, &SimOptions::default())
+            .err()
+            .unwrap();
+        assert!(matches!(e, SimError::Fell { step: 0, .. }), "{e:?}");
     }
 }

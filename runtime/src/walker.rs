@@ -1,7 +1,7 @@
 //! A model with bound, validated parameters: constrained dynamics of each mode and the
 //! reset maps, all generic over [`Scalar`] so that their Jacobians come from dual numbers.
 
-use crate::error::{DynamicsError, ParamError};
+use crate::error::{DynamicsError, ParamError, ResetError};
 use crate::linalg;
 use crate::model::{GuardAction, ImpactLaw, LegAssignment, Model, ModelInfo};
 use crate::scalar::Scalar;
@@ -248,12 +248,12 @@ impl<M: Model> Walker<M> {
         gi: usize,
         legs: LegAssignment,
         w: &mut Work<S>,
-    ) -> Result<(usize, LegAssignment), String> {
+    ) -> Result<(usize, LegAssignment), ResetError> {
         let info = self.info;
         let g = &info.modes[mode].guards[gi];
         let (next, reset) = match g.action {
             GuardAction::Transition { next, reset } => (next, reset),
-            GuardAction::Fail { message } => return Err(message.into()),
+            GuardAction::Fail { message } => return Err(ResetError::Fail { message }),
         };
         let n = info.nq();
         let b = self.bound(legs);
@@ -299,7 +299,7 @@ impl<M: Model> Walker<M> {
         next: usize,
         legs: LegAssignment,
         w: &mut Work<S>,
-    ) -> Result<(), String> {
+    ) -> Result<(), ResetError> {
         let info = self.info;
         let ri = &info.resets[r];
         let n = info.nq();
@@ -354,24 +354,20 @@ impl<M: Model> Walker<M> {
         }
         let push = match ri.law {
             ImpactLaw::EnergyConserving { push_off } => {
-                let a = fset.iter().position(|&i| i == push_off).ok_or_else(|| {
-                    format!(
-                        "push-off coordinate `{}` is not free during the impact",
-                        info.coordinates[push_off].name
-                    )
-                })?;
+                let a =
+                    fset.iter()
+                        .position(|&i| i == push_off)
+                        .ok_or(ResetError::PushOffNotFree {
+                            coordinate: info.coordinates[push_off].name,
+                        })?;
                 rhs[a * 2 + 1] = S::cst(1.0);
                 true
             }
             _ => false,
         };
         let mut buf = vec![S::zero(); k * k];
-        kkt_solve(nf, rows, &mff, &gf, &mut rhs, 2, &mut buf).map_err(|s| {
-            format!(
-                "singular impact system (column {}): the contact is degenerate",
-                s.column
-            )
-        })?;
+        kkt_solve(nf, rows, &mff, &gf, &mut rhs, 2, &mut buf)
+            .map_err(|s| ResetError::SingularImpact { column: s.column })?;
         let va: Vec<S> = (0..nf).map(|a| rhs[a * 2]).collect();
         let mut v = va.clone();
         if push {
@@ -390,7 +386,7 @@ impl<M: Model> Walker<M> {
             // exactly one root is non-negative.
             let disc = bb * bb - cc * (aa - ke_before * 2.0);
             if !(disc.re() >= 0.0) || !(cc.re() > 0.0) {
-                return Err("no push-off impulse restores the kinetic energy".into());
+                return Err(ResetError::NoPushOff);
             }
             let sigma = (-bb + disc.sqrt()) / cc;
             for a in 0..nf {
@@ -471,4 +467,85 @@ pub fn kkt_solve<S: Scalar>(
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::testing::{self, ALPHA, RimlessWheel, close, wheel};
+
+    /// `J θ̈ = m g L sin(θ + γ)` ([`crate::testing`]).
+    #[test]
+    fn accelerations_of_the_rimless_wheel() {
+        let (w, b) = (testing::walker(), wheel());
+        let mut work = Work::<f64>::new(w.info);
+        work.q.copy_from_slice(&[0.4, 0.0, 0.2]);
+        work.qd.copy_from_slice(&[0.0, 0.0, 1.1]);
+        w.accelerations(0, LegAssignment::A_STANCE, &mut work)
+            .unwrap();
+        let expected = b.m * b.g * b.l * (0.2 + b.gamma).sin() / b.j();
+        assert!(close(work.qdd[2], expected, 1e-14), "{}", work.qdd[2]);
+    }
+
+    /// At touchdown θ⁻ = α: θ⁺ = −α, θ̇⁺ = η θ̇⁻, the new stance foot 2 L sin α further down the
+    /// slope and at rest ([`crate::testing`]).
+    #[test]
+    fn plastic_touchdown_of_the_rimless_wheel() {
+        let (w, b) = (testing::walker(), wheel());
+        let mut work = Work::<f64>::new(w.info);
+        work.q.copy_from_slice(&[0.0, 0.0, ALPHA]);
+        work.qd.copy_from_slice(&[0.0, 0.0, 2.0]);
+        let (next, legs) = w
+            .transition(0, 0, LegAssignment::A_STANCE, &mut work)
+            .unwrap();
+        assert_eq!((next, legs), (0, LegAssignment::A_STANCE));
+        let expected_q = [2.0 * b.l * ALPHA.sin(), 0.0, -ALPHA];
+        for (got, want) in work.q.iter().zip(expected_q) {
+            assert!((got - want).abs() < 1e-14, "{:?}", work.q);
+        }
+        assert_eq!(&work.qd[..2], &[0.0, 0.0]);
+        assert!(close(work.qd[2], b.eta() * 2.0, 1e-13), "{:?}", work.qd);
+    }
+
+    /// A failing guard has no reset: its message is the error.
+    #[test]
+    fn failing_guard_has_no_transition() {
+        let w = testing::walker();
+        let mut work = Work::<f64>::new(w.info);
+        let e = w
+            .transition(0, 1, LegAssignment::A_STANCE, &mut work)
+            .unwrap_err();
+        assert_eq!(
+            e,
+            ResetError::Fail {
+                message: "the hub touched the slope"
+            }
+        );
+        assert_eq!(e.to_string(), "the hub touched the slope");
+    }
+
+    #[test]
+    fn parameters_are_validated() {
+        let mut p = RimlessWheel.info().default_params();
+        let e = Walker::new(RimlessWheel, p[..2].to_vec()).unwrap_err();
+        assert_eq!(
+            e,
+            ParamError::Count {
+                expected: 6,
+                got: 2
+            }
+        );
+        p[0] = -1.0;
+        let e = Walker::new(RimlessWheel, p.clone()).unwrap_err();
+        assert!(
+            matches!(&e, ParamError::Mass { body, mass, .. } if body == "wheel" && *mass == -1.0),
+            "{e:?}"
+        );
+        p[0] = f64::NAN;
+        let e = Walker::new(RimlessWheel, p).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "parameter `m` = NaN: must be a finite number"
+        );
+    }
 }

@@ -259,7 +259,7 @@ impl<M: Model> Slice<'_, M> {
         if let Some(e) = self.energy {
             match with_energy(w, &p, e) {
                 Ok(q) => p = q,
-                Err(m) => return Outcome::Invalid(m),
+                Err(m) => return Outcome::Invalid(m.to_string()),
             }
         }
         if self.orbit.near(p.legs, |k| p.x[k]) {

@@ -207,7 +207,7 @@ pub struct Outcome {
 }
 
 /// Integration failures.
-#[derive(Debug, thiserror::Error)]
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum IntegrateError<E: std::fmt::Debug> {
     #[error("right-hand side failed at t = {t}: {source:?}")]
     Rhs { t: f64, source: E },

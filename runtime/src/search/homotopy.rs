@@ -4,7 +4,7 @@
 
 use super::{Catalogue, SearchSettings, Start, guess_point};
 use crate::continuation::continuation;
-use crate::error::GaitError;
+use crate::error::{GaitError, HomotopyError};
 use crate::gait::{NewtonOptions, find_fixed_point, target_energy, with_energy};
 use crate::model::Model;
 use crate::walker::Walker;
@@ -110,16 +110,16 @@ pub(super) fn natural_from_defaults<M: Model>(cat: &mut Catalogue<'_, M>, start:
 fn natural<M: Model>(
     cat: &Catalogue<'_, M>,
     start: &Start,
-) -> Result<(crate::gait::FixedPoint, usize), String> {
+) -> Result<(crate::gait::FixedPoint, usize), HomotopyError> {
     let walker = cat.walker;
     let p0 = walker.info.default_params();
     if p0 == walker.params {
-        return Err("the parameters are the defaults".into());
+        return Err(HomotopyError::AtDefaults);
     }
-    let w0 = Walker::new(walker.model.clone(), p0.clone()).map_err(|e| e.to_string())?;
+    let w0 = Walker::new(walker.model.clone(), p0.clone()).map_err(HomotopyError::Defaults)?;
     let nopts = NewtonOptions::default();
     let s0 = if start.from_spec {
-        guess_point(&w0).map_err(|e| e.to_string())?
+        guess_point(&w0).map_err(HomotopyError::Start)?
     } else {
         start.point.clone()
     };
@@ -130,14 +130,16 @@ fn natural<M: Model>(
     };
     let k = if cat.symmetric && k0 == 1 { 1 } else { 2 };
     // A period-1 gait at the defaults is also a fixed point of the two-step map.
-    let mut fp = find_fixed_point(&w0, &s0, k0, cat.sim, &nopts)
-        .map_err(|e| format!("at the defaults: {}", e.reason()))?;
+    let mut fp =
+        find_fixed_point(&w0, &s0, k0, cat.sim, &nopts).map_err(HomotopyError::NewtonAtDefaults)?;
     let (mut s, mut ds) = (0.0f64, 0.1f64);
     let mut steps = 0;
     while s < 1.0 {
         let s1 = (s + ds).min(1.0);
-        let w = walker_at(walker, &p0, s1)
-            .map_err(|e| format!("at {:.0}% of the way: {e}", 100.0 * s1))?;
+        let w = walker_at(walker, &p0, s1).map_err(|source| HomotopyError::Intermediate {
+            percent: 100.0 * s1,
+            source,
+        })?;
         // The guess may need the target energy of this intermediate walker.
         let mut guess = fp.point.clone();
         if let Some(e) = target_energy(&w) {
@@ -153,16 +155,16 @@ fn natural<M: Model>(
             Err(e) => {
                 ds *= 0.5;
                 if ds < 1e-3 {
-                    return Err(format!(
-                        "the gait is lost at {:.1}% of the way to these parameters: {}",
-                        100.0 * s1,
-                        e.reason()
-                    ));
+                    return Err(HomotopyError::Lost {
+                        percent: 100.0 * s1,
+                        source: e,
+                    });
                 }
             }
         }
     }
     // Refine at the target itself (same parameters; this also recomputes the monodromy).
-    let fp = find_fixed_point(walker, &fp.point, k, cat.sim, &nopts).map_err(|e| e.reason())?;
+    let fp =
+        find_fixed_point(walker, &fp.point, k, cat.sim, &nopts).map_err(HomotopyError::AtTarget)?;
     Ok((fp, steps))
 }

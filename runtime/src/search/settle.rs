@@ -68,12 +68,7 @@ pub fn settle<M: Model>(
         .rev()
         .find(|q| q.legs == start.legs)
         .unwrap_or(points.last().unwrap());
-    let fp =
-        find_fixed_point(walker, from, period, opts, &NewtonOptions::default()).map_err(|e| {
-            SettleError::Newton {
-                period,
-                reason: e.reason(),
-            }
-        })?;
+    let fp = find_fixed_point(walker, from, period, opts, &NewtonOptions::default())
+        .map_err(|source| SettleError::Newton { period, source })?;
     Ok(Settled::New(fp, steps))
 }

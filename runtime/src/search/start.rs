@@ -34,12 +34,12 @@ pub fn override_state<M: Model>(
         }
     }
     match target_energy(walker) {
-        Some(e) => with_energy(walker, &p, e).map_err(|m| {
+        Some(e) => with_energy(walker, &p, e).map_err(|source| {
             let name = info.parameters[g.energy_param.unwrap_or(0)].name;
-            GaitError::Params(ParamError::Invalid {
+            GaitError::Params(ParamError::Energy {
                 name: name.into(),
-                value: e.to_string(),
-                reason: m,
+                value: e,
+                source,
             })
         }),
         None => Ok(p),
