@@ -812,14 +812,7 @@ pub fn with_energy<M: Model>(
 mod tests {
     use super::*;
     use crate::error::NoGait;
-    use crate::testing::{self, ALPHA, close, wheel};
-
-    fn point(theta: f64, omega: f64) -> SectionPoint {
-        SectionPoint {
-            x: vec![theta, omega],
-            legs: LegAssignment::A_STANCE,
-        }
-    }
+    use crate::testing::{self, ALPHA, close, section_point as point, wheel};
 
     /// Newton converges to the closed-form fixed point `(−α, ω*)` and the Floquet multipliers
     /// are η² and 0 ([`crate::testing`]).

@@ -2,7 +2,7 @@
 //! continue; one *step* runs from the gait's section event to the next.
 
 use crate::error::{DynamicsError, SimError};
-use crate::model::{GuardAction, GuardInfo, LegAssignment, Model};
+use crate::model::{GuardAction, GuardInfo, LegAssignment, Model, ModelInfo};
 use crate::ode::{self, DenseStep, Direction, EventSet, OdeRhs, Solver};
 use crate::scalar::Scalar;
 use crate::walker::{Walker, Work};
@@ -60,6 +60,16 @@ impl Default for SimOptions {
             ode: ode::Options::default(),
             max_step_time: None,
         }
+    }
+}
+
+impl SimOptions {
+    /// The longest a step may last: [`SimOptions::max_step_time`], else the spec's
+    /// `max_step_time`, else unbounded.
+    pub fn step_time_limit(&self, info: &ModelInfo) -> f64 {
+        self.max_step_time
+            .or(info.gait.map(|g| g.max_step_time))
+            .unwrap_or(f64::INFINITY)
     }
 }
 
@@ -285,10 +295,7 @@ impl<'w, M: Model> Simulator<'w, M> {
     }
 
     fn max_step_time(&self) -> f64 {
-        self.opts
-            .max_step_time
-            .or(self.walker.info.gait.map(|g| g.max_step_time))
-            .unwrap_or(f64::INFINITY)
+        self.opts.step_time_limit(self.walker.info)
     }
 
     /// Runs from `state` until the gait's section event (one step), recording every event.

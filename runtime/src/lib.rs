@@ -14,6 +14,7 @@ pub mod ode;
 pub mod scalar;
 pub mod search;
 pub mod section;
+pub mod splitmix;
 #[cfg(test)]
 pub(crate) mod testing;
 pub mod variational;

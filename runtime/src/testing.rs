@@ -457,6 +457,14 @@ pub fn walker() -> crate::walker::Walker<RimlessWheel> {
     crate::walker::Walker::with_defaults(RimlessWheel).expect("valid parameters")
 }
 
+/// The section point `(θ, θ̇)` with leg A in stance.
+pub fn section_point(theta: f64, omega: f64) -> crate::gait::SectionPoint {
+    crate::gait::SectionPoint {
+        x: vec![theta, omega],
+        legs: LegAssignment::A_STANCE,
+    }
+}
+
 /// Total energy `½ J θ̇² + m g L cos(θ + γ)` (foot at the origin, locked).
 pub fn energy(b: &Wheel, theta: f64, omega: f64) -> f64 {
     0.5 * b.j() * omega * omega + b.m * b.g * b.l * (theta + b.gamma).cos()

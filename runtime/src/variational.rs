@@ -226,7 +226,7 @@ pub fn step_with_jacobian<M: Model>(
 ) -> Result<StepWithJacobian, SimError> {
     let info = walker.info;
     let gait = info.gait.expect("a [gait] section");
-    let max_time = opts.max_step_time.unwrap_or(gait.max_step_time);
+    let max_time = opts.step_time_limit(info);
     let t_limit = start.t + max_time;
     let mut st = start.clone();
     let n0 = 2 * info.modes[st.mode].free.len();
@@ -347,16 +347,9 @@ pub fn step_with_jacobian<M: Model>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::gait::{SectionPoint, period_map_jacobian_fd, section_state};
+    use crate::gait::{period_map_jacobian_fd, section_state};
     use crate::hybrid::{Quiet, Simulator};
-    use crate::testing::{self, ALPHA, wheel};
-
-    fn point(theta: f64, omega: f64) -> SectionPoint {
-        SectionPoint {
-            x: vec![theta, omega],
-            legs: LegAssignment::A_STANCE,
-        }
-    }
+    use crate::testing::{self, ALPHA, section_point as point, wheel};
 
     /// At the fixed point the Jacobian from the variational equations and saltation is the
     /// closed form `[[0, 0], [a, η²]]` ([`crate::testing`]).

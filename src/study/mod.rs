@@ -295,10 +295,8 @@ pub fn params_json(info: &ModelInfo, p: &[f64]) -> serde_json::Map<String, serde
 
 /// Per-task deterministic seed (independent of threads and shards).
 pub fn task_seed(seed: u64, task: usize) -> u64 {
-    let mut z = seed ^ (task as u64).wrapping_mul(0x9E3779B97F4A7C15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58476D1CE4E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D049BB133111EB);
-    z ^ (z >> 31)
+    use gaitlab_runtime::splitmix::{GOLDEN_GAMMA, mix64};
+    mix64(seed ^ (task as u64).wrapping_mul(GOLDEN_GAMMA))
 }
 
 /// Serialises writes of progress messages from worker threads.

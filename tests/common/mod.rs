@@ -25,11 +25,10 @@ pub fn walker<M: Model>(m: M, sets: &[(&str, f64)]) -> Walker<M> {
 pub struct Rng(pub u64);
 impl Rng {
     pub fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E3779B97F4A7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58476D1CE4E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D049BB133111EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+        let mut g = gaitlab_runtime::splitmix::SplitMix64(self.0);
+        let v = g.next_f64();
+        self.0 = g.0;
+        v
     }
     pub fn range(&mut self, a: f64, b: f64) -> f64 {
         a + (b - a) * self.next()

@@ -137,6 +137,31 @@ impl StepCtx<'_> {
         state_at::<S>(self.t0, self.h, self.y0, self.cont, t, out);
     }
 
+    /// The next crossing of guard `i` after sample `from`, where its sign was `sign`, located
+    /// (inactive if there is none).
+    #[allow(clippy::too_many_arguments)]
+    fn candidate<S: Scheme, R: OdeRhs, E: EventSet<R>>(
+        &mut self,
+        rhs: &mut R,
+        events: &mut E,
+        i: usize,
+        from: usize,
+        mut sign: f64,
+        ytmp: &mut [f64],
+        gtmp: &mut [f64],
+    ) -> Cand {
+        let dir = events.direction(i);
+        match next_bracket(self.g, self.ne, self.ns, i, from, &mut sign, dir) {
+            Some(br) => Cand {
+                t: self.locate::<S, R, E>(rhs, events, i, br, ytmp, gtmp),
+                cursor: br.1,
+                sign,
+                active: true,
+            },
+            None => Cand::default(),
+        }
+    }
+
     /// Crossing time of guard `i` in the bracket `(left, right)`.
     fn locate<S: Scheme, R: OdeRhs, E: EventSet<R>>(
         &mut self,
@@ -189,18 +214,8 @@ pub(super) fn search<S: Scheme, R: OdeRhs, E: EventSet<R>>(
     ytmp: &mut [f64],
     gtmp: &mut [f64],
 ) -> Option<(usize, f64)> {
-    let (ne, ns) = (ctx.ne, ctx.ns);
     for (i, c) in cand.iter_mut().enumerate() {
-        let mut s = ctx.sign[i];
-        *c = match next_bracket(ctx.g, ne, ns, i, 0, &mut s, events.direction(i)) {
-            Some(br) => Cand {
-                t: ctx.locate::<S, R, E>(rhs, events, i, br, ytmp, gtmp),
-                cursor: br.1,
-                sign: s,
-                active: true,
-            },
-            None => Cand::default(),
-        };
+        *c = ctx.candidate::<S, R, E>(rhs, events, i, 0, ctx.sign[i], ytmp, gtmp);
     }
     loop {
         // Earliest candidate; ties go to the lower index.
@@ -216,24 +231,8 @@ pub(super) fn search<S: Scheme, R: OdeRhs, E: EventSet<R>>(
         if events.accept(rhs, i, te, ytmp) {
             return Some((i, te));
         }
-        let mut s = cand[i].sign;
-        cand[i] = match next_bracket(
-            ctx.g,
-            ne,
-            ns,
-            i,
-            cand[i].cursor,
-            &mut s,
-            events.direction(i),
-        ) {
-            Some(br) => Cand {
-                t: ctx.locate::<S, R, E>(rhs, events, i, br, ytmp, gtmp),
-                cursor: br.1,
-                sign: s,
-                active: true,
-            },
-            None => Cand::default(),
-        };
+        let (cursor, sign) = (cand[i].cursor, cand[i].sign);
+        cand[i] = ctx.candidate::<S, R, E>(rhs, events, i, cursor, sign, ytmp, gtmp);
     }
 }
 
