@@ -359,10 +359,10 @@ mod tests {
         let start = section_state(&w, &point(-ALPHA, b.omega_star()), w.info.guess_q);
         let r = step_with_jacobian(&w, &start, &SimOptions::default()).unwrap();
         let closed = b.step_jacobian();
-        for i in 0..2 {
-            for j in 0..2 {
-                let d = (r.jacobian[(i, j)] - closed[i][j]).abs();
-                assert!(d < 1e-8, "({i},{j}): {} vs {}", r.jacobian, closed[i][j]);
+        for (i, row) in closed.iter().enumerate() {
+            for (j, want) in row.iter().enumerate() {
+                let d = (r.jacobian[(i, j)] - want).abs();
+                assert!(d < 1e-8, "({i},{j}): {} vs {want}", r.jacobian);
             }
         }
         assert!((r.state.qd[2] - b.omega_star()).abs() < 1e-9);
