@@ -57,12 +57,12 @@ fn write_if_changed(path: &Path, content: &str) {
 fn derive_all(specs: &[PathBuf], names: &[String], out: &Path) -> PathBuf {
     // A stamp of this build script binary: it changes whenever gaitlab-codegen changes.
     let exe = std::fs::read(std::env::current_exe().unwrap()).unwrap_or_default();
-    let stamp = format!("{:016x}", fnv1a(&exe));
+    let stamp = format!("{:016x}", gaitlab_codegen::fnv1a(&exe));
     let mut timings = String::new();
     let mut failed = Vec::new();
     for (spec, name) in specs.iter().zip(names) {
         let text = std::fs::read_to_string(spec).unwrap_or_default();
-        let key = format!("{stamp} {:016x}\n", fnv1a(text.as_bytes()));
+        let key = format!("{stamp} {:016x}\n", gaitlab_codegen::fnv1a(&text));
         let key_path = out.join(format!("{name}.key"));
         let (rs, md) = (
             out.join(format!("{name}.rs")),
@@ -105,16 +105,6 @@ fn derive_all(specs: &[PathBuf], names: &[String], out: &Path) -> PathBuf {
     out.to_path_buf()
 }
 
-#[cfg(feature = "derive")]
-fn fnv1a(bytes: &[u8]) -> u64 {
-    let mut h: u64 = 0xcbf29ce484222325;
-    for b in bytes {
-        h ^= *b as u64;
-        h = h.wrapping_mul(0x100000001b3);
-    }
-    h
-}
-
 #[cfg(not(feature = "derive"))]
 fn committed(root: &Path, specs: &[PathBuf], names: &[String]) -> PathBuf {
     let dir = root.join("models");
@@ -151,16 +141,8 @@ fn write_registry(names: &[String], dir: &Path, path: &Path) {
     }
     s.push_str("];\n\n/// Calls `v` with the model named `name`.\npub fn visit<V: ModelVisitor>(name: &str, v: V) -> Option<V::Output> {\n    match name {\n");
     for n in names {
-        let ty: String = n
-            .split('_')
-            .filter(|p| !p.is_empty())
-            .map(|p| {
-                let mut c = p.chars();
-                c.next()
-                    .map(|f| f.to_ascii_uppercase().to_string() + c.as_str())
-                    .unwrap_or_default()
-            })
-            .collect();
+        // The model type as gaitlab-codegen names it (`resolve::model_type_name`).
+        let ty = heck::ToUpperCamelCase::to_upper_camel_case(n.as_str());
         let _ = writeln!(s, "        {n:?} => Some(v.visit({n}::{ty})),");
     }
     s.push_str("        _ => None,\n    }\n}\n");

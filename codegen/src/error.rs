@@ -118,3 +118,9 @@ pub fn locate_bytes(bytes: &[u8], offset: usize) -> Location {
             + 1,
     }
 }
+
+/// Line and column (1-based; the column counts characters) of byte `offset` of `text`: the
+/// one line/column computation of gaitlab (an offset past the end is the end).
+pub fn locate(text: &str, offset: usize) -> Location {
+    locate_bytes(text.as_bytes(), offset)
+}

@@ -9,6 +9,7 @@
 
 pub mod error;
 pub mod expr;
+pub mod hash;
 pub mod latex;
 pub mod resolve;
 pub mod spec;
@@ -22,7 +23,8 @@ pub mod emit;
 #[cfg(feature = "symbolic")]
 pub mod symbolic;
 
-pub use error::{CodegenError, Location, SpecError};
+pub use error::{CodegenError, Location, SpecError, locate};
+pub use hash::fnv1a;
 pub use resolve::{Model, load, resolve_text};
 
 /// Version of the generator, written into every generated file.

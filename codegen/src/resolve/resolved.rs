@@ -1,0 +1,224 @@
+//! The resolved model: what [`super::resolve_text`] returns and the generator consumes.
+
+use std::collections::HashMap;
+use std::path::PathBuf;
+
+use crate::expr::Expr;
+
+#[derive(Clone, Debug)]
+pub struct Param {
+    pub name: String,
+    pub default: f64,
+    pub unit: String,
+    pub doc: String,
+    /// `(base, leg index)` for per-leg parameters.
+    pub leg: Option<(String, usize)>,
+    pub line: usize,
+}
+
+#[derive(Clone, Debug)]
+pub struct RoleParam {
+    /// e.g. `mu_1`
+    pub name: String,
+    /// e.g. `mu`
+    pub base: String,
+    /// 0 for the first role (stance), 1 for the second.
+    pub role: usize,
+}
+
+#[derive(Clone, Debug)]
+pub struct Derived {
+    pub name: String,
+    pub expr: Expr,
+    pub text: String,
+    pub unit: String,
+    pub doc: String,
+}
+
+#[derive(Clone, Debug)]
+pub struct Coord {
+    pub name: String,
+    pub unit: String,
+    pub doc: String,
+}
+
+#[derive(Clone, Debug)]
+pub struct Legs {
+    pub names: [String; 2],
+    pub roles: [String; 2],
+    pub per_leg: Vec<String>,
+}
+
+#[derive(Clone, Debug)]
+pub struct Body {
+    pub name: String,
+    pub doc: String,
+    pub mass: Expr,
+    pub inertia: Option<Expr>,
+    pub x: Expr,
+    pub y: Expr,
+    pub angle: Option<Expr>,
+    pub mass_line: usize,
+    pub mass_key: String,
+}
+
+#[derive(Clone, Debug)]
+pub struct Potential {
+    pub name: String,
+    pub doc: String,
+    pub expr: Expr,
+}
+
+#[derive(Clone, Debug)]
+pub struct Constraint {
+    pub name: String,
+    pub doc: String,
+    pub equations: Vec<Expr>,
+}
+
+#[derive(Clone, Debug)]
+pub struct Point {
+    pub name: String,
+    pub doc: String,
+    pub x: Expr,
+    pub y: Expr,
+}
+
+#[derive(Clone, Debug)]
+pub struct ScalarOut {
+    pub name: String,
+    pub unit: String,
+    pub doc: String,
+    pub expr: Expr,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Direction {
+    Rising,
+    Falling,
+    Either,
+}
+
+#[derive(Clone, Debug)]
+pub enum Action {
+    Transition { next: usize, reset: Option<usize> },
+    Fail { message: String },
+}
+
+#[derive(Clone, Debug)]
+pub struct Guard {
+    pub name: String,
+    pub function: Expr,
+    pub direction: Direction,
+    pub conditions: Vec<Expr>,
+    pub action: Action,
+    pub text: String,
+}
+
+#[derive(Clone, Debug)]
+pub struct Mode {
+    pub name: String,
+    pub doc: String,
+    pub locked: Vec<usize>,
+    pub constraints: Vec<usize>,
+    pub guards: Vec<Guard>,
+}
+
+impl Mode {
+    pub fn free(&self, nq: usize) -> Vec<usize> {
+        (0..nq).filter(|i| !self.locked.contains(i)).collect()
+    }
+}
+
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum ImpactLaw {
+    None,
+    Plastic,
+    EnergyConserving { push_off: usize },
+}
+
+#[derive(Clone, Debug)]
+pub struct Reset {
+    pub name: String,
+    pub doc: String,
+    /// Full coordinate vector after the pre-impact assignments (identity where not set).
+    pub set: Option<Vec<Expr>>,
+    pub set_coords: Vec<usize>,
+    pub law: ImpactLaw,
+    pub contact: Vec<usize>,
+    pub swap_legs: bool,
+    /// Full coordinate vector after relabelling (identity where not given).
+    pub map: Option<Vec<Expr>>,
+    pub text: Vec<(String, String)>,
+}
+
+#[derive(Clone, Debug)]
+pub struct Gait {
+    pub start_mode: usize,
+    pub section: (usize, usize),
+    pub touchdown: (usize, usize),
+    pub liftoff: Option<(usize, usize)>,
+    pub energy_param: Option<usize>,
+    pub max_step_time: f64,
+    pub hip_point: usize,
+    pub stance_contact_point: usize,
+    pub swing_contact_point: usize,
+    pub interleg_angle: usize,
+    pub guess_q: Vec<f64>,
+    pub guess_qd: Vec<f64>,
+}
+
+#[derive(Clone, Debug)]
+pub struct Check {
+    pub expr: Expr,
+    pub text: String,
+    pub message: String,
+    pub params: Vec<String>,
+    pub line: usize,
+}
+
+/// What a resolved symbol stands for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SymKind {
+    /// A parameter, role-bound parameter or derived parameter (a field of the bound set).
+    Const,
+    Coord(usize),
+    Vel(usize),
+}
+
+/// A validated, resolved model.
+#[derive(Clone, Debug)]
+pub struct Model {
+    pub file: PathBuf,
+    pub spec_hash: u64,
+    pub name: String,
+    pub title: String,
+    pub reference: String,
+    pub legs: Option<Legs>,
+    pub params: Vec<Param>,
+    pub role_params: Vec<RoleParam>,
+    pub derived: Vec<Derived>,
+    pub coords: Vec<Coord>,
+    pub bodies: Vec<Body>,
+    pub gravity: Option<(Expr, Expr)>,
+    pub potentials: Vec<Potential>,
+    pub constraints: Vec<Constraint>,
+    pub points: Vec<Point>,
+    pub scalars: Vec<ScalarOut>,
+    pub modes: Vec<Mode>,
+    pub resets: Vec<Reset>,
+    pub gait: Option<Gait>,
+    pub checks: Vec<Check>,
+    /// Constants in the order of the bound parameter struct.
+    pub consts: Vec<String>,
+    pub symbols: HashMap<String, SymKind>,
+}
+
+impl Model {
+    pub fn nq(&self) -> usize {
+        self.coords.len()
+    }
+    pub fn vel_name(&self, i: usize) -> String {
+        format!("{}_dot", self.coords[i].name)
+    }
+}
