@@ -103,41 +103,7 @@ impl Resolver<'_> {
                     return d.clone_within(budget).map_err(too_large);
                 }
                 node(budget)?;
-                match self.symbols.get(name) {
-                    Some(SymKind::Const) => Expr::sym(name),
-                    Some(SymKind::Coord(_)) if allow.coords => Expr::sym(name),
-                    Some(SymKind::Vel(_)) if allow.vels => Expr::sym(name),
-                    Some(SymKind::Coord(_)) => {
-                        return Err(self.err_at(
-                            pos(span.0),
-                            key,
-                            format!("coordinate `{name}` is not allowed here (only parameters)"),
-                        ));
-                    }
-                    Some(SymKind::Vel(_)) => {
-                        return Err(self.err_at(
-                            pos(span.0),
-                            key,
-                            format!("velocity `{name}` is not allowed here (only positions)"),
-                        ));
-                    }
-                    None => {
-                        let what = if self.functions.contains_key(name)
-                            || BUILTIN_FUNCTIONS.contains(&name.as_str())
-                        {
-                            format!("`{name}` is a function; call it with arguments")
-                        } else if let Some(decl) = self.names.get(name) {
-                            format!("`{name}` is {decl} and cannot be used in an expression")
-                        } else {
-                            let hint = self
-                                .suggest(name)
-                                .map(|s| format!(" (did you mean `{s}`?)"))
-                                .unwrap_or_default();
-                            format!("unknown symbol `{name}`{hint}")
-                        };
-                        return Err(self.err_at(pos(span.0), key, what));
-                    }
-                }
+                self.symbol(name, pos(span.0), key, allow)?
             }
             Expr::Neg(a) => {
                 node(budget)?;
@@ -241,6 +207,41 @@ impl Resolver<'_> {
                 }
             }
         })
+    }
+
+    /// A parameter, coordinate or velocity `name` at byte `at`, if `allow` admits it; the
+    /// error for anything else (a function, another kind of name, an unknown name).
+    fn symbol(&self, name: &str, at: usize, key: &str, allow: Allow) -> Result<Expr, SpecError> {
+        match self.symbols.get(name) {
+            Some(SymKind::Const) => Ok(Expr::sym(name)),
+            Some(SymKind::Coord(_)) if allow.coords => Ok(Expr::sym(name)),
+            Some(SymKind::Vel(_)) if allow.vels => Ok(Expr::sym(name)),
+            Some(SymKind::Coord(_)) => Err(self.err_at(
+                at,
+                key,
+                format!("coordinate `{name}` is not allowed here (only parameters)"),
+            )),
+            Some(SymKind::Vel(_)) => Err(self.err_at(
+                at,
+                key,
+                format!("velocity `{name}` is not allowed here (only positions)"),
+            )),
+            None => {
+                let what = if self.functions.contains_key(name) || BUILTIN_FUNCTIONS.contains(&name)
+                {
+                    format!("`{name}` is a function; call it with arguments")
+                } else if let Some(decl) = self.names.get(name) {
+                    format!("`{name}` is {decl} and cannot be used in an expression")
+                } else {
+                    let hint = self
+                        .suggest(name)
+                        .map(|s| format!(" (did you mean `{s}`?)"))
+                        .unwrap_or_default();
+                    format!("unknown symbol `{name}`{hint}")
+                };
+                Err(self.err_at(at, key, what))
+            }
+        }
     }
 
     pub(super) fn check_allowed(
