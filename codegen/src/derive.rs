@@ -11,7 +11,7 @@
 
 use symbolica::atom::Atom;
 
-use crate::resolve::{Model, Reset};
+use crate::resolve::{Constraint, Mode, Model, Reset};
 use crate::symbolic::Bridge;
 
 /// A planar point with its Jacobian and `J̇ q̇`.
@@ -124,125 +124,28 @@ pub fn derive(m: &Model, br: &Bridge) -> Equations {
     let potential = br.reduce(&potential);
     let grad_v: Vec<Atom> = (0..n).map(|j| br.reduce(&br.d(&potential, j))).collect();
 
-    // dM[k][i][j] = ∂M_ij/∂q_k.
-    let dm: Vec<Vec<Vec<Atom>>> = (0..n)
-        .map(|k| {
-            (0..n)
-                .map(|i| (0..n).map(|j| br.d(&mass[i][j], k)).collect())
-                .collect()
-        })
-        .collect();
-    let gamma = |i: usize, j: usize, k: usize| -> Atom {
-        let s = &dm[k][i][j] + &dm[j][i][k] - &dm[i][j][k];
-        s / Atom::num(2)
-    };
-    let mut coriolis = vec![vec![zero(); n]; n];
-    for (i, row) in coriolis.iter_mut().enumerate() {
-        for (j, c) in row.iter_mut().enumerate() {
-            let mut s = zero();
-            for k in 0..n {
-                let gk = gamma(i, j, k);
-                if !gk.is_zero() {
-                    s = s + gk * br.vel_atom(k);
-                }
-            }
-            *c = br.reduce(&s);
-        }
-    }
-    let mut kinetic = zero();
-    for j in 0..n {
-        for k in 0..n {
-            kinetic = kinetic + &mass[j][k] * br.vel_atom(j) * br.vel_atom(k);
-        }
-    }
-    let kinetic = br.reduce(&(kinetic / Atom::num(2)));
-
-    // Per-mode reduced dynamics.
+    let coriolis = coriolis_matrix(br, &mass);
+    let kinetic = kinetic_energy(br, &mass);
     let modes = m
         .modes
         .iter()
-        .map(|md| {
-            let free = md.free(n);
-            let mm = free
-                .iter()
-                .map(|&i| free.iter().map(|&j| mass[i][j].clone()).collect())
-                .collect();
-            let h = free
-                .iter()
-                .map(|&i| {
-                    let mut s = zero();
-                    for &j in &free {
-                        s = s + &coriolis[i][j] * br.vel_atom(j);
-                    }
-                    let s = br.zero_vels(&s, &md.locked);
-                    br.reduce(&(s + &grad_v[i]))
-                })
-                .collect();
-            ModeEq { free, m: mm, h }
-        })
+        .map(|md| mode_eq(br, md, &mass, &coriolis, &grad_v))
         .collect();
-
-    let point_eq = |x: Atom, y: Atom| -> PointEq {
-        let jx: Vec<Atom> = (0..n).map(|k| br.d(&x, k)).collect();
-        let jy: Vec<Atom> = (0..n).map(|k| br.d(&y, k)).collect();
-        let bias = [bias(br, &jx), bias(br, &jy)];
-        PointEq {
-            value: [x, y],
-            jac: [jx, jy],
-            bias,
-        }
-    };
 
     let constraints = m
         .constraints
         .iter()
-        .map(|c| {
-            let value: Vec<Atom> = c.equations.iter().map(|e| br.atom(e)).collect();
-            let jac: Vec<Vec<Atom>> = value
-                .iter()
-                .map(|v| (0..n).map(|k| br.d(v, k)).collect())
-                .collect();
-            let bias = jac.iter().map(|row| bias(br, row)).collect();
-            ConstraintEq { value, jac, bias }
-        })
+        .map(|c| constraint_eq(br, c, n))
         .collect();
     let points = m
         .points
         .iter()
-        .map(|p| point_eq(br.atom(&p.x), br.atom(&p.y)))
+        .map(|p| point_eq(br, n, br.atom(&p.x), br.atom(&p.y)))
         .collect();
-    let com = point_eq(&com_num[0] / &total_mass, &com_num[1] / &total_mass);
+    let com = point_eq(br, n, &com_num[0] / &total_mass, &com_num[1] / &total_mass);
     let scalars = m.scalars.iter().map(|s| br.atom(&s.expr)).collect();
-    let mut guards = Vec::new();
-    let mut conditions = Vec::new();
-    for md in &m.modes {
-        for g in &md.guards {
-            guards.push(br.atom(&g.function));
-            for c in &g.conditions {
-                conditions.push(br.atom(c));
-            }
-        }
-    }
-    let reset_eq = |r: &Reset| {
-        let map: Option<Vec<Atom>> = r
-            .map
-            .as_ref()
-            .map(|v| v.iter().map(|e| br.atom(e)).collect());
-        let map_jac = map.as_ref().map(|v| {
-            v.iter()
-                .flat_map(|a| (0..n).map(|k| br.d(a, k)).collect::<Vec<_>>())
-                .collect()
-        });
-        ResetEq {
-            set: r
-                .set
-                .as_ref()
-                .map(|v| v.iter().map(|e| br.atom(e)).collect()),
-            map,
-            map_jac,
-        }
-    };
-    let resets = m.resets.iter().map(reset_eq).collect();
+    let (guards, conditions) = guard_atoms(br, m);
+    let resets = m.resets.iter().map(|r| reset_eq(br, r, n)).collect();
     let gravity = [&g * &sin_slope, -(&g * &cos_slope)];
     let checks = m.checks.iter().map(|c| br.atom(&c.expr)).collect();
     Equations {
@@ -282,4 +185,140 @@ fn trig(a: &Atom, sin: bool) -> Atom {
     FunctionBuilder::new(if sin { Symbol::SIN } else { Symbol::COS })
         .add_arg(a)
         .finish()
+}
+
+/// The Coriolis/centrifugal matrix in Christoffel form: `N_ij = Σ_k Γ_ijk q̇_k` with
+/// `Γ_ijk = ½ (∂_k M_ij + ∂_j M_ik − ∂_i M_jk)`, for which Ṁ − 2N is skew-symmetric (the
+/// product N q̇ is that of thesis 3.22).
+fn coriolis_matrix(br: &Bridge, mass: &[Vec<Atom>]) -> Vec<Vec<Atom>> {
+    let n = mass.len();
+    let zero = || Atom::num(0);
+    // dM[k][i][j] = ∂M_ij/∂q_k.
+    let dm: Vec<Vec<Vec<Atom>>> = (0..n)
+        .map(|k| {
+            (0..n)
+                .map(|i| (0..n).map(|j| br.d(&mass[i][j], k)).collect())
+                .collect()
+        })
+        .collect();
+    let gamma = |i: usize, j: usize, k: usize| -> Atom {
+        let s = &dm[k][i][j] + &dm[j][i][k] - &dm[i][j][k];
+        s / Atom::num(2)
+    };
+    let mut coriolis = vec![vec![zero(); n]; n];
+    for (i, row) in coriolis.iter_mut().enumerate() {
+        for (j, c) in row.iter_mut().enumerate() {
+            let mut s = zero();
+            for k in 0..n {
+                let gk = gamma(i, j, k);
+                if !gk.is_zero() {
+                    s = s + gk * br.vel_atom(k);
+                }
+            }
+            *c = br.reduce(&s);
+        }
+    }
+    coriolis
+}
+
+/// The kinetic energy K = ½ q̇ᵀ M(q) q̇ (thesis 3.15).
+fn kinetic_energy(br: &Bridge, mass: &[Vec<Atom>]) -> Atom {
+    let n = mass.len();
+    let zero = || Atom::num(0);
+    let mut kinetic = zero();
+    for j in 0..n {
+        for k in 0..n {
+            kinetic = kinetic + &mass[j][k] * br.vel_atom(j) * br.vel_atom(k);
+        }
+    }
+    br.reduce(&(kinetic / Atom::num(2)))
+}
+
+/// The reduced dynamics of mode `md`: the free-free block of M and the free part of
+/// h = N q̇ + V′ with the locked velocities zero (thesis 3.18).
+fn mode_eq(
+    br: &Bridge,
+    md: &Mode,
+    mass: &[Vec<Atom>],
+    coriolis: &[Vec<Atom>],
+    grad_v: &[Atom],
+) -> ModeEq {
+    let zero = || Atom::num(0);
+    let free = md.free(mass.len());
+    let mm = free
+        .iter()
+        .map(|&i| free.iter().map(|&j| mass[i][j].clone()).collect())
+        .collect();
+    let h = free
+        .iter()
+        .map(|&i| {
+            let mut s = zero();
+            for &j in &free {
+                s = s + &coriolis[i][j] * br.vel_atom(j);
+            }
+            let s = br.zero_vels(&s, &md.locked);
+            br.reduce(&(s + &grad_v[i]))
+        })
+        .collect();
+    ModeEq { free, m: mm, h }
+}
+
+/// Position, Jacobian and bias (J̇ q̇) of the point (x, y).
+fn point_eq(br: &Bridge, n: usize, x: Atom, y: Atom) -> PointEq {
+    let jx: Vec<Atom> = (0..n).map(|k| br.d(&x, k)).collect();
+    let jy: Vec<Atom> = (0..n).map(|k| br.d(&y, k)).collect();
+    let bias = [bias(br, &jx), bias(br, &jy)];
+    PointEq {
+        value: [x, y],
+        jac: [jx, jy],
+        bias,
+    }
+}
+
+/// The rows g(q) of constraint `c`, their Jacobian G = ∂g/∂q and the bias Ġ q̇ (thesis
+/// 5.20–5.24).
+fn constraint_eq(br: &Bridge, c: &Constraint, n: usize) -> ConstraintEq {
+    let value: Vec<Atom> = c.equations.iter().map(|e| br.atom(e)).collect();
+    let jac: Vec<Vec<Atom>> = value
+        .iter()
+        .map(|v| (0..n).map(|k| br.d(v, k)).collect())
+        .collect();
+    let bias = jac.iter().map(|row| bias(br, row)).collect();
+    ConstraintEq { value, jac, bias }
+}
+
+/// Every guard function and every side condition, numbered across modes in order.
+fn guard_atoms(br: &Bridge, m: &Model) -> (Vec<Atom>, Vec<Atom>) {
+    let mut guards = Vec::new();
+    let mut conditions = Vec::new();
+    for md in &m.modes {
+        for g in &md.guards {
+            guards.push(br.atom(&g.function));
+            for c in &g.conditions {
+                conditions.push(br.atom(c));
+            }
+        }
+    }
+    (guards, conditions)
+}
+
+/// The `set` and `map` of reset `r`, and the Jacobian of the map (row-major).
+fn reset_eq(br: &Bridge, r: &Reset, n: usize) -> ResetEq {
+    let map: Option<Vec<Atom>> = r
+        .map
+        .as_ref()
+        .map(|v| v.iter().map(|e| br.atom(e)).collect());
+    let map_jac = map.as_ref().map(|v| {
+        v.iter()
+            .flat_map(|a| (0..n).map(|k| br.d(a, k)).collect::<Vec<_>>())
+            .collect()
+    });
+    ResetEq {
+        set: r
+            .set
+            .as_ref()
+            .map(|v| v.iter().map(|e| br.atom(e)).collect()),
+        map,
+        map_jac,
+    }
 }
