@@ -7,16 +7,14 @@ use crate::spec::Str;
 
 use super::SymKind;
 use super::resolver::Resolver;
+use super::suggest::did_you_mean;
 
 impl Resolver<'_> {
     pub(super) fn frame_ref(&self, s: &Str, key: &str) -> Result<String, SpecError> {
         if self.frames.contains_key(s.get_ref()) {
             Ok(s.get_ref().clone())
         } else {
-            let hint = self
-                .suggest_any(s.get_ref())
-                .map(|x| format!(" (did you mean `{x}`?)"))
-                .unwrap_or_default();
+            let hint = did_you_mean(self.suggest_any(s.get_ref()));
             Err(self.err(s, key, format!("unknown frame `{}`{hint}", s.get_ref())))
         }
     }
@@ -37,10 +35,7 @@ impl Resolver<'_> {
         match self.symbols.get(s.get_ref()) {
             Some(SymKind::Coord(i)) => Ok(*i),
             _ => {
-                let hint = self
-                    .suggest(s.get_ref())
-                    .map(|x| format!(" (did you mean `{x}`?)"))
-                    .unwrap_or_default();
+                let hint = did_you_mean(self.suggest(s.get_ref()));
                 Err(self.err(
                     s,
                     key,

@@ -8,6 +8,7 @@ use crate::expr::{self, Cmp, Expr, MAX_DEPTH};
 use crate::spec::Str;
 
 use super::resolver::{Allow, Resolver};
+use super::suggest::did_you_mean;
 use super::{BUILTIN_FUNCTIONS, MAX_NODES, SymKind};
 
 impl Resolver<'_> {
@@ -199,10 +200,7 @@ impl Resolver<'_> {
                     *budget = before;
                     inline(inline_with(body, &|s| (s == "t").then_some(t), budget))?
                 } else {
-                    let hint = self
-                        .suggest_function(name)
-                        .map(|s| format!(" (did you mean `{s}`?)"))
-                        .unwrap_or_default();
+                    let hint = did_you_mean(self.suggest_function(name));
                     return Err(self.err_at(at, key, format!("undefined function `{name}`{hint}")));
                 }
             }
@@ -233,10 +231,7 @@ impl Resolver<'_> {
                 } else if let Some(decl) = self.names.get(name) {
                     format!("`{name}` is {decl} and cannot be used in an expression")
                 } else {
-                    let hint = self
-                        .suggest(name)
-                        .map(|s| format!(" (did you mean `{s}`?)"))
-                        .unwrap_or_default();
+                    let hint = did_you_mean(self.suggest(name));
                     format!("unknown symbol `{name}`{hint}")
                 };
                 Err(self.err_at(at, key, what))

@@ -9,33 +9,16 @@ impl Resolver<'_> {
     /// Offset of the first character of a TOML string's content.
     pub(super) fn content_start(&self, s: &Str) -> usize {
         let start = s.span().start;
-        let rest = &self.text[start..];
-        if rest.starts_with("\"\"\"") || rest.starts_with("'''") {
-            // TOML drops a newline right after the opening delimiter.
-            let after = &rest[3..];
-            if after.starts_with("\r\n") {
-                start + 5
-            } else if after.starts_with('\n') {
-                start + 4
-            } else {
-                start + 3
-            }
-        } else if rest.starts_with('"') || rest.starts_with('\'') {
-            start + 1
-        } else {
-            start
-        }
+        self.string_content(start)
+            .map_or(start, |(content, _)| content)
     }
 
-    /// Offset in the spec text of byte `off` of the *value* of the TOML string whose source
-    /// starts at `start` (the opening quote): escapes (`\u00e9`, `\\`, `\"`, line-ending
-    /// backslashes) make the value and the source differ in length.
-    pub(super) fn value_pos(&self, start: usize, off: usize) -> usize {
-        let text = self.text;
-        let Some(rest) = text.get(start..) else {
-            return start + off;
-        };
-        let (content, basic) = if rest.starts_with("\"\"\"") || rest.starts_with("'''") {
+    /// Where the content of the TOML string whose source starts at `start` begins, and
+    /// whether it is a basic string (with escapes); `None` if no string starts there.
+    fn string_content(&self, start: usize) -> Option<(usize, bool)> {
+        let rest = self.text.get(start..)?;
+        if rest.starts_with("\"\"\"") || rest.starts_with("'''") {
+            // TOML drops a newline right after the opening delimiter.
             let after = &rest[3..];
             let skip = if after.starts_with("\r\n") {
                 5
@@ -44,12 +27,22 @@ impl Resolver<'_> {
             } else {
                 3
             };
-            (start + skip, rest.starts_with('"'))
+            Some((start + skip, rest.starts_with('"')))
         } else if rest.starts_with('"') {
-            (start + 1, true)
+            Some((start + 1, true))
         } else if rest.starts_with('\'') {
-            (start + 1, false)
+            Some((start + 1, false))
         } else {
+            None
+        }
+    }
+
+    /// Offset in the spec text of byte `off` of the *value* of the TOML string whose source
+    /// starts at `start` (the opening quote): escapes (`\u00e9`, `\\`, `\"`, line-ending
+    /// backslashes) make the value and the source differ in length.
+    pub(super) fn value_pos(&self, start: usize, off: usize) -> usize {
+        let text = self.text;
+        let Some((content, basic)) = self.string_content(start) else {
             return start + off;
         };
         let bytes = text.as_bytes();

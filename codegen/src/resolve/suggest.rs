@@ -68,3 +68,10 @@ fn edit_distance(a: &str, b: &str) -> usize {
     }
     prev[b.len()]
 }
+
+/// ` (did you mean `NAME`?)` for a suggestion, or nothing.
+pub(super) fn did_you_mean(suggestion: Option<String>) -> String {
+    suggestion
+        .map(|s| format!(" (did you mean `{s}`?)"))
+        .unwrap_or_default()
+}
