@@ -175,7 +175,7 @@ impl Resolver<'_> {
             _ => {
                 return Err(self.err(
                     g,
-                    &gk,
+                    gk,
                     "a guard needs exactly one of `next` (with an optional `reset`) or `fail`",
                 ));
             }
