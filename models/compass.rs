@@ -2,7 +2,7 @@
 // Do not edit: edit the spec and rebuild. `cargo test` checks this copy against a fresh
 // derivation; regenerate with `GAITLAB_BLESS=1 cargo test --test bootstrap`.
 
-///Compass-gait walker with point feet (Goswami et al. 1998) (generated from `specs/compass.toml`).
+/// Compass-gait walker with point feet (Goswami et al. 1998) (generated from `specs/compass.toml`).
 pub mod compass {
     #![allow(non_snake_case, unused_variables, clippy::all)]
     use ::gaitlab_runtime::model::*;
@@ -216,19 +216,19 @@ pub mod compass {
     /// Parameters bound to a leg assignment, with every derived parameter evaluated.
     #[derive(Clone, Debug, PartialEq)]
     pub struct Bound {
-        ///hip mass [kg]
+        /// hip mass [kg]
         pub mH: f64,
-        ///mass of each leg [kg]
+        /// mass of each leg [kg]
         pub m: f64,
-        ///distance from the foot to the leg mass [m]
+        /// distance from the foot to the leg mass [m]
         pub a: f64,
-        ///distance from the leg mass to the hip [m]
+        /// distance from the leg mass to the hip [m]
         pub b: f64,
-        ///slope angle, positive downhill (3 deg) [rad]
+        /// slope angle, positive downhill (3 deg) [rad]
         pub gamma: f64,
-        ///gravitational acceleration [m/s^2]
+        /// gravitational acceleration [m/s^2]
         pub g: f64,
-        ///leg length = a + b [m]
+        /// leg length = a + b [m]
         pub L: f64,
         #[doc(hidden)]
         pub k0_0: f64,
@@ -895,7 +895,7 @@ pub mod compass {
         let o0: S = t2 * b.g;
         o0
     }
-    ///Mode `single_support`: free coordinates ["theta1", "theta2"]; writes the free-free block of M and the free part of N q̇ + V′ (locked velocities zero).
+    /// Mode `single_support`: free coordinates ["theta1", "theta2"]; writes the free-free block of M and the free part of N q̇ + V′ (locked velocities zero).
     pub fn mode_single_support<S: Scalar>(
         b: &Bound,
         q: &[S],

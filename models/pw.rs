@@ -2,7 +2,7 @@
 // Do not edit: edit the spec and rebuild. `cargo test` checks this copy against a fresh
 // derivation; regenerate with `GAITLAB_BLESS=1 cargo test --test bootstrap`.
 
-///Passive walker with rolling feet and unequal legs (generated from `specs/pw.toml`).
+/// Passive walker with rolling feet and unequal legs (generated from `specs/pw.toml`).
 pub mod pw {
     #![allow(non_snake_case, unused_variables, clippy::all)]
     use ::gaitlab_runtime::model::*;
@@ -317,47 +317,47 @@ pub mod pw {
     /// Parameters bound to a leg assignment, with every derived parameter evaluated.
     #[derive(Clone, Debug, PartialEq)]
     pub struct Bound {
-        ///leg length, hip to the lowest point of the foot [m]
+        /// leg length, hip to the lowest point of the foot [m]
         pub L: f64,
-        ///total mass (hip and both legs) [kg]
+        /// total mass (hip and both legs) [kg]
         pub M: f64,
-        ///mass ratio m_H/m_A of leg A (thesis 3.43) [1]
+        /// mass ratio m_H/m_A of leg A (thesis 3.43) [1]
         pub mu_A: f64,
-        ///mass ratio m_H/m_B of leg B [1]
+        /// mass ratio m_H/m_B of leg B [1]
         pub mu_B: f64,
-        ///length ratio of leg A: hip-to-leg-mass over leg-mass-to-foot (thesis 3.44) [1]
+        /// length ratio of leg A: hip-to-leg-mass over leg-mass-to-foot (thesis 3.44) [1]
         pub beta_A: f64,
-        ///length ratio of leg B [1]
+        /// length ratio of leg B [1]
         pub beta_B: f64,
-        ///radius of the rolling foot of leg A (0: point foot) [m]
+        /// radius of the rolling foot of leg A (0: point foot) [m]
         pub R_A: f64,
-        ///radius of the rolling foot of leg B [m]
+        /// radius of the rolling foot of leg B [m]
         pub R_B: f64,
-        ///slope angle, positive downhill (2 deg) [rad]
+        /// slope angle, positive downhill (2 deg) [rad]
         pub gamma: f64,
-        ///gravitational acceleration [m/s^2]
+        /// gravitational acceleration [m/s^2]
         pub g: f64,
-        ///`mu` of the leg in role 1
+        /// `mu` of the leg in role 1
         pub mu_1: f64,
-        ///`mu` of the leg in role 2
+        /// `mu` of the leg in role 2
         pub mu_2: f64,
-        ///`beta` of the leg in role 1
+        /// `beta` of the leg in role 1
         pub beta_1: f64,
-        ///`beta` of the leg in role 2
+        /// `beta` of the leg in role 2
         pub beta_2: f64,
-        ///`R` of the leg in role 1
+        /// `R` of the leg in role 1
         pub R_1: f64,
-        ///`R` of the leg in role 2
+        /// `R` of the leg in role 2
         pub R_2: f64,
-        ///hip mass, from M = m_H + m_A + m_B and mu = m_H/m_leg = M/(1 + 1/mu_A + 1/mu_B) [kg]
+        /// hip mass, from M = m_H + m_A + m_B and mu = m_H/m_leg = M/(1 + 1/mu_A + 1/mu_B) [kg]
         pub m_H: f64,
-        ///mass of the stance leg = m_H/mu_1 [kg]
+        /// mass of the stance leg = m_H/mu_1 [kg]
         pub m_1: f64,
-        ///mass of the swing leg = m_H/mu_2 [kg]
+        /// mass of the swing leg = m_H/mu_2 [kg]
         pub m_2: f64,
-        ///height of the stance leg's mass above its foot end (thesis 3.45) = L/(1 + beta_1) [m]
+        /// height of the stance leg's mass above its foot end (thesis 3.45) = L/(1 + beta_1) [m]
         pub a_1: f64,
-        ///height of the swing leg's mass above its foot end = L/(1 + beta_2) [m]
+        /// height of the swing leg's mass above its foot end = L/(1 + beta_2) [m]
         pub a_2: f64,
         #[doc(hidden)]
         pub k0_0: f64,
@@ -1396,7 +1396,7 @@ pub mod pw {
         let o0: S = t4 * b.g;
         o0
     }
-    ///Mode `single_support`: free coordinates ["theta1", "theta2"]; writes the free-free block of M and the free part of N q̇ + V′ (locked velocities zero).
+    /// Mode `single_support`: free coordinates ["theta1", "theta2"]; writes the free-free block of M and the free part of N q̇ + V′ (locked velocities zero).
     pub fn mode_single_support<S: Scalar>(
         b: &Bound,
         q: &[S],

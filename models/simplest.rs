@@ -2,7 +2,7 @@
 // Do not edit: edit the spec and rebuild. `cargo test` checks this copy against a fresh
 // derivation; regenerate with `GAITLAB_BLESS=1 cargo test --test bootstrap`.
 
-///Simplest walking model (Garcia et al. 1998) (generated from `specs/simplest.toml`).
+/// Simplest walking model (Garcia et al. 1998) (generated from `specs/simplest.toml`).
 pub mod simplest {
     #![allow(non_snake_case, unused_variables, clippy::all)]
     use ::gaitlab_runtime::model::*;
@@ -151,9 +151,9 @@ pub mod simplest {
     /// Parameters bound to a leg assignment, with every derived parameter evaluated.
     #[derive(Clone, Debug, PartialEq)]
     pub struct Bound {
-        ///slope angle, positive downhill [rad]
+        /// slope angle, positive downhill [rad]
         pub gamma: f64,
-        ///foot mass over hip mass (the model is the limit beta -> 0) [1]
+        /// foot mass over hip mass (the model is the limit beta -> 0) [1]
         pub beta: f64,
         #[doc(hidden)]
         pub k0_0: f64,
@@ -524,7 +524,7 @@ pub mod simplest {
         let o0: S = t6 + t0 + t4;
         o0
     }
-    ///Mode `single_support`: free coordinates ["theta", "phi"]; writes the free-free block of M and the free part of N q̇ + V′ (locked velocities zero).
+    /// Mode `single_support`: free coordinates ["theta", "phi"]; writes the free-free block of M and the free part of N q̇ + V′ (locked velocities zero).
     pub fn mode_single_support<S: Scalar>(
         b: &Bound,
         q: &[S],

@@ -2,7 +2,7 @@
 // Do not edit: edit the spec and rebuild. `cargo test` checks this copy against a fresh
 // derivation; regenerate with `GAITLAB_BLESS=1 cargo test --test bootstrap`.
 
-///Spring-loaded inverted pendulum with roller feet (generated from `specs/slip.toml`).
+/// Spring-loaded inverted pendulum with roller feet (generated from `specs/slip.toml`).
 pub mod slip {
     #![allow(non_snake_case, unused_variables, clippy::all)]
     use ::gaitlab_runtime::model::*;
@@ -377,37 +377,37 @@ pub mod slip {
     /// Parameters bound to a leg assignment, with every derived parameter evaluated.
     #[derive(Clone, Debug, PartialEq)]
     pub struct Bound {
-        ///body mass, at the hip [kg]
+        /// body mass, at the hip [kg]
         pub m: f64,
-        ///rest length of the legs (hip to the lowest point of the foot) [m]
+        /// rest length of the legs (hip to the lowest point of the foot) [m]
         pub L0: f64,
-        ///roller-foot radius of leg A (0: point foot) [m]
+        /// roller-foot radius of leg A (0: point foot) [m]
         pub R_A: f64,
-        ///roller-foot radius of leg B [m]
+        /// roller-foot radius of leg B [m]
         pub R_B: f64,
-        ///leg stiffness of leg A [N/m]
+        /// leg stiffness of leg A [N/m]
         pub k_A: f64,
-        ///leg stiffness of leg B [N/m]
+        /// leg stiffness of leg B [N/m]
         pub k_B: f64,
-        ///touch-down angle of leg A from the vertical (20 deg) [rad]
+        /// touch-down angle of leg A from the vertical (20 deg) [rad]
         pub alpha_A: f64,
-        ///touch-down angle of leg B from the vertical (20 deg) [rad]
+        /// touch-down angle of leg B from the vertical (20 deg) [rad]
         pub alpha_B: f64,
-        ///total mechanical energy, height reference at the ground [J]
+        /// total mechanical energy, height reference at the ground [J]
         pub E: f64,
-        ///gravitational acceleration [m/s^2]
+        /// gravitational acceleration [m/s^2]
         pub g: f64,
-        ///`R` of the leg in role 1
+        /// `R` of the leg in role 1
         pub R_1: f64,
-        ///`R` of the leg in role 2
+        /// `R` of the leg in role 2
         pub R_2: f64,
-        ///`k` of the leg in role 1
+        /// `k` of the leg in role 1
         pub k_1: f64,
-        ///`k` of the leg in role 2
+        /// `k` of the leg in role 2
         pub k_2: f64,
-        ///`alpha` of the leg in role 1
+        /// `alpha` of the leg in role 1
         pub alpha_1: f64,
-        ///`alpha` of the leg in role 2
+        /// `alpha` of the leg in role 2
         pub alpha_2: f64,
         #[doc(hidden)]
         pub k0_0: f64,
@@ -834,7 +834,7 @@ pub mod slip {
         let o0: S = t0 + t2;
         o0
     }
-    ///Mode `single_support`: free coordinates ["theta1", "r1"]; writes the free-free block of M and the free part of N q̇ + V′ (locked velocities zero).
+    /// Mode `single_support`: free coordinates ["theta1", "r1"]; writes the free-free block of M and the free part of N q̇ + V′ (locked velocities zero).
     pub fn mode_single_support<S: Scalar>(
         b: &Bound,
         q: &[S],
@@ -895,7 +895,7 @@ pub mod slip {
         h_out[0] = o3;
         h_out[1] = o4;
     }
-    ///Mode `double_support`: free coordinates ["theta1", "r1", "theta2", "r2"]; writes the free-free block of M and the free part of N q̇ + V′ (locked velocities zero).
+    /// Mode `double_support`: free coordinates ["theta1", "r1", "theta2", "r2"]; writes the free-free block of M and the free part of N q̇ + V′ (locked velocities zero).
     pub fn mode_double_support<S: Scalar>(
         b: &Bound,
         q: &[S],

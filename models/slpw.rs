@@ -2,7 +2,7 @@
 // Do not edit: edit the spec and rebuild. `cargo test` checks this copy against a fresh
 // derivation; regenerate with `GAITLAB_BLESS=1 cargo test --test bootstrap`.
 
-///Spring-loaded passive walker with leg masses (generated from `specs/slpw.toml`).
+/// Spring-loaded passive walker with leg masses (generated from `specs/slpw.toml`).
 pub mod slpw {
     #![allow(non_snake_case, unused_variables, clippy::all)]
     use ::gaitlab_runtime::model::*;
@@ -434,55 +434,55 @@ pub mod slpw {
     /// Parameters bound to a leg assignment, with every derived parameter evaluated.
     #[derive(Clone, Debug, PartialEq)]
     pub struct Bound {
-        ///rest length of the legs, hip to the lowest point of the foot [m]
+        /// rest length of the legs, hip to the lowest point of the foot [m]
         pub L: f64,
-        ///total mass (hip and both legs) [kg]
+        /// total mass (hip and both legs) [kg]
         pub M: f64,
-        ///mass ratio m_H/m_A of leg A (thesis 3.43) [1]
+        /// mass ratio m_H/m_A of leg A (thesis 3.43) [1]
         pub mu_A: f64,
-        ///mass ratio m_H/m_B of leg B [1]
+        /// mass ratio m_H/m_B of leg B [1]
         pub mu_B: f64,
-        ///length ratio of leg A: hip-to-leg-mass over leg-mass-to-foot at rest (thesis 3.44) [1]
+        /// length ratio of leg A: hip-to-leg-mass over leg-mass-to-foot at rest (thesis 3.44) [1]
         pub beta_A: f64,
-        ///length ratio of leg B [1]
+        /// length ratio of leg B [1]
         pub beta_B: f64,
-        ///roller-foot radius of leg A [m]
+        /// roller-foot radius of leg A [m]
         pub R_A: f64,
-        ///roller-foot radius of leg B [m]
+        /// roller-foot radius of leg B [m]
         pub R_B: f64,
-        ///leg stiffness of leg A [N/m]
+        /// leg stiffness of leg A [N/m]
         pub k_A: f64,
-        ///leg stiffness of leg B [N/m]
+        /// leg stiffness of leg B [N/m]
         pub k_B: f64,
-        ///total mechanical energy, height reference at the ground [J]
+        /// total mechanical energy, height reference at the ground [J]
         pub E: f64,
-        ///gravitational acceleration [m/s^2]
+        /// gravitational acceleration [m/s^2]
         pub g: f64,
-        ///`mu` of the leg in role 1
+        /// `mu` of the leg in role 1
         pub mu_1: f64,
-        ///`mu` of the leg in role 2
+        /// `mu` of the leg in role 2
         pub mu_2: f64,
-        ///`beta` of the leg in role 1
+        /// `beta` of the leg in role 1
         pub beta_1: f64,
-        ///`beta` of the leg in role 2
+        /// `beta` of the leg in role 2
         pub beta_2: f64,
-        ///`R` of the leg in role 1
+        /// `R` of the leg in role 1
         pub R_1: f64,
-        ///`R` of the leg in role 2
+        /// `R` of the leg in role 2
         pub R_2: f64,
-        ///`k` of the leg in role 1
+        /// `k` of the leg in role 1
         pub k_1: f64,
-        ///`k` of the leg in role 2
+        /// `k` of the leg in role 2
         pub k_2: f64,
-        ///hip mass = M/(1 + 1/mu_A + 1/mu_B) [kg]
+        /// hip mass = M/(1 + 1/mu_A + 1/mu_B) [kg]
         pub m_H: f64,
-        ///mass of the stance leg = m_H/mu_1 [kg]
+        /// mass of the stance leg = m_H/mu_1 [kg]
         pub m_1: f64,
-        ///mass of the swing leg = m_H/mu_2 [kg]
+        /// mass of the swing leg = m_H/mu_2 [kg]
         pub m_2: f64,
-        ///rest height of the stance leg's mass above its foot (thesis 5.2) = L/(1 + beta_1) [m]
+        /// rest height of the stance leg's mass above its foot (thesis 5.2) = L/(1 + beta_1) [m]
         pub a_1: f64,
-        ///rest height of the swing leg's mass above its foot = L/(1 + beta_2) [m]
+        /// rest height of the swing leg's mass above its foot = L/(1 + beta_2) [m]
         pub a_2: f64,
         #[doc(hidden)]
         pub k0_0: f64,
@@ -1629,7 +1629,7 @@ pub mod slpw {
         let o0: S = t5 + t1;
         o0
     }
-    ///Mode `single_support`: free coordinates ["theta1", "theta2", "r1"]; writes the free-free block of M and the free part of N q̇ + V′ (locked velocities zero).
+    /// Mode `single_support`: free coordinates ["theta1", "theta2", "r1"]; writes the free-free block of M and the free part of N q̇ + V′ (locked velocities zero).
     pub fn mode_single_support<S: Scalar>(
         b: &Bound,
         q: &[S],
@@ -1887,7 +1887,7 @@ pub mod slpw {
         h_out[1] = o7;
         h_out[2] = o8;
     }
-    ///Mode `double_support`: free coordinates ["theta1", "theta2", "r1", "r2"]; writes the free-free block of M and the free part of N q̇ + V′ (locked velocities zero).
+    /// Mode `double_support`: free coordinates ["theta1", "theta2", "r1", "r2"]; writes the free-free block of M and the free part of N q̇ + V′ (locked velocities zero).
     pub fn mode_double_support<S: Scalar>(
         b: &Bound,
         q: &[S],

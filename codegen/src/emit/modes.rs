@@ -50,7 +50,7 @@ impl Emitter<'_> {
             }
             let fname = format_ident!("mode_{}", m.modes[mi].name);
             let doc = format!(
-                "Mode `{}`: free coordinates {:?}; writes the free-free block of M and the free part of N q̇ + V′ (locked velocities zero).",
+                " Mode `{}`: free coordinates {:?}; writes the free-free block of M and the free part of N q̇ + V′ (locked velocities zero).",
                 m.modes[mi].name,
                 me.free
                     .iter()

@@ -59,7 +59,8 @@ pub(super) fn module(m: &Model, source_name: &str, parts: Parts) -> TokenStream 
     let (g0, g1) = (&gravity.outs[0], &gravity.outs[1]);
     let np = Literal::usize_unsuffixed(m.params.len());
     let model_ty = ident(&model_type_name(&m.name));
-    let model_doc = format!("{} (generated from `{}`).", m.title, source_name);
+    // A space after `///`, as rustfmt writes doc comments.
+    let model_doc = format!(" {} (generated from `{}`).", m.title, source_name);
     let mod_name = ident(&m.name);
     let nqv = Literal::usize_unsuffixed(m.nq());
     quote! {

@@ -25,7 +25,12 @@ impl Emitter<'_> {
         }
         bind.extend(legs::role_bindings(m));
         bind.extend(derived::derived_bindings(m));
-        let field_docs: Vec<String> = m.consts.iter().map(|c| field_doc(m, c)).collect();
+        // A space after `///`, as rustfmt writes doc comments.
+        let field_docs: Vec<String> = m
+            .consts
+            .iter()
+            .map(|c| format!(" {}", field_doc(m, c)))
+            .collect();
         let hoisted = self.ctx.hoisted.borrow().clone();
         let hfields: Vec<Ident> = hoisted.iter().map(|(f, _)| f.clone()).collect();
         let hexprs: Vec<TokenStream> = hoisted.iter().map(|(_, e)| e.clone()).collect();
