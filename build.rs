@@ -149,20 +149,32 @@ fn write_registry(names: &[String], dir: &Path, path: &Path) {
             dir.join(format!("{n}.md")).display().to_string()
         );
     }
-    s.push_str("];\n\n/// Calls `v` with the model named `name`.\npub fn visit<V: ModelVisitor>(name: &str, v: V) -> Option<V::Output> {\n    match name {\n");
+    s.push_str("];\n\n/// Every bundled model by name, as the commands use it.\n");
+    s.push_str("pub static MODELS: &[(&str, &'static dyn crate::model_ops::ModelOps)] = &[\n");
     for n in names {
-        let ty: String = n
-            .split('_')
-            .filter(|p| !p.is_empty())
-            .map(|p| {
-                let mut c = p.chars();
-                c.next()
-                    .map(|f| f.to_ascii_uppercase().to_string() + c.as_str())
-                    .unwrap_or_default()
-            })
-            .collect();
-        let _ = writeln!(s, "        {n:?} => Some(v.visit({n}::{ty})),");
+        let _ = writeln!(s, "    ({n:?}, &{n}::{}),", type_name(n));
+    }
+    s.push_str("];\n\n/// The bundled model named `name`.\n");
+    s.push_str("pub fn model(name: &str) -> Option<&'static dyn crate::model_ops::ModelOps> {\n");
+    s.push_str("    MODELS.iter().find(|m| m.0 == name).map(|m| m.1)\n}\n\n");
+    s.push_str("/// Calls `v` with the model named `name`, as its own type (for generic code outside the\n/// commands, such as the integration tests; the commands use [`model`]).\n");
+    s.push_str("pub fn visit<V: ModelVisitor>(name: &str, v: V) -> Option<V::Output> {\n    match name {\n");
+    for n in names {
+        let _ = writeln!(s, "        {n:?} => Some(v.visit({n}::{})),", type_name(n));
     }
     s.push_str("        _ => None,\n    }\n}\n");
     write_if_changed(path, &s);
+}
+
+/// The type of the model generated from spec `name`: `slip_pw` → `SlipPw`.
+fn type_name(name: &str) -> String {
+    name.split('_')
+        .filter(|p| !p.is_empty())
+        .map(|p| {
+            let mut c = p.chars();
+            c.next()
+                .map(|f| f.to_ascii_uppercase().to_string() + c.as_str())
+                .unwrap_or_default()
+        })
+        .collect()
 }

@@ -13,46 +13,16 @@ use serde::Serialize;
 
 use crate::models;
 
-/// Errors of the command-line tool.
-#[derive(Debug, thiserror::Error)]
-pub enum AppError {
-    #[error("{0}")]
-    Spec(String),
-    #[error(transparent)]
-    Params(#[from] ParamError),
-    #[error("{0}")]
-    Gait(#[from] GaitError),
-    #[error("{0}")]
-    Io(String),
-}
-
-impl AppError {
-    /// Process exit code: 2 for bad input, 3 when the walker fails or no gait is found.
-    pub fn exit_code(&self) -> i32 {
-        match self {
-            AppError::Spec(_) | AppError::Params(_) | AppError::Io(_) => 2,
-            AppError::Gait(GaitError::Params(_)) => 2,
-            AppError::Gait(_) => 3,
-        }
-    }
-}
+pub use crate::error::AppError;
 
 /// Names of the bundled models.
 pub fn bundled() -> Vec<&'static str> {
     models::SOURCES.iter().map(|s| s.0).collect()
 }
 
-struct InfoOf;
-impl models::ModelVisitor for InfoOf {
-    type Output = &'static ModelInfo;
-    fn visit<M: Model>(self, m: M) -> &'static ModelInfo {
-        m.info()
-    }
-}
-
 /// Static information of a bundled model.
 pub fn info(name: &str) -> Option<&'static ModelInfo> {
-    models::visit(name, InfoOf)
+    models::model(name).map(|m| m.info())
 }
 
 /// Resolves a SPEC argument (`pw`, `specs/pw.toml`, a path) to a bundled model name. A spec
@@ -66,24 +36,25 @@ pub fn resolve_spec(arg: &str) -> Result<&'static str, AppError> {
         arg
     };
     let Some(info) = info(name) else {
-        return Err(AppError::Spec(format!(
-            "spec `{arg}` is not compiled into this gaitlab (bundled: {}). Specs are derived at build time: put it in specs/ and run `cargo build`",
-            bundled().join(", ")
-        )));
+        return Err(AppError::NotBundled {
+            arg: arg.into(),
+            bundled: bundled(),
+        });
     };
     let is_path = arg.ends_with(".toml") || arg.contains('/');
     if is_path && !path.is_file() {
-        return Err(AppError::Spec(format!(
-            "{arg}: no such spec file (the bundled `{name}` is run by its name alone: `{name}`)"
-        )));
+        return Err(AppError::NoSpecFile {
+            arg: arg.into(),
+            name: info.name,
+        });
     }
     if is_path {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| AppError::Io(format!("cannot read {arg}: {e}")))?;
+        let text = std::fs::read_to_string(path).map_err(|source| AppError::Read {
+            path: path.into(),
+            source,
+        })?;
         if gaitlab_codegen::resolve::fnv1a(&text) != info.spec_hash {
-            return Err(AppError::Spec(format!(
-                "{arg} has changed since gaitlab was built; run `cargo build` to derive its equations again (nothing is derived at run time)"
-            )));
+            return Err(AppError::SpecChanged { arg: arg.into() });
         }
     }
     Ok(info.name)
@@ -131,10 +102,10 @@ pub fn unknown_param(info: &ModelInfo, name: &str) -> AppError {
 pub fn parameters(info: &ModelInfo, sets: &[String]) -> Result<Vec<f64>, AppError> {
     let mut p = info.default_params();
     for s in sets {
-        let (name, value) = s.split_once('=').ok_or_else(|| {
-            AppError::Spec(format!(
-                "`--set {s}`: expected NAME=VALUE, e.g. --set gamma=2deg"
-            ))
+        let (name, value) = s.split_once('=').ok_or_else(|| AppError::Syntax {
+            flag: "--set",
+            value: s.clone(),
+            expected: "NAME=VALUE, e.g. --set gamma=2deg".into(),
         })?;
         let name = name.trim();
         let Some(targets) = param_targets(info, name) else {
@@ -229,6 +200,13 @@ pub struct Gait {
 }
 
 impl WalkOptions {
+    /// These options with the integration tolerance `tol` (relative and absolute).
+    pub fn with_tol(mut self, tol: f64) -> Self {
+        self.sim.ode.rtol = tol;
+        self.sim.ode.atol = tol;
+        self
+    }
+
     /// The single-gait search of the studies that find a gait at many parameter values
     /// (sweeps and domains): [`Search::Guess`] with a 200-step settle run, as before the
     /// all-gaits search existed, so that their cost and branches stay as they were.
@@ -239,6 +217,10 @@ impl WalkOptions {
         o
     }
 }
+
+/// The integration tolerance (relative and absolute) of every command and study file that
+/// does not set one (`--tol`, a study file's `tol`).
+pub const DEFAULT_TOL: f64 = 1e-10;
 
 /// Largest `--settle-steps`, `--attempts` and `--starts` accepted.
 pub const MAX_SEARCH_COUNT: usize = 100_000;
@@ -255,18 +237,17 @@ pub fn walk_options(
     attempts: usize,
 ) -> Result<WalkOptions, AppError> {
     if !(tol > 0.0 && tol < 1.0) {
-        return Err(AppError::Spec(format!(
-            "--tol {tol}: the integration tolerance must be in (0, 1), e.g. 1e-10"
-        )));
+        return Err(AppError::Tolerance(tol));
     }
     if attempts == 0 || attempts > MAX_SEARCH_COUNT {
-        return Err(AppError::Spec(format!(
-            "--attempts {attempts}: must be between 1 and {MAX_SEARCH_COUNT}"
-        )));
+        return Err(AppError::OutOfRange {
+            flag: "--attempts",
+            value: attempts,
+            min: 1,
+            max: MAX_SEARCH_COUNT,
+        });
     }
-    let mut o = WalkOptions::default();
-    o.sim.ode.rtol = tol;
-    o.sim.ode.atol = tol;
+    let mut o = WalkOptions::default().with_tol(tol);
     o.search.seed = seed;
     o.search.strategy = match search {
         "all" => Search::All,
@@ -276,9 +257,11 @@ pub fn walk_options(
             steps: 200,
         },
         other => {
-            return Err(AppError::Spec(format!(
-                "unknown --search `{other}` (expected `all`, `guess` or `random`)"
-            )));
+            return Err(AppError::UnknownChoice {
+                flag: "--search",
+                value: other.into(),
+                expected: "`all`, `guess` or `random`",
+            });
         }
     };
     Ok(o)
@@ -320,19 +303,22 @@ pub fn from_values(info: &ModelInfo, froms: &[String]) -> Result<Vec<(usize, f64
     let free = info.modes[g.start_mode].free;
     let mut out = Vec::new();
     for s in froms {
-        let (name, value) = s.split_once('=').ok_or_else(|| {
-            AppError::Spec(format!(
-                "`--from {s}`: expected NAME=VALUE, e.g. --from {}=0.2",
+        let (name, value) = s.split_once('=').ok_or_else(|| AppError::Syntax {
+            flag: "--from",
+            value: s.clone(),
+            expected: format!(
+                "NAME=VALUE, e.g. --from {}=0.2",
                 names.first().map(String::as_str).unwrap_or("theta")
-            ))
+            ),
         })?;
         let name = name.trim();
         let Some(i) = names.iter().position(|n| n == name) else {
-            return Err(AppError::Spec(format!(
-                "`--from {s}`: `{name}` is not a state component at the section of model `{}`; its components are: {}",
-                info.name,
-                names.join(", ")
-            )));
+            return Err(AppError::UnknownComponent {
+                arg: s.clone(),
+                name: name.into(),
+                model: info.name,
+                components: names,
+            });
         };
         let coord = &info.coordinates[free[i % free.len()]];
         let unit = if i < free.len() {
@@ -340,8 +326,11 @@ pub fn from_values(info: &ModelInfo, froms: &[String]) -> Result<Vec<(usize, f64
         } else {
             rate_unit(coord.unit)
         };
-        let v = crate::units::parse_value(value, &unit)
-            .map_err(|reason| AppError::Spec(format!("`--from {s}`: {reason}")))?;
+        let v = crate::units::parse_value(value, &unit).map_err(|reason| AppError::BadValue {
+            flag: "--from",
+            value: s.clone(),
+            reason,
+        })?;
         out.push((i, v));
     }
     Ok(out)
@@ -444,12 +433,10 @@ pub fn section_report<M: Model>(
 ) -> Result<SectionReport, AppError> {
     use gaitlab_runtime::section::{Section, crossings};
     let info = walker.info;
-    let section = Section::named(info, name).ok_or_else(|| {
-        AppError::Spec(format!(
-            "--section {name}: model `{}` has no guard or scalar of that name; its sections are: {}",
-            info.name,
-            Section::names(info).join(", ")
-        ))
+    let section = Section::named(info, name).ok_or_else(|| AppError::UnknownSection {
+        name: name.into(),
+        model: info.name,
+        sections: Section::names(info),
     })?;
     let nsteps = if g.period % 2 == 1 {
         2 * g.period

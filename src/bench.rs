@@ -12,7 +12,7 @@ use gaitlab_runtime::ode::{Method, OdeRhs};
 use gaitlab_runtime::walker::Walker;
 
 use crate::app::{self, AppError, WalkOptions};
-use crate::models::{self, ModelVisitor};
+use crate::model_ops::bundled_model;
 
 /// Minimum and median time per call over `blocks` blocks of `per_block` calls.
 fn time<F: FnMut()>(mut f: F, blocks: usize, per_block: usize) -> (f64, f64) {
@@ -28,22 +28,20 @@ fn time<F: FnMut()>(mut f: F, blocks: usize, per_block: usize) -> (f64, f64) {
     (v[0], v[v.len() / 2])
 }
 
-struct Bench<'a> {
-    sets: &'a [String],
-    tol: f64,
-    reps: usize,
-    out: &'a mut dyn Write,
+pub struct Bench<'a> {
+    pub sets: &'a [String],
+    pub tol: f64,
+    pub reps: usize,
+    pub out: &'a mut dyn Write,
 }
 
-impl ModelVisitor for Bench<'_> {
-    type Output = Result<(), AppError>;
-    fn visit<M: Model>(self, m: M) -> Result<(), AppError> {
+impl Bench<'_> {
+    /// Runs the request on the model `m` (see [`crate::model_ops::ModelOps`]).
+    pub(crate) fn run<M: Model>(self, m: M) -> Result<(), AppError> {
         let info = m.info();
         let params = app::parameters(info, self.sets)?;
         let walker = Walker::new(m, params)?;
-        let mut wo = WalkOptions::default();
-        wo.sim.ode.rtol = self.tol;
-        wo.sim.ode.atol = self.tol;
+        let wo = WalkOptions::default().with_tol(self.tol);
         let gait = app::find_gait(&walker, &wo)?;
         let p: SectionPoint = gait.fixed_point.point.clone();
         let st0 = section_state(&walker, &p, info.guess_q);
@@ -173,16 +171,12 @@ pub fn bench(
     reps: usize,
     out: &mut dyn Write,
 ) -> Result<(), AppError> {
-    models::visit(
-        name,
-        Bench {
-            sets,
-            tol,
-            reps,
-            out,
-        },
-    )
-    .expect("resolved model")
+    bundled_model(name)?.bench(Bench {
+        sets,
+        tol,
+        reps,
+        out,
+    })
 }
 
 /// One study benchmark of `gaitlab bench-studies`.
@@ -264,7 +258,7 @@ pub fn bench_studies(
 ) -> Result<(), AppError> {
     // Baseline: one step map of pw at its gait (DOP853, tol 1e-10).
     let info = app::info("pw").expect("pw");
-    let walker = Walker::new(models::pw::Pw, info.default_params())?;
+    let walker = Walker::new(crate::models::pw::Pw, info.default_params())?;
     let wo = WalkOptions::default();
     let gait = app::find_gait(&walker, &wo)?;
     let p = gait.fixed_point.point.clone();
@@ -314,7 +308,7 @@ pub fn bench_studies(
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(n)
                 .build()
-                .map_err(|e| AppError::Spec(format!("cannot start {n} threads: {e}")))?;
+                .map_err(|source| AppError::StartThreads { threads: n, source })?;
             let dir = tmp.join(format!("{}-{n}", b.what.split(',').next().unwrap_or("x")));
             let t = Instant::now();
             pool.install(|| (b.study)(&dir))?;

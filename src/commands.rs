@@ -1,6 +1,7 @@
 //! Command implementations: output formatting around [`crate::app`].
 
 use std::io::Write;
+use std::path::Path;
 
 use gaitlab_runtime::gait::{SectionPoint, section_state};
 use gaitlab_runtime::hybrid::{EventRecord, HybridState, Observer, Segment, SimOptions, Simulator};
@@ -9,24 +10,24 @@ use gaitlab_runtime::ode::DenseStep;
 use gaitlab_runtime::walker::Walker;
 
 use crate::app::{self, AppError, WalkOptions};
-use crate::models::{self, ModelVisitor};
+use crate::model_ops::bundled_model;
 
 fn leg_name(info: &gaitlab_runtime::model::ModelInfo, leg: usize) -> &'static str {
     info.leg_names()[leg]
 }
 
-struct Walk<'a> {
-    sets: &'a [String],
-    froms: &'a [String],
-    section: Option<&'a str>,
-    opts: &'a WalkOptions,
-    json: bool,
-    out: &'a mut dyn Write,
+pub struct Walk<'a> {
+    pub sets: &'a [String],
+    pub froms: &'a [String],
+    pub section: Option<&'a str>,
+    pub opts: &'a WalkOptions,
+    pub json: bool,
+    pub out: &'a mut dyn Write,
 }
 
-impl ModelVisitor for Walk<'_> {
-    type Output = Result<(), AppError>;
-    fn visit<M: Model>(self, m: M) -> Result<(), AppError> {
+impl Walk<'_> {
+    /// Runs the request on the model `m` (see [`crate::model_ops::ModelOps`]).
+    pub(crate) fn run<M: Model>(self, m: M) -> Result<(), AppError> {
         let info = m.info();
         let params = app::parameters(info, self.sets)?;
         let walker = Walker::new(m, params)?;
@@ -39,8 +40,7 @@ impl ModelVisitor for Walk<'_> {
         }
         let out = self.out;
         if self.json {
-            let s =
-                serde_json::to_string_pretty(&report).map_err(|e| AppError::Io(e.to_string()))?;
+            let s = serde_json::to_string_pretty(&report)?;
             let _ = writeln!(out, "{s}");
             return Ok(());
         }
@@ -194,18 +194,14 @@ pub fn walk(
     json: bool,
     out: &mut dyn Write,
 ) -> Result<(), AppError> {
-    models::visit(
-        name,
-        Walk {
-            sets,
-            froms,
-            section,
-            opts,
-            json,
-            out,
-        },
-    )
-    .expect("resolved model")
+    bundled_model(name)?.walk(Walk {
+        sets,
+        froms,
+        section,
+        opts,
+        json,
+        out,
+    })
 }
 
 /// CSV sampling of the trajectory at a fixed interval.
@@ -251,20 +247,20 @@ impl<M: Model> Observer<M> for Sampler<'_> {
     }
 }
 
-struct Simulate<'a> {
-    sets: &'a [String],
-    froms: &'a [String],
-    opts: &'a SimOptions,
-    steps: usize,
-    csv: Option<&'a str>,
-    dt: f64,
-    quiet: bool,
-    out: &'a mut dyn Write,
+pub struct Simulate<'a> {
+    pub sets: &'a [String],
+    pub froms: &'a [String],
+    pub opts: &'a SimOptions,
+    pub steps: usize,
+    pub csv: Option<&'a Path>,
+    pub dt: f64,
+    pub quiet: bool,
+    pub out: &'a mut dyn Write,
 }
 
-impl ModelVisitor for Simulate<'_> {
-    type Output = Result<(), AppError>;
-    fn visit<M: Model>(self, m: M) -> Result<(), AppError> {
+impl Simulate<'_> {
+    /// Runs the request on the model `m` (see [`crate::model_ops::ModelOps`]).
+    pub(crate) fn run<M: Model>(self, m: M) -> Result<(), AppError> {
         let info = m.info();
         let params = app::parameters(info, self.sets)?;
         let walker = Walker::new(m, params)?;
@@ -275,12 +271,17 @@ impl ModelVisitor for Simulate<'_> {
         let mut sim = Simulator::new(&walker, self.opts.clone());
         let out = self.out;
         if !(self.dt > 0.0) {
-            return Err(AppError::Spec("--dt must be positive".into()));
+            return Err(AppError::NotPositive {
+                flag: "--dt",
+                got: None,
+            });
         }
         let mut file = match self.csv {
             Some(path) => {
-                let f = std::fs::File::create(path)
-                    .map_err(|e| AppError::Io(format!("cannot create {path}: {e}")))?;
+                let f = std::fs::File::create(path).map_err(|source| AppError::Create {
+                    path: path.into(),
+                    source,
+                })?;
                 let mut w = std::io::BufWriter::new(f);
                 let mut header = String::from("time");
                 for c in info.coordinates {
@@ -294,7 +295,10 @@ impl ModelVisitor for Simulate<'_> {
                     ",kinetic_energy,potential_energy,total_energy,stance_leg,step,mode\n",
                 );
                 w.write_all(header.as_bytes())
-                    .map_err(|e| AppError::Io(e.to_string()))?;
+                    .map_err(|source| AppError::Stream {
+                        path: path.into(),
+                        source,
+                    })?;
                 Some(w)
             }
             None => None,
@@ -324,8 +328,11 @@ impl ModelVisitor for Simulate<'_> {
                     // Continue the sampling grid across steps.
                     s.next = (st.t / self.dt).ceil() * self.dt;
                     let r = sim.step(&mut st, &mut s);
-                    if let Some(e) = s.err {
-                        return Err(AppError::Io(e.to_string()));
+                    if let Some(source) = s.err {
+                        return Err(AppError::Stream {
+                            path: self.csv.unwrap_or(Path::new("")).into(),
+                            source,
+                        });
                     }
                     r
                 }
@@ -368,7 +375,10 @@ impl ModelVisitor for Simulate<'_> {
             t_prev = st.t;
         }
         if let Some(mut w) = file {
-            w.flush().map_err(|e| AppError::Io(e.to_string()))?;
+            w.flush().map_err(|source| AppError::Stream {
+                path: self.csv.unwrap_or(Path::new("")).into(),
+                source,
+            })?;
         }
         let _ = writeln!(
             out,
@@ -399,25 +409,21 @@ pub fn simulate(
     froms: &[String],
     opts: &SimOptions,
     steps: usize,
-    csv: Option<&str>,
+    csv: Option<&Path>,
     dt: f64,
     quiet: bool,
     out: &mut dyn Write,
 ) -> Result<(), AppError> {
-    models::visit(
-        name,
-        Simulate {
-            sets,
-            froms,
-            opts,
-            steps,
-            csv,
-            dt,
-            quiet,
-            out,
-        },
-    )
-    .expect("resolved model")
+    bundled_model(name)?.simulate(Simulate {
+        sets,
+        froms,
+        opts,
+        steps,
+        csv,
+        dt,
+        quiet,
+        out,
+    })
 }
 
 /// One period of a gait's ground reaction forces, by leg, from a touchdown of leg A.
@@ -429,14 +435,14 @@ pub struct GrfCurves {
     pub leg_names: [&'static str; 2],
 }
 
-struct Grf<'a> {
-    sets: &'a [String],
-    opts: &'a WalkOptions,
+pub struct Grf<'a> {
+    pub sets: &'a [String],
+    pub opts: &'a WalkOptions,
 }
 
-impl ModelVisitor for Grf<'_> {
-    type Output = Result<GrfCurves, AppError>;
-    fn visit<M: Model>(self, m: M) -> Result<GrfCurves, AppError> {
+impl Grf<'_> {
+    /// Runs the request on the model `m` (see [`crate::model_ops::ModelOps`]).
+    pub(crate) fn run<M: Model>(self, m: M) -> Result<GrfCurves, AppError> {
         use gaitlab_runtime::gait::simulate_steps_observed;
         use gaitlab_runtime::grf::GrfRecorder;
         let info = m.info();
@@ -444,10 +450,7 @@ impl ModelVisitor for Grf<'_> {
         let walker = Walker::new(m, params)?;
         let g = info.gait.unwrap();
         if g.liftoff.is_none() {
-            return Err(AppError::Spec(format!(
-                "`{}` has no double support: its ground reaction force is impulsive at heel strike; `grf` is for the spring-legged walkers",
-                info.name
-            )));
+            return Err(AppError::NoDoubleSupport(info.name));
         }
         let gait = app::find_gait(&walker, self.opts)?;
         let stride = if gait.period % 2 == 1 {
@@ -507,11 +510,11 @@ pub fn grf(
     name: &str,
     sets: &[String],
     opts: &WalkOptions,
-    csv: Option<&str>,
-    plot: Option<&str>,
+    csv: Option<&Path>,
+    plot: Option<&Path>,
     out: &mut dyn Write,
 ) -> Result<(), AppError> {
-    let c = models::visit(name, Grf { sets, opts }).expect("resolved model")?;
+    let c = bundled_model(name)?.grf(Grf { sets, opts })?;
     if let Some(path) = csv {
         let mut s = String::from("time,t_normalised,leg,fx,fy,fx_bw,fy_bw\n");
         for &(t, leg, fx, fy) in &c.rows {
@@ -523,10 +526,14 @@ pub fn grf(
                 fy / c.weight
             ));
         }
-        std::fs::write(path, s).map_err(|e| AppError::Io(format!("cannot write {path}: {e}")))?;
+        std::fs::write(path, s).map_err(|source| AppError::Write {
+            path: path.into(),
+            source,
+        })?;
         let _ = writeln!(
             out,
-            "wrote {path}: {} samples over one stride of {:.4} s",
+            "wrote {}: {} samples over one stride of {:.4} s",
+            path.display(),
             c.rows.len(),
             c.period
         );
@@ -568,19 +575,11 @@ pub fn grf(
                     horizontal,
                 ));
         }
-        figure(
-            std::path::Path::new(path),
-            "",
-            &[panel.with_x_range(0.0, 1.0)],
-            1,
-        )
-        .map_err(|e| AppError::Io(e.to_string()))?;
-        let _ = writeln!(out, "wrote {path}");
+        figure(path, "", &[panel.with_x_range(0.0, 1.0)], 1)?;
+        let _ = writeln!(out, "wrote {}", path.display());
     }
     if csv.is_none() && plot.is_none() {
-        return Err(AppError::Spec(
-            "`grf` needs --csv FILE and/or --plot FILE.svg".into(),
-        ));
+        return Err(AppError::GrfNeedsOutput);
     }
     Ok(())
 }

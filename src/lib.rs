@@ -6,6 +6,8 @@
 pub mod app;
 pub mod bench;
 pub mod commands;
+pub mod error;
+pub mod model_ops;
 pub mod study;
 pub mod units;
 
@@ -13,7 +15,9 @@ pub mod models {
     //! The bundled walker models, one module per spec.
     use gaitlab_runtime::model::Model;
 
-    /// Something to do with a model of any type (used to dispatch on a model's name).
+    /// Something to do with a model as its own type, for generic code outside the commands
+    /// (the integration tests): [`visit`] calls it with the model of a name. The commands
+    /// go through [`model`] and [`crate::model_ops::ModelOps`] instead.
     pub trait ModelVisitor {
         type Output;
         fn visit<M: Model>(self, model: M) -> Self::Output;

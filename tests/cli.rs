@@ -315,3 +315,27 @@ fn ctrl_c_keeps_what_is_done() {
         .count();
     assert!(done > 0 && done < 1_000_000, "{done} cells done");
 }
+
+/// The help text of the top level and of every subcommand, as committed snapshots: a changed
+/// flag, default or description shows in review (`cargo insta review` after an intended change).
+#[test]
+fn help_texts_are_snapshotted() {
+    let (code, top, err) = gaitlab(&["--help"]);
+    assert_eq!(code, 0, "{err}");
+    insta::assert_snapshot!("help", top);
+    // The subcommands, as the top-level help lists them.
+    let subcommands: Vec<String> = top
+        .lines()
+        .skip_while(|l| !l.starts_with("Commands:"))
+        .skip(1)
+        .take_while(|l| l.starts_with("  "))
+        .filter_map(|l| l.split_whitespace().next().map(String::from))
+        .filter(|c| c != "help")
+        .collect();
+    assert!(subcommands.len() >= 15, "{subcommands:?}");
+    for sub in &subcommands {
+        let (code, help, err) = gaitlab(&[sub, "--help"]);
+        assert_eq!(code, 0, "{sub}: {err}");
+        insta::assert_snapshot!(format!("help_{sub}"), help);
+    }
+}

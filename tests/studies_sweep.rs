@@ -376,3 +376,31 @@ fn study_file_errors_name_the_file_line_and_key() {
         "{e}"
     );
 }
+
+/// Shards whose CSV headers differ (a shard of another build, a hand-edited file) are refused
+/// by the merge, naming the shard's file; the same shards with their own headers merge.
+#[test]
+fn merging_sweep_shards_with_different_headers_fails() {
+    let s = settings(
+        "pw",
+        "gamma=4deg:4.4deg:2",
+        Method::Brute,
+        &["R_A=0", "R_B=0"],
+    );
+    let dirs: Vec<PathBuf> = (1..=2)
+        .map(|k| {
+            let d = out_dir(&format!("header_shard_{k}"));
+            run("pw", &s, &d, Some(Shard { k, n: 2 }));
+            d
+        })
+        .collect();
+    merge_sweeps(&dirs, &out_dir("header_merged"), &mut Vec::new()).unwrap();
+    let second = dirs[1].join("sweep.csv");
+    let text = read(&second);
+    let (header, rows) = text.split_once('\n').unwrap();
+    std::fs::write(&second, format!("{header},extra\n{rows}")).unwrap();
+    let e = merge_sweeps(&dirs, &out_dir("header_merged_2"), &mut Vec::new()).unwrap_err();
+    let msg = e.to_string();
+    assert!(msg.contains("has a different header"), "{msg}");
+    assert!(msg.contains("header_shard_2"), "{msg}");
+}

@@ -72,8 +72,7 @@ impl Color {
 
     /// The colour as written in SVG files: `#rrggbb`, lower-case hex.
     pub fn hex(self) -> String {
-        let (r, g, b) = self.rgb();
-        format!("#{r:02x}{g:02x}{b:02x}")
+        svg::hex(self.rgb())
     }
 
     pub(crate) fn plotters(self) -> plotters::style::RGBColor {

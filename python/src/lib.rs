@@ -46,7 +46,6 @@ impl From<AppError> for Failure {
         let message = e.to_string();
         let exit_code = e.exit_code();
         let (class, kind, reason) = match &e {
-            AppError::Spec(_) => ("SpecError", "spec", None),
             AppError::Params(_) | AppError::Gait(GaitError::Params(_)) => {
                 ("ParameterError", "parameter", None)
             }
@@ -63,7 +62,7 @@ impl From<AppError> for Failure {
             AppError::Gait(g @ GaitError::NoGaitSection(_)) => {
                 ("NoGaitError", "no_gait_section", Some(g.to_string()))
             }
-            AppError::Io(_) => ("GaitlabIOError", "io", None),
+            e if e.is_io() => ("GaitlabIOError", "io", None),
             // Variants added later: classified by the exit code the CLI would use.
             #[allow(unreachable_patterns)]
             _ => match exit_code {
@@ -129,8 +128,8 @@ fn compute(py: Python<'_>, f: impl FnOnce() -> Result<String, AppError> + Send) 
 struct Args(serde_json::Map<String, Value>);
 
 impl Args {
-    fn bad(&self, key: &str, what: &str) -> AppError {
-        AppError::Spec(format!("internal: argument `{key}` must be {what}"))
+    fn bad(&self, key: &str, what: &'static str) -> AppError {
+        AppError::Argument { key: key.into(), expected: what }
     }
     fn str(&self, key: &str) -> Result<String, AppError> {
         self.0.get(key).and_then(Value::as_str).map(str::to_string).ok_or_else(|| self.bad(key, "a string"))
@@ -178,7 +177,7 @@ fn in_pool<T: Send>(
         Some(n) => rayon::ThreadPoolBuilder::new()
             .num_threads(n.max(1))
             .build()
-            .map_err(|e| AppError::Io(format!("cannot start {n} threads: {e}")))?
+            .map_err(|source| AppError::StartThreads { threads: n, source })?
             .install(f),
     }
 }
@@ -208,7 +207,7 @@ fn study_ctx(out: &str, seed: u64, shard: Option<&str>, progress: bool) -> Resul
 fn models_json(_: &Args) -> Result<String, AppError> {
     let mut list = Vec::new();
     for name in app::bundled() {
-        let info = app::info(name).ok_or_else(|| AppError::Spec(format!("no model {name}")))?;
+        let info = app::info(name).ok_or_else(|| AppError::UnknownModel(name.to_string()))?;
         let leg_name = |leg: usize| info.legs.map(|l| l.names[leg]).unwrap_or(["A", "B"][leg]);
         let params: Vec<Value> = info
             .parameters
@@ -239,7 +238,7 @@ fn models_json(_: &Args) -> Result<String, AppError> {
             "double_support": info.gait.is_some_and(|g| g.liftoff.is_some()),
         }));
     }
-    serde_json::to_string(&list).map_err(|e| AppError::Io(e.to_string()))
+    Ok(serde_json::to_string(&list)?)
 }
 
 /// Resolves a spec argument (`pw`, `specs/pw.toml`) and parameter overrides: JSON
@@ -273,7 +272,7 @@ fn simulate(a: &Args) -> Result<String, AppError> {
         &[],
         &opts.sim,
         a.usize("steps")?,
-        Some(&csv),
+        Some(Path::new(&csv)),
         a.f64("dt")?,
         true,
         &mut out,
@@ -287,7 +286,14 @@ fn grf(a: &Args) -> Result<String, AppError> {
     let opts = walk_options(a.f64("tol")?, "all", 1, 1)?;
     let (csv, plot) = (a.str("csv")?, a.opt_str("plot")?);
     let mut out = Vec::new();
-    gaitlab::commands::grf(name, &a.strs("sets")?, &opts, Some(&csv), plot.as_deref(), &mut out)?;
+    gaitlab::commands::grf(
+        name,
+        &a.strs("sets")?,
+        &opts,
+        Some(Path::new(&csv)),
+        plot.as_deref().map(Path::new),
+        &mut out,
+    )?;
     Ok(utf8(out))
 }
 
@@ -307,15 +313,7 @@ fn study_of(a: &Args) -> Result<(StudyCtx, Option<usize>), AppError> {
 fn sweep(a: &Args) -> Result<String, AppError> {
     let name = app::resolve_spec(&a.str("spec")?)?;
     let info = app::info(name).expect("resolved model");
-    let method = match a.str("method")?.as_str() {
-        "continuation" => study::sweep::Method::Continuation,
-        "brute" => study::sweep::Method::Brute,
-        other => {
-            return Err(AppError::Spec(format!(
-                "unknown --method `{other}` (expected `continuation` or `brute`)"
-            )));
-        }
-    };
+    let method = study::sweep::Method::parse(&a.str("method")?)?;
     let settings = study::sweep::SweepSettings {
         vary: study::Vary::parse(info, &a.str("vary")?)?,
         method,
@@ -357,10 +355,7 @@ fn basin(a: &Args) -> Result<String, AppError> {
     let info = app::info(name).expect("resolved model");
     let grid = a.strs("grid")?;
     if grid.len() != 2 {
-        return Err(AppError::Spec(format!(
-            "`basin` needs exactly two --grid axes, got {}",
-            grid.len()
-        )));
+        return Err(AppError::BasinAxes(grid.len()));
     }
     let axis = |s: &str| study::basin::BasinAxis::parse(info, s);
     let settings = study::basin::BasinSettings {
@@ -379,19 +374,9 @@ fn basin(a: &Args) -> Result<String, AppError> {
 /// `gaitlab merge DIRS --out OUT`.
 fn merge(a: &Args) -> Result<String, AppError> {
     let dirs: Vec<PathBuf> = a.strs("dirs")?.iter().map(Into::into).collect();
-    if dirs.is_empty() {
-        return Err(AppError::Spec("`merge` needs the shard directories".into()));
-    }
-    let m = study::read_manifest(&dirs[0])?;
     let out = a.str("out")?;
-    let out = Path::new(&out);
     let mut w = Vec::new();
-    match m.command.as_str() {
-        "sweep" => study::sweep::merge_sweeps(&dirs, out, &mut w)?,
-        "domain" => study::domain::merge_domains(&dirs, out, &mut w)?,
-        "basin" => study::basin::merge_basins(&dirs, out, &mut w)?,
-        other => return Err(AppError::Spec(format!("cannot merge `{other}` outputs"))),
-    }
+    study::merge::merge(&dirs, Path::new(&out), &mut w)?;
     Ok(utf8(w))
 }
 

@@ -30,10 +30,11 @@ use gaitlab_runtime::model::Model;
 use gaitlab_runtime::walker::Walker;
 use serde::{Deserialize, Serialize};
 
-use super::phase::{Geometry, Tracer, hip_at, leg_state, walk_options};
+use super::legs::{Geometry, hip_at, leg_state};
+use super::trace::{Tracer, walk_options};
 use super::{Manifest, Run};
 use crate::app::{self, AppError};
-use crate::models::{self, ModelVisitor};
+use crate::model_ops::bundled_model;
 
 /// Settings of `gaitlab animate` (recorded in `<file>.manifest.json`).
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
@@ -54,7 +55,7 @@ impl Default for AnimateSettings {
     fn default() -> Self {
         AnimateSettings {
             sets: vec![],
-            tol: 1e-10,
+            tol: crate::app::DEFAULT_TOL,
             steps: 4,
             fps: 25.0,
             file: "walk.svg".into(),
@@ -102,31 +103,31 @@ pub struct Pose {
     pub legs: [Option<LegPose>; 2],
 }
 
-struct Animation {
+pub struct Animation {
     poses: Vec<Pose>,
     title: String,
     manifest: Manifest,
     run: Run,
 }
 
-struct Poses<'a> {
-    s: &'a AnimateSettings,
+pub struct Poses<'a> {
+    pub s: &'a AnimateSettings,
 }
 
-impl ModelVisitor for Poses<'_> {
-    type Output = Result<Animation, AppError>;
-    fn visit<M: Model>(self, m: M) -> Result<Animation, AppError> {
+impl Poses<'_> {
+    /// Runs the request on the model `m` (see [`crate::model_ops::ModelOps`]).
+    pub(crate) fn run<M: Model>(self, m: M) -> Result<Animation, AppError> {
         let run = Run::start();
         let s = self.s;
         let info = m.info();
         if s.steps == 0 {
-            return Err(AppError::Spec("--steps must be at least 1".into()));
+            return Err(AppError::Zero { flag: "--steps" });
         }
         if !(s.fps.is_finite() && s.fps > 0.0) {
-            return Err(AppError::Spec(format!(
-                "--fps must be positive, got {}",
-                s.fps
-            )));
+            return Err(AppError::NotPositive {
+                flag: "--fps",
+                got: Some(s.fps),
+            });
         }
         let params = app::parameters(info, &s.sets)?;
         let walker = Walker::new(m, params.clone())?;
@@ -198,9 +199,7 @@ impl ModelVisitor for Poses<'_> {
 
 /// The walker's poses at the frame times `k / fps` over `steps` steps of its periodic gait.
 pub fn poses(name: &str, s: &AnimateSettings) -> Result<Vec<Pose>, AppError> {
-    Ok(models::visit(name, Poses { s })
-        .expect("resolved model")?
-        .poses)
+    Ok(bundled_model(name)?.animation(Poses { s })?.poses)
 }
 
 const COLORS: [Color; 2] = [Color::Blue, Color::Red];
@@ -249,21 +248,21 @@ pub fn frames(poses: &[Pose]) -> Vec<Frame> {
 /// `gaitlab animate`: writes the animation to `s.file` (`.svg` or `.gif`) and its manifest to
 /// `<file>.manifest.json`.
 pub fn animate(name: &str, s: &AnimateSettings, out: &mut dyn Write) -> Result<(), AppError> {
-    let mut a = models::visit(name, Poses { s }).expect("resolved model")?;
+    let mut a = bundled_model(name)?.animation(Poses { s })?;
     if let Some(dir) = s.file.parent().filter(|d| !d.as_os_str().is_empty()) {
         super::create_dir(dir)?;
     }
     let frames = frames(&a.poses);
-    gaitlab_plot::animation(&s.file, &a.title, &frames, s.fps)
-        .map_err(|e| AppError::Io(e.to_string()))?;
+    gaitlab_plot::animation(&s.file, &a.title, &frames, s.fps)?;
     a.manifest.seconds = a.run.seconds();
     let mut name_m = s.file.as_os_str().to_owned();
     name_m.push(".manifest.json");
     let mpath = PathBuf::from(name_m);
-    let text =
-        serde_json::to_string_pretty(&a.manifest).map_err(|e| AppError::Io(e.to_string()))?;
-    std::fs::write(&mpath, text + "\n")
-        .map_err(|e| AppError::Io(format!("cannot write {}: {e}", mpath.display())))?;
+    let text = serde_json::to_string_pretty(&a.manifest)?;
+    std::fs::write(&mpath, text + "\n").map_err(|source| AppError::Write {
+        path: mpath.clone(),
+        source,
+    })?;
     let _ = writeln!(
         out,
         "animation of {}: {} steps, {} frames at {} fps ({:.3} s) -> {}",

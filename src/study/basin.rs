@@ -36,15 +36,16 @@ use gaitlab_runtime::model::{LegAssignment, Model, ModelInfo};
 use gaitlab_runtime::walker::Walker;
 use serde::{Deserialize, Serialize};
 
-use super::domain::{
-    check_axis, check_figure_name, increasing, merge_shards, model_of, sanitize, unravel,
-};
+use super::domain::{check_axis, check_figure_name, increasing, sanitize, unravel};
+use super::merge::{Merged, ShardKind, merge_shards, model_of};
 use super::{Manifest, Run, StudyCtx, Vary, create_dir, run_tasks, write_manifest};
 use crate::app::{self, AppError, WalkOptions};
-use crate::models::{self, ModelVisitor};
+use crate::model_ops::bundled_model;
 
 /// Default number of steps simulated from each initial state.
 pub const DEFAULT_MAX_STEPS: usize = 50;
+/// The figure's file name inside the output directory.
+pub const DEFAULT_FIGURE: &str = "basin.svg";
 /// Relative distance (max-norm) to the periodic orbit at which a state has converged.
 pub const CONVERGED: f64 = 1e-6;
 pub const CSV_NAME: &str = "basin.csv";
@@ -78,27 +79,38 @@ pub fn component_index(info: &ModelInfo, name: &str) -> Result<usize, AppError> 
             .gait
             .map(|g| info.modes[g.start_mode].name)
             .unwrap_or("?");
-        AppError::Spec(format!(
-            "`{name}` is not a free state component of model `{}` at its section (start mode `{mode}`); valid names: {}",
-            info.name,
-            names.join(", ")
-        ))
+        AppError::NotFreeComponent {
+            name: name.into(),
+            model: info.name,
+            mode,
+            names: names.clone(),
+        }
     })
 }
 
 impl BasinAxis {
+    /// The axis of a parsed `--grid` argument, resolved against the model's state and units
+    /// (the errors of [`BasinAxis::parse`]).
+    pub fn resolve(info: &ModelInfo, arg: &super::RangeArg) -> Result<BasinAxis, AppError> {
+        BasinAxis::parse(info, &arg.text)
+    }
+
     /// Parses `NAME=START:STOP:COUNT` (values may carry the coordinate's units, e.g. `deg`;
     /// velocities `deg/s`).
     pub fn parse(info: &ModelInfo, s: &str) -> Result<BasinAxis, AppError> {
-        let bad = || {
-            AppError::Spec(format!(
-                "`--grid {s}`: expected NAME=START:STOP:COUNT, e.g. --grid theta1=-0.5:-0.2:64"
-            ))
+        let bad = || AppError::Syntax {
+            flag: "--grid",
+            value: s.into(),
+            expected: "NAME=START:STOP:COUNT, e.g. --grid theta1=-0.5:-0.2:64".into(),
+        };
+        let bad_value = |e: &dyn std::fmt::Display| AppError::BadValue {
+            flag: "--grid",
+            value: s.into(),
+            reason: e.to_string(),
         };
         let (name, rest) = s.split_once('=').ok_or_else(bad)?;
         let name = name.trim();
-        let k = component_index(info, name)
-            .map_err(|e| AppError::Spec(format!("`--grid {s}`: {e}")))?;
+        let k = component_index(info, name).map_err(|e| bad_value(&e))?;
         let g = info.gait.expect("a [gait] section");
         let free = info.modes[g.start_mode].free;
         let nf = free.len();
@@ -115,8 +127,7 @@ impl BasinAxis {
             } else {
                 t
             };
-            crate::units::parse_value(t, unit)
-                .map_err(|e| AppError::Spec(format!("`--grid {s}`: {e}")))
+            crate::units::parse_value(t, unit).map_err(|e| bad_value(&e))
         };
         let (start, stop) = (parse(parts[0])?, parse(parts[1])?);
         let count: usize = parts[2].trim().parse().map_err(|_| bad())?;
@@ -284,10 +295,7 @@ fn validate(info: &ModelInfo, s: &BasinSettings) -> Result<[usize; 2], AppError>
     let c0 = component_index(info, &s.axes[0].coord)?;
     let c1 = component_index(info, &s.axes[1].coord)?;
     if c0 == c1 {
-        return Err(AppError::Spec(format!(
-            "both grid axes vary `{}`: give two different state components",
-            s.axes[0].coord
-        )));
+        return Err(AppError::SameGridAxis(s.axes[0].coord.clone()));
     }
     for a in &s.axes {
         check_axis(
@@ -298,30 +306,30 @@ fn validate(info: &ModelInfo, s: &BasinSettings) -> Result<[usize; 2], AppError>
         )?;
     }
     if s.max_steps == 0 {
-        return Err(AppError::Spec("`--max-steps` must be at least 1".into()));
+        return Err(AppError::Zero {
+            flag: "`--max-steps`",
+        });
     }
     check_figure_name(&s.figure)?;
     Ok([c0, c1])
 }
 
-struct Basin<'a> {
-    settings: &'a BasinSettings,
-    ctx: &'a StudyCtx,
-    out: &'a mut dyn Write,
+pub struct Basin<'a> {
+    pub settings: &'a BasinSettings,
+    pub ctx: &'a StudyCtx,
+    pub out: &'a mut dyn Write,
 }
 
-impl ModelVisitor for Basin<'_> {
-    type Output = Result<(), AppError>;
-    fn visit<M: Model>(self, m: M) -> Result<(), AppError> {
+impl Basin<'_> {
+    /// Runs the request on the model `m` (see [`crate::model_ops::ModelOps`]).
+    pub(crate) fn run<M: Model>(self, m: M) -> Result<(), AppError> {
         let run = Run::start();
         let info = m.info();
         let s = self.settings;
         let comps = validate(info, s)?;
         let base = app::parameters(info, &s.sets)?;
         let walker = Walker::new(m.clone(), base.clone())?;
-        let mut wopts = WalkOptions::default();
-        wopts.sim.ode.rtol = s.tol;
-        wopts.sim.ode.atol = s.tol;
+        let wopts = WalkOptions::default().with_tol(s.tol);
         let g = app::find_gait(&walker, &wopts)?;
         // One full stride: both legs in stance at least once.
         let n = if g.period % 2 == 1 {
@@ -360,8 +368,10 @@ impl ModelVisitor for Basin<'_> {
             csv.push_str(&format!("{a:.12e},{b:.12e},{outcome},{steps},{detail}\n"));
         }
         let csv_path = self.ctx.out.join(CSV_NAME);
-        std::fs::write(&csv_path, &csv)
-            .map_err(|e| AppError::Io(format!("cannot write {}: {e}", csv_path.display())))?;
+        std::fs::write(&csv_path, &csv).map_err(|source| AppError::Write {
+            path: csv_path.clone(),
+            source,
+        })?;
         let mut outputs = vec![CSV_NAME.to_string()];
         if self.ctx.shard.is_none() {
             basin_figure(&csv, s, info.name, &self.ctx.out.join(&s.figure))?;
@@ -426,8 +436,7 @@ pub fn basin(
     ctx: &StudyCtx,
     out: &mut dyn Write,
 ) -> Result<(), AppError> {
-    models::visit(name, Basin { settings, ctx, out })
-        .ok_or_else(|| AppError::Spec(format!("no bundled model `{name}`")))?
+    bundled_model(name)?.basin(Basin { settings, ctx, out })
 }
 
 /// How many cells of a basin CSV have each outcome (`converges`, `falls`, `wanders`,
@@ -516,11 +525,11 @@ pub fn basin_figure(
         })
         .collect();
     if classes.len() != nx * ny {
-        return Err(AppError::Io(format!(
-            "{CSV_NAME} has {} rows, the grid has {} cells",
-            classes.len(),
-            nx * ny
-        )));
+        return Err(AppError::CsvRows {
+            file: CSV_NAME,
+            rows: classes.len(),
+            cells: nx * ny,
+        });
     }
     let mut used = [false; CATEGORIES.len()];
     for c in classes.iter().flatten() {
@@ -561,19 +570,31 @@ pub fn basin_figure(
         &ys,
         &cells,
         &legend,
-    )
-    .map_err(|e| AppError::Io(e.to_string()))
+    )?;
+    Ok(())
 }
 
 /// Merges basin shards (the directories of `--shard K/N` runs) into `out`: the CSV, figure
 /// and manifest a single run writes.
 pub fn merge_basins(dirs: &[PathBuf], out: &Path, w: &mut dyn Write) -> Result<(), AppError> {
-    let (first, csv, seconds) = merge_shards(dirs, "basin", CSV_NAME)?;
-    let settings: BasinSettings = serde_json::from_value(first.settings.clone())
-        .map_err(|e| AppError::Io(format!("manifest settings: {e}")))?;
+    let Merged {
+        first,
+        csv,
+        seconds,
+    } = merge_shards(
+        dirs,
+        ShardKind {
+            command: "basin",
+            csv: CSV_NAME,
+            task: "cell",
+            one_row_per_task: true,
+        },
+    )?;
+    let settings: BasinSettings =
+        serde_json::from_value(first.settings.clone()).map_err(AppError::ManifestSettings)?;
     create_dir(out)?;
-    std::fs::write(out.join(CSV_NAME), &csv)
-        .map_err(|e| AppError::Io(format!("cannot write {}/{CSV_NAME}: {e}", out.display())))?;
+    let path = out.join(CSV_NAME);
+    std::fs::write(&path, &csv).map_err(|source| AppError::Write { path, source })?;
     let model = model_of(&first);
     basin_figure(&csv, &settings, &model, &out.join(&settings.figure))?;
     let mut m: Manifest = first.clone();

@@ -31,9 +31,11 @@ use gaitlab_runtime::model::{Model, ModelInfo};
 use gaitlab_runtime::walker::Walker;
 use serde::{Deserialize, Serialize};
 
-use super::{Manifest, Run, StudyCtx, Vary, create_dir, read_manifest, run_tasks, write_manifest};
+use super::merge::{Merged, ShardKind, merge_shards, model_of};
+use super::{Manifest, Run, StudyCtx, Vary, create_dir, run_tasks, write_manifest};
 use crate::app::{self, AppError, WalkOptions};
-use crate::models::{self, ModelVisitor};
+use crate::error::AxisProblem;
+use crate::model_ops::bundled_model;
 
 /// Settings of a domain study (recorded in its manifest).
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
@@ -49,10 +51,65 @@ pub struct DomainSettings {
     pub figure: String,
 }
 
+/// What happened at one grid cell; its `Display` is the CSV's `status` text.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub enum CellStatus {
+    /// A stable gait (`walks`).
+    Walks,
+    /// A gait, unstable (`unstable`).
+    Unstable,
+    /// No gait was found (`no gait: <why>`).
+    NoGait(String),
+    /// The parameters are invalid (`invalid: <why>`).
+    Invalid(String),
+    /// Not run because the study was interrupted (`not run: interrupted`).
+    #[default]
+    NotRun,
+}
+
+impl std::fmt::Display for CellStatus {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            CellStatus::Walks => f.write_str("walks"),
+            CellStatus::Unstable => f.write_str("unstable"),
+            CellStatus::NoGait(why) => write!(f, "no gait: {why}"),
+            CellStatus::Invalid(why) => write!(f, "invalid: {why}"),
+            CellStatus::NotRun => f.write_str("not run: interrupted"),
+        }
+    }
+}
+
+impl CellStatus {
+    /// The status of a CSV `status` field (its reason as written, with `;` for commas).
+    pub fn from_csv(text: &str) -> CellStatus {
+        match text {
+            "walks" => CellStatus::Walks,
+            "unstable" => CellStatus::Unstable,
+            t if t.starts_with("invalid") => {
+                CellStatus::Invalid(t.strip_prefix("invalid: ").unwrap_or_default().to_string())
+            }
+            t if t.starts_with("not run") => CellStatus::NotRun,
+            t => CellStatus::NoGait(t.strip_prefix("no gait: ").unwrap_or(t).to_string()),
+        }
+    }
+
+    /// The column of the run summary it is counted in (walk, unstable, no gait, invalid);
+    /// `None` for cells not run.
+    fn summary_column(&self) -> Option<usize> {
+        match self {
+            CellStatus::Walks => Some(0),
+            CellStatus::Unstable => Some(1),
+            CellStatus::NoGait(_) => Some(2),
+            CellStatus::Invalid(_) => Some(3),
+            CellStatus::NotRun => None,
+        }
+    }
+}
+
 /// The result of one grid cell.
 #[derive(Clone, Debug, Default, PartialEq)]
 struct Cell {
-    status: String,
+    status: CellStatus,
     stable: Option<bool>,
     period: Option<usize>,
     grf_peaks: Option<usize>,
@@ -63,7 +120,7 @@ struct Cell {
 }
 
 impl Cell {
-    fn status(s: String) -> Cell {
+    fn status(s: CellStatus) -> Cell {
         Cell {
             status: s,
             ..Cell::default()
@@ -72,6 +129,15 @@ impl Cell {
 }
 
 pub const CSV_NAME: &str = "domain.csv";
+/// The figure's file name inside the output directory.
+pub const DEFAULT_FIGURE: &str = "domain.svg";
+/// The shards of a domain: one CSV row per cell.
+const SHARDS: ShardKind = ShardKind {
+    command: "domain",
+    csv: CSV_NAME,
+    task: "cell",
+    one_row_per_task: true,
+};
 const COLUMNS: [&str; 8] = [
     "status",
     "stable",
@@ -104,7 +170,7 @@ pub fn csv_header(names: &[&str]) -> String {
 
 fn row(values: &[f64], c: &Cell) -> String {
     let mut f: Vec<String> = values.iter().map(|v| format!("{v:.12e}")).collect();
-    f.push(sanitize(&c.status));
+    f.push(sanitize(&c.status.to_string()));
     f.push(c.stable.map(|b| b.to_string()).unwrap_or_default());
     f.push(c.period.map(|p| p.to_string()).unwrap_or_default());
     f.push(c.grf_peaks.map(|p| p.to_string()).unwrap_or_default());
@@ -132,36 +198,30 @@ pub(super) fn check_figure_name(figure: &str) -> Result<(), AppError> {
         .map(str::to_ascii_lowercase);
     match ext.as_deref() {
         Some("svg") | Some("png") => Ok(()),
-        _ => Err(AppError::Spec(format!(
-            "figure `{figure}`: expected a .svg or .png file name"
-        ))),
+        _ => Err(AppError::FigureName(figure.into())),
     }
 }
 
 /// Checks that an axis's values can be drawn: strictly monotone (or a single value).
 pub(super) fn check_axis(what: &str, start: f64, stop: f64, count: usize) -> Result<(), AppError> {
-    if count == 0 {
-        return Err(AppError::Spec(format!("{what}: COUNT must be at least 1")));
-    }
-    if !start.is_finite() || !stop.is_finite() {
-        return Err(AppError::Spec(format!(
-            "{what}: START and STOP must be finite"
-        )));
-    }
-    if count > 1 && start == stop {
-        return Err(AppError::Spec(format!(
-            "{what}: START and STOP are equal; use COUNT 1 for a single value"
-        )));
-    }
-    Ok(())
+    let problem = if count == 0 {
+        AxisProblem::ZeroCount
+    } else if !start.is_finite() || !stop.is_finite() {
+        AxisProblem::NotFinite
+    } else if count > 1 && start == stop {
+        AxisProblem::Equal
+    } else {
+        return Ok(());
+    };
+    Err(AppError::Axis {
+        what: what.into(),
+        problem,
+    })
 }
 
 fn validate(info: &ModelInfo, s: &DomainSettings) -> Result<(), AppError> {
     if !(2..=3).contains(&s.vary.len()) {
-        return Err(AppError::Spec(format!(
-            "`domain` varies 2 or 3 parameters (one `--vary` each), got {}",
-            s.vary.len()
-        )));
+        return Err(AppError::DomainDimensions(s.vary.len()));
     }
     for (k, v) in s.vary.iter().enumerate() {
         let Some(t) = app::param_targets(info, &v.name) else {
@@ -171,10 +231,7 @@ fn validate(info: &ModelInfo, s: &DomainSettings) -> Result<(), AppError> {
             .iter()
             .any(|u| u.targets(info).iter().any(|i| t.contains(i)))
         {
-            return Err(AppError::Spec(format!(
-                "`--vary {}` overlaps another `--vary`: each parameter may be varied once",
-                v.name
-            )));
+            return Err(AppError::VaryOverlap(v.name.clone()));
         }
         check_axis(&format!("`--vary {}`", v.name), v.start, v.stop, v.count)?;
     }
@@ -189,22 +246,22 @@ fn domain_cell<M: Model>(m: &M, p: Vec<f64>, opts: &WalkOptions) -> Cell {
             .cloned()
             .or_else(|| e.downcast_ref::<&str>().map(|s| s.to_string()))
             .unwrap_or_default();
-        Cell::status(format!("no gait: internal error ({msg})"))
+        Cell::status(CellStatus::NoGait(format!("internal error ({msg})")))
     })
 }
 
 fn domain_cell_inner<M: Model>(m: &M, p: Vec<f64>, opts: &WalkOptions) -> Cell {
     let w = match Walker::new(m.clone(), p) {
         Ok(w) => w,
-        Err(e) => return Cell::status(format!("invalid: {e}")),
+        Err(e) => return Cell::status(CellStatus::Invalid(e.to_string())),
     };
     let info = w.info;
     let g = match app::find_gait(&w, opts) {
         Ok(g) => g,
         Err(AppError::Params(e)) | Err(AppError::Gait(GaitError::Params(e))) => {
-            return Cell::status(format!("invalid: {e}"));
+            return Cell::status(CellStatus::Invalid(e.to_string()));
         }
-        Err(e) => return Cell::status(format!("no gait: {e}")),
+        Err(e) => return Cell::status(CellStatus::NoGait(e.to_string())),
     };
     let leg_a = info.legs.map(|l| l.names[0]).unwrap_or("A");
     let with_grf = info.gait.is_some_and(|g| g.liftoff.is_some());
@@ -214,7 +271,11 @@ fn domain_cell_inner<M: Model>(m: &M, p: Vec<f64>, opts: &WalkOptions) -> Cell {
         (!g.steps.is_empty()).then(|| g.steps.iter().map(f).sum::<f64>() / n)
     };
     Cell {
-        status: if g.stable { "walks" } else { "unstable" }.into(),
+        status: if g.stable {
+            CellStatus::Walks
+        } else {
+            CellStatus::Unstable
+        },
         stable: Some(g.stable),
         period: Some(g.period),
         grf_peaks: if with_grf {
@@ -229,15 +290,15 @@ fn domain_cell_inner<M: Model>(m: &M, p: Vec<f64>, opts: &WalkOptions) -> Cell {
     }
 }
 
-struct Domain<'a> {
-    settings: &'a DomainSettings,
-    ctx: &'a StudyCtx,
-    out: &'a mut dyn Write,
+pub struct Domain<'a> {
+    pub settings: &'a DomainSettings,
+    pub ctx: &'a StudyCtx,
+    pub out: &'a mut dyn Write,
 }
 
-impl ModelVisitor for Domain<'_> {
-    type Output = Result<(), AppError>;
-    fn visit<M: Model>(self, m: M) -> Result<(), AppError> {
+impl Domain<'_> {
+    /// Runs the request on the model `m` (see [`crate::model_ops::ModelOps`]).
+    pub(crate) fn run<M: Model>(self, m: M) -> Result<(), AppError> {
         let run = Run::start();
         let info = m.info();
         let s = self.settings;
@@ -248,9 +309,7 @@ impl ModelVisitor for Domain<'_> {
         let counts: Vec<usize> = s.vary.iter().map(|v| v.count).collect();
         let total: usize = counts.iter().product();
         let range = self.ctx.shard.map(|sh| sh.slice(total)).unwrap_or(0..total);
-        let mut wopts = WalkOptions::single_gait();
-        wopts.sim.ode.rtol = s.tol;
-        wopts.sim.ode.atol = s.tol;
+        let wopts = WalkOptions::single_gait().with_tol(s.tol);
         create_dir(&self.ctx.out)?;
         let values_at = |i: usize| -> Vec<f64> {
             unravel(i, &counts)
@@ -277,23 +336,18 @@ impl ModelVisitor for Domain<'_> {
         for (&i, c) in tasks.iter().zip(&cells) {
             let c = c
                 .clone()
-                .unwrap_or_else(|| Cell::status("not run: interrupted".into()));
-            let k = match c.status.as_str() {
-                "walks" => Some(0),
-                "unstable" => Some(1),
-                s if s.starts_with("invalid") => Some(3),
-                s if s.starts_with("not run") => None,
-                _ => Some(2),
-            };
-            if let Some(k) = k {
+                .unwrap_or_else(|| Cell::status(CellStatus::NotRun));
+            if let Some(k) = c.status.summary_column() {
                 counted[k] += 1;
             }
             csv.push_str(&row(&values_at(i), &c));
             csv.push('\n');
         }
         let csv_path = self.ctx.out.join(CSV_NAME);
-        std::fs::write(&csv_path, &csv)
-            .map_err(|e| AppError::Io(format!("cannot write {}: {e}", csv_path.display())))?;
+        std::fs::write(&csv_path, &csv).map_err(|source| AppError::Write {
+            path: csv_path.clone(),
+            source,
+        })?;
         let mut outputs = vec![CSV_NAME.to_string()];
         if self.ctx.shard.is_none() {
             outputs.extend(domain_figures(&csv, s, info.name, &self.ctx.out)?);
@@ -341,8 +395,7 @@ pub fn domain(
     ctx: &StudyCtx,
     out: &mut dyn Write,
 ) -> Result<(), AppError> {
-    models::visit(name, Domain { settings, ctx, out })
-        .ok_or_else(|| AppError::Spec(format!("no bundled model `{name}`")))?
+    bundled_model(name)?.domain(Domain { settings, ctx, out })
 }
 
 /// The class of a CSV row, for the figure.
@@ -467,7 +520,10 @@ pub fn domain_figures(
         header
             .iter()
             .position(|h| *h == name)
-            .ok_or_else(|| AppError::Io(format!("{CSV_NAME} has no column `{name}`")))
+            .ok_or_else(|| AppError::CsvColumn {
+                file: CSV_NAME,
+                column: name.into(),
+            })
     };
     let (cs, cp, cg) = (col("status")?, col("period")?, col("grf_peaks")?);
     let counts: Vec<usize> = s.vary.iter().map(|v| v.count).collect();
@@ -476,28 +532,25 @@ pub fn domain_figures(
     let classes: Vec<Option<Class>> = lines
         .map(|l| {
             let f: Vec<&str> = l.split(',').collect();
-            let status = f.get(cs).copied().unwrap_or("");
-            if status == "walks" {
-                match f.get(cg).and_then(|v| v.parse().ok()) {
+            match CellStatus::from_csv(f.get(cs).copied().unwrap_or("")) {
+                CellStatus::Walks => match f.get(cg).and_then(|v| v.parse().ok()) {
                     Some(n) => Some(Class::Peaks(n)),
                     None => Some(Class::Period(
                         f.get(cp).and_then(|v| v.parse().ok()).unwrap_or(0),
                     )),
-                }
-            } else if status.starts_with("invalid") {
-                Some(Class::Invalid)
-            } else if status.starts_with("not run") {
-                None
-            } else {
-                Some(Class::NoStableGait)
+                },
+                CellStatus::Invalid(_) => Some(Class::Invalid),
+                CellStatus::NotRun => None,
+                CellStatus::Unstable | CellStatus::NoGait(_) => Some(Class::NoStableGait),
             }
         })
         .collect();
     if classes.len() != total {
-        return Err(AppError::Io(format!(
-            "{CSV_NAME} has {} rows, the grid has {total} cells",
-            classes.len()
-        )));
+        return Err(AppError::CsvRows {
+            file: CSV_NAME,
+            rows: classes.len(),
+            cells: total,
+        });
     }
     let seen: Vec<Class> = classes.iter().flatten().copied().collect();
     let leg = legend(&seen);
@@ -543,129 +596,25 @@ pub fn domain_figures(
         } else {
             (s.figure.clone(), format!("{model}: walking domain"))
         };
-        gaitlab_plot::heatmap(&dir.join(&file), &title, &xl, &yl, &xs, &ys, &cells, &cats)
-            .map_err(|e| AppError::Io(e.to_string()))?;
+        gaitlab_plot::heatmap(&dir.join(&file), &title, &xl, &yl, &xs, &ys, &cells, &cats)?;
         written.push(file);
     }
     Ok(written)
 }
 
-/// Reads and checks the manifests and CSVs of the shards of one study: same command, spec,
-/// settings, parameters and seed; contiguous, complete, covering every task. Returns the first
-/// manifest, the merged CSV text and the sum of the shards' run times.
-pub(super) fn merge_shards(
-    dirs: &[PathBuf],
-    command: &str,
-    csv_name: &str,
-) -> Result<(Manifest, String, f64), AppError> {
-    if dirs.is_empty() {
-        return Err(AppError::Spec(
-            "nothing to merge: no shard directories".into(),
-        ));
-    }
-    let mut parts = Vec::new();
-    for d in dirs {
-        let m = read_manifest(d)?;
-        if m.command != command {
-            return Err(AppError::Spec(format!(
-                "{} holds `{}` outputs, not `{command}` outputs",
-                d.display(),
-                m.command
-            )));
-        }
-        let p = d.join(csv_name);
-        let text = std::fs::read_to_string(&p)
-            .map_err(|e| AppError::Io(format!("cannot read {}: {e}", p.display())))?;
-        parts.push((m, text, d.clone()));
-    }
-    parts.sort_by_key(|(m, _, _)| m.tasks.0);
-    let first = parts[0].0.clone();
-    let mut covered = 0;
-    let mut csv = String::new();
-    let mut seconds = 0.0;
-    for (i, (m, text, dir)) in parts.iter().enumerate() {
-        if m.spec_hash != first.spec_hash
-            || m.spec != first.spec
-            || m.settings != first.settings
-            || m.parameters != first.parameters
-            || m.seed != first.seed
-            || m.total_tasks != first.total_tasks
-        {
-            return Err(AppError::Spec(format!(
-                "{} does not belong to the same {command} as {} (spec, settings, parameters or seed differ)",
-                dir.display(),
-                parts[0].2.display()
-            )));
-        }
-        if m.tasks.0 != covered {
-            return Err(AppError::Spec(format!(
-                "the shards leave a gap or overlap at cell {covered} ({} starts at {})",
-                dir.display(),
-                m.tasks.0
-            )));
-        }
-        if !m.complete {
-            return Err(AppError::Spec(format!(
-                "the shard in {} (cells {}..{}) was interrupted; rerun it",
-                dir.display(),
-                m.tasks.0,
-                m.tasks.1
-            )));
-        }
-        covered = m.tasks.1;
-        seconds += m.seconds;
-        let mut lines = text.lines();
-        let header = lines.next().unwrap_or("");
-        if i == 0 {
-            csv.push_str(header);
-            csv.push('\n');
-        } else if header != csv.lines().next().unwrap_or("") {
-            return Err(AppError::Spec(format!(
-                "{}/{csv_name} has a different header",
-                dir.display()
-            )));
-        }
-        let mut n = 0;
-        for l in lines {
-            csv.push_str(l);
-            csv.push('\n');
-            n += 1;
-        }
-        if n != m.tasks.1 - m.tasks.0 {
-            return Err(AppError::Spec(format!(
-                "{}/{csv_name} has {n} rows, its manifest says {}",
-                dir.display(),
-                m.tasks.1 - m.tasks.0
-            )));
-        }
-    }
-    if covered != first.total_tasks {
-        return Err(AppError::Spec(format!(
-            "the shards cover {covered} of {} cells",
-            first.total_tasks
-        )));
-    }
-    Ok((first, csv, seconds))
-}
-
-/// The bundled model's name from a manifest's spec file (`specs/pw.toml` → `pw`).
-pub(super) fn model_of(m: &Manifest) -> String {
-    Path::new(&m.spec)
-        .file_stem()
-        .and_then(|s| s.to_str())
-        .unwrap_or(&m.spec)
-        .to_string()
-}
-
 /// Merges domain shards (the directories of `--shard K/N` runs) into `out`: the CSV, figure(s)
 /// and manifest a single run writes.
 pub fn merge_domains(dirs: &[PathBuf], out: &Path, w: &mut dyn Write) -> Result<(), AppError> {
-    let (first, csv, seconds) = merge_shards(dirs, "domain", CSV_NAME)?;
-    let settings: DomainSettings = serde_json::from_value(first.settings.clone())
-        .map_err(|e| AppError::Io(format!("manifest settings: {e}")))?;
+    let Merged {
+        first,
+        csv,
+        seconds,
+    } = merge_shards(dirs, SHARDS)?;
+    let settings: DomainSettings =
+        serde_json::from_value(first.settings.clone()).map_err(AppError::ManifestSettings)?;
     create_dir(out)?;
-    std::fs::write(out.join(CSV_NAME), &csv)
-        .map_err(|e| AppError::Io(format!("cannot write {}/{CSV_NAME}: {e}", out.display())))?;
+    let path = out.join(CSV_NAME);
+    std::fs::write(&path, &csv).map_err(|source| AppError::Write { path, source })?;
     let model = model_of(&first);
     let mut outputs = vec![CSV_NAME.to_string()];
     outputs.extend(domain_figures(&csv, &settings, &model, out)?);

@@ -76,44 +76,54 @@ fn line_col(text: &str, offset: usize) -> (usize, usize) {
     (line, col)
 }
 
+/// The error of key `key` whose value is at `span` in the study file `file`.
 fn at(
-    file: &str,
+    file: &Path,
     text: &str,
     span: Range<usize>,
-    key: &str,
-    msg: impl std::fmt::Display,
+    key: &'static str,
+    reason: impl std::fmt::Display,
 ) -> AppError {
-    let (l, c) = line_col(text, span.start);
-    AppError::Spec(format!("{file}:{l}:{c}: key `{key}`: {msg}"))
-}
-
-/// The error text without the `gaitlab: error:` framing of its own source.
-fn plain(e: AppError) -> String {
-    e.to_string()
+    let (line, column) = line_col(text, span.start);
+    AppError::StudyKey {
+        file: file.into(),
+        line,
+        column,
+        key,
+        reason: reason.to_string(),
+    }
 }
 
 /// Reads and checks a study file.
 pub fn load(path: &Path) -> Result<Study, AppError> {
-    let file = path.display().to_string();
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| AppError::Io(format!("cannot read {file}: {e}")))?;
+    let file = path;
+    let text = std::fs::read_to_string(path).map_err(|source| AppError::Read {
+        path: path.into(),
+        source,
+    })?;
     let raw: StudyFile = toml::from_str(&text).map_err(|e| {
-        let (l, c) = e.span().map(|s| line_col(&text, s.start)).unwrap_or((1, 1));
-        AppError::Spec(format!("{file}:{l}:{c}: {}", e.message()))
+        let (line, column) = e.span().map(|s| line_col(&text, s.start)).unwrap_or((1, 1));
+        AppError::StudyToml {
+            file: path.into(),
+            line,
+            column,
+            message: e.message().into(),
+        }
     })?;
     let spec = app::resolve_spec(raw.spec.get_ref())
-        .map_err(|e| at(&file, &text, raw.spec.span(), "spec", plain(e)))?;
+        .map_err(|e| at(file, &text, raw.spec.span(), "spec", e))?;
     let info = app::info(spec).expect("resolved spec");
     let sets: Vec<String> = raw.set.iter().map(|s| s.get_ref().clone()).collect();
     for s in &raw.set {
         app::parameters(info, std::slice::from_ref(s.get_ref()))
-            .map_err(|e| at(&file, &text, s.span(), "set", plain(e)))?;
+            .map_err(|e| at(file, &text, s.span(), "set", e))?;
     }
-    let tol = raw.tol.unwrap_or(1e-10);
+    let tol = raw.tol.unwrap_or(app::DEFAULT_TOL);
     if !(tol > 0.0 && tol < 1e-2) {
-        return Err(AppError::Spec(format!(
-            "{file}: key `tol`: {tol} is not a tolerance (expected a value in (0, 0.01))"
-        )));
+        return Err(AppError::StudyTolerance {
+            file: path.into(),
+            tol,
+        });
     }
     let varies: Vec<Spanned<String>> = match &raw.vary {
         None => Vec::new(),
@@ -127,7 +137,7 @@ pub fn load(path: &Path) -> Result<Study, AppError> {
                     for it in items {
                         let toml::Value::String(s) = it else {
                             return Err(at(
-                                &file,
+                                file,
                                 &text,
                                 span,
                                 "vary",
@@ -146,7 +156,7 @@ pub fn load(path: &Path) -> Result<Study, AppError> {
                 }
                 _ => {
                     return Err(at(
-                        &file,
+                        file,
                         &text,
                         span,
                         "vary",
@@ -157,22 +167,21 @@ pub fn load(path: &Path) -> Result<Study, AppError> {
         }
     };
     let parse_vary = |s: &Spanned<String>| {
-        super::Vary::parse(info, s.get_ref())
-            .map_err(|e| at(&file, &text, s.span(), "vary", plain(e)))
+        super::Vary::parse(info, s.get_ref()).map_err(|e| at(file, &text, s.span(), "vary", e))
     };
     let need_vary = |n: &str| {
         at(
-            &file,
+            file,
             &text,
             raw.command.span(),
             "vary",
             format!("a {n} needs `vary`"),
         )
     };
-    let not_for = |key: &str, present: bool, cmd: &str| -> Result<(), AppError> {
+    let not_for = |key: &'static str, present: bool, cmd: &str| -> Result<(), AppError> {
         if present {
             Err(at(
-                &file,
+                file,
                 &text,
                 raw.command.span(),
                 key,
@@ -192,7 +201,7 @@ pub fn load(path: &Path) -> Result<Study, AppError> {
                     need_vary("sweep")
                 } else {
                     at(
-                        &file,
+                        file,
                         &text,
                         varies[1].span(),
                         "vary",
@@ -203,13 +212,14 @@ pub fn load(path: &Path) -> Result<Study, AppError> {
             let method = match raw
                 .method
                 .as_ref()
-                .map(|m| (m.get_ref().as_str(), m.span()))
+                .map(|m| (super::sweep::Method::parse(m.get_ref()), m))
             {
-                None | Some(("continuation", _)) => super::sweep::Method::Continuation,
-                Some(("brute", _)) => super::sweep::Method::Brute,
-                Some((other, span)) => {
+                None => super::sweep::Method::Continuation,
+                Some((Ok(method), _)) => method,
+                Some((Err(_), m)) => {
+                    let (other, span) = (m.get_ref(), m.span());
                     return Err(at(
-                        &file,
+                        file,
                         &text,
                         span,
                         "method",
@@ -217,12 +227,14 @@ pub fn load(path: &Path) -> Result<Study, AppError> {
                     ));
                 }
             };
-            let steps = raw.steps.unwrap_or(300);
-            let keep = raw.keep.unwrap_or(32);
+            let steps = raw.steps.unwrap_or(super::sweep::DEFAULT_STEPS);
+            let keep = raw.keep.unwrap_or(super::sweep::DEFAULT_KEEP);
             if keep == 0 || keep > steps {
-                return Err(AppError::Spec(format!(
-                    "{file}: keys `steps`/`keep`: keep {keep} of {steps} steps (need 1 <= keep <= steps)"
-                )));
+                return Err(AppError::StudyKeep {
+                    file: path.into(),
+                    keep,
+                    steps,
+                });
             }
             Kind::Sweep(super::sweep::SweepSettings {
                 vary: parse_vary(&varies[0])?,
@@ -231,7 +243,7 @@ pub fn load(path: &Path) -> Result<Study, AppError> {
                 keep,
                 sets,
                 tol,
-                figure: "sweep.svg".into(),
+                figure: super::sweep::DEFAULT_FIGURE.into(),
             })
         }
         "domain" => {
@@ -245,7 +257,7 @@ pub fn load(path: &Path) -> Result<Study, AppError> {
             }
             if !(2..=3).contains(&varies.len()) {
                 return Err(at(
-                    &file,
+                    file,
                     &text,
                     varies[0].span(),
                     "vary",
@@ -256,7 +268,7 @@ pub fn load(path: &Path) -> Result<Study, AppError> {
                 vary: varies.iter().map(parse_vary).collect::<Result<_, _>>()?,
                 sets,
                 tol,
-                figure: "domain.svg".into(),
+                figure: super::domain::DEFAULT_FIGURE.into(),
             })
         }
         "basin" => {
@@ -266,7 +278,7 @@ pub fn load(path: &Path) -> Result<Study, AppError> {
             not_for("keep", raw.keep.is_some(), cmd)?;
             let Some(grid) = raw.grid.as_ref() else {
                 return Err(at(
-                    &file,
+                    file,
                     &text,
                     raw.command.span(),
                     "grid",
@@ -275,7 +287,7 @@ pub fn load(path: &Path) -> Result<Study, AppError> {
             };
             if grid.get_ref().len() != 2 {
                 return Err(at(
-                    &file,
+                    file,
                     &text,
                     grid.span(),
                     "grid",
@@ -284,7 +296,7 @@ pub fn load(path: &Path) -> Result<Study, AppError> {
             }
             let axis = |s: &Spanned<String>| {
                 super::basin::BasinAxis::parse(info, s.get_ref())
-                    .map_err(|e| at(&file, &text, s.span(), "grid", plain(e)))
+                    .map_err(|e| at(file, &text, s.span(), "grid", e))
             };
             let g = grid.get_ref();
             Kind::Basin(super::basin::BasinSettings {
@@ -292,12 +304,12 @@ pub fn load(path: &Path) -> Result<Study, AppError> {
                 max_steps: raw.max_steps.unwrap_or(super::basin::DEFAULT_MAX_STEPS),
                 sets,
                 tol,
-                figure: "basin.svg".into(),
+                figure: super::basin::DEFAULT_FIGURE.into(),
             })
         }
         other => {
             return Err(at(
-                &file,
+                file,
                 &text,
                 raw.command.span(),
                 "command",
@@ -317,12 +329,8 @@ pub fn load(path: &Path) -> Result<Study, AppError> {
 /// Runs a loaded study into `ctx.out`.
 pub fn run(study: &Study, ctx: &StudyCtx, out: &mut dyn Write) -> Result<(), AppError> {
     super::create_dir(&ctx.out)?;
-    std::fs::write(ctx.out.join("study.toml"), &study.text).map_err(|e| {
-        AppError::Io(format!(
-            "cannot write {}/study.toml: {e}",
-            ctx.out.display()
-        ))
-    })?;
+    let path = ctx.out.join("study.toml");
+    std::fs::write(&path, &study.text).map_err(|source| AppError::Write { path, source })?;
     if let Some(t) = &study.title {
         let fig = study
             .figure

@@ -11,8 +11,11 @@ pub use gaitlab_runtime::arclength;
 pub mod basin;
 pub mod domain;
 pub mod file;
+mod legs;
+pub mod merge;
 pub mod phase;
 pub mod sweep;
+mod trace;
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -38,10 +41,10 @@ pub struct Vary {
 
 impl Vary {
     pub fn parse(info: &ModelInfo, s: &str) -> Result<Vary, AppError> {
-        let bad = || {
-            AppError::Spec(format!(
-                "`--vary {s}`: expected NAME=START:STOP:COUNT, e.g. --vary mu_B=3:5:200"
-            ))
+        let bad = || AppError::Syntax {
+            flag: "--vary",
+            value: s.into(),
+            expected: "NAME=START:STOP:COUNT, e.g. --vary mu_B=3:5:200".into(),
         };
         let (name, rest) = s.split_once('=').ok_or_else(bad)?;
         let name = name.trim();
@@ -54,15 +57,20 @@ impl Vary {
         }
         let unit = info.parameters[i].unit;
         let parse = |t: &str| {
-            crate::units::parse_value(t, unit)
-                .map_err(|e| AppError::Spec(format!("`--vary {s}`: {e}")))
+            crate::units::parse_value(t, unit).map_err(|reason| AppError::BadValue {
+                flag: "--vary",
+                value: s.into(),
+                reason,
+            })
         };
         let (start, stop) = (parse(parts[0])?, parse(parts[1])?);
         let count: usize = parts[2].trim().parse().map_err(|_| bad())?;
         if count == 0 {
-            return Err(AppError::Spec(format!(
-                "`--vary {s}`: COUNT must be at least 1"
-            )));
+            return Err(AppError::BadValue {
+                flag: "--vary",
+                value: s.into(),
+                reason: crate::error::AxisProblem::ZeroCount.to_string(),
+            });
         }
         Ok(Vary {
             name: name.into(),
@@ -70,6 +78,12 @@ impl Vary {
             stop,
             count,
         })
+    }
+
+    /// The range of a parsed `--vary` argument, resolved against the model's parameters and
+    /// units (the errors of [`Vary::parse`]).
+    pub fn resolve(info: &ModelInfo, arg: &RangeArg) -> Result<Vary, AppError> {
+        Vary::parse(info, &arg.text)
     }
 
     /// The indices of the parameters this varies (one, or both legs' for a base name).
@@ -88,6 +102,35 @@ impl Vary {
     }
 }
 
+/// A range argument `NAME=START:STOP:COUNT` as written on the command line (`--vary`,
+/// `--grid`): its form is checked when it is parsed; its name, values and units are checked
+/// against the model when it is resolved ([`Vary::resolve`],
+/// [`basin::BasinAxis::resolve`]).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct RangeArg {
+    /// The argument's text.
+    pub text: String,
+}
+
+/// A range argument not of the form `NAME=START:STOP:COUNT`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("expected NAME=START:STOP:COUNT")]
+pub struct RangeSyntax;
+
+impl std::str::FromStr for RangeArg {
+    type Err = RangeSyntax;
+    fn from_str(s: &str) -> Result<RangeArg, RangeSyntax> {
+        let (_, rest) = s.split_once('=').ok_or(RangeSyntax)?;
+        let parts: Vec<&str> = rest.split(':').collect();
+        match parts[..] {
+            [_, _, count] if count.trim().parse::<usize>().is_ok() => Ok(RangeArg {
+                text: s.to_string(),
+            }),
+            _ => Err(RangeSyntax),
+        }
+    }
+}
+
 /// The K-th of N deterministic slices of a study (1-based K).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Shard {
@@ -95,12 +138,20 @@ pub struct Shard {
     pub n: usize,
 }
 
+impl std::str::FromStr for Shard {
+    type Err = AppError;
+    fn from_str(s: &str) -> Result<Shard, AppError> {
+        Shard::parse(s)
+    }
+}
+
 impl Shard {
+    /// Parses `K/N` (1 <= K <= N), with the error of a bad `--shard`.
     pub fn parse(s: &str) -> Result<Shard, AppError> {
-        let bad = || {
-            AppError::Spec(format!(
-                "`--shard {s}`: expected K/N with 1 <= K <= N, e.g. --shard 2/8"
-            ))
+        let bad = || AppError::Syntax {
+            flag: "--shard",
+            value: s.into(),
+            expected: "K/N with 1 <= K <= N, e.g. --shard 2/8".into(),
         };
         let (k, n) = s.split_once('/').ok_or_else(bad)?;
         let (k, n): (usize, usize) = (
@@ -234,7 +285,7 @@ impl Manifest {
             spec: info.spec_file.into(),
             spec_hash: format!("{:#018x}", info.spec_hash),
             parameters: params_json(info, params),
-            settings: serde_json::to_value(settings).map_err(|e| AppError::Io(e.to_string()))?,
+            settings: serde_json::to_value(settings)?,
             tool_version: env!("CARGO_PKG_VERSION").into(),
             seed,
             shard,
@@ -250,21 +301,25 @@ impl Manifest {
 }
 
 pub fn write_manifest(dir: &Path, m: &Manifest) -> Result<(), AppError> {
-    let s = serde_json::to_string_pretty(m).map_err(|e| AppError::Io(e.to_string()))?;
-    std::fs::write(dir.join("manifest.json"), s + "\n")
-        .map_err(|e| AppError::Io(format!("cannot write {}/manifest.json: {e}", dir.display())))
+    let s = serde_json::to_string_pretty(m)?;
+    let path = dir.join("manifest.json");
+    std::fs::write(&path, s + "\n").map_err(|source| AppError::Write { path, source })
 }
 
 pub fn read_manifest(dir: &Path) -> Result<Manifest, AppError> {
     let p = dir.join("manifest.json");
-    let s = std::fs::read_to_string(&p)
-        .map_err(|e| AppError::Io(format!("cannot read {}: {e}", p.display())))?;
-    serde_json::from_str(&s).map_err(|e| AppError::Io(format!("{}: {e}", p.display())))
+    let s = std::fs::read_to_string(&p).map_err(|source| AppError::Read {
+        path: p.clone(),
+        source,
+    })?;
+    serde_json::from_str(&s).map_err(|source| AppError::Manifest { path: p, source })
 }
 
 pub fn create_dir(dir: &Path) -> Result<(), AppError> {
-    std::fs::create_dir_all(dir)
-        .map_err(|e| AppError::Io(format!("cannot create {}: {e}", dir.display())))
+    std::fs::create_dir_all(dir).map_err(|source| AppError::Create {
+        path: dir.into(),
+        source,
+    })
 }
 
 /// A timer and bookkeeping for one study run.

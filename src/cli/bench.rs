@@ -1,0 +1,42 @@
+//! `gaitlab bench` and `bench-studies`: timings as ratios to work measured in the same run.
+
+use std::io::Write;
+
+use gaitlab::app::AppError;
+
+use super::shared::ModelArgs;
+
+#[derive(clap::Args)]
+pub struct BenchArgs {
+    #[command(flatten)]
+    model: ModelArgs,
+    /// Calls per timing block.
+    #[arg(long, default_value_t = 200)]
+    reps: usize,
+}
+
+impl BenchArgs {
+    pub fn run(self, out: &mut dyn Write) -> Result<(), AppError> {
+        let name = self.model.name()?;
+        gaitlab::bench::bench(name, &self.model.set, self.model.tol, self.reps, out)
+    }
+}
+
+#[derive(clap::Args)]
+pub struct BenchStudiesArgs {
+    /// Thread counts to run each study with (comma-separated).
+    #[arg(long, value_delimiter = ',', default_value = "1,2")]
+    threads: Vec<usize>,
+    /// Only the studies whose name starts with this (`continuation`, `brute`, `basin`).
+    #[arg(long)]
+    only: Option<String>,
+}
+
+impl BenchStudiesArgs {
+    pub fn run(self, out: &mut dyn Write) -> Result<(), AppError> {
+        if self.threads.is_empty() || self.threads.contains(&0) {
+            return Err(AppError::ThreadCounts);
+        }
+        gaitlab::bench::bench_studies(&self.threads, self.only.as_deref(), out)
+    }
+}

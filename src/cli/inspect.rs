@@ -1,0 +1,58 @@
+//! `gaitlab list`, `equations` and `check`: what is bundled, what was derived, whether a spec
+//! file is valid.
+
+use std::io::Write;
+use std::path::PathBuf;
+
+use gaitlab::app::{self, AppError};
+
+/// `gaitlab list`: the bundled models, one a line.
+pub fn list(out: &mut dyn Write) -> Result<(), AppError> {
+    for name in app::bundled() {
+        let info = app::info(name).expect("a bundled model");
+        let _ = writeln!(out, "{name:12} {}  ({})", info.title, info.spec_file);
+    }
+    Ok(())
+}
+
+#[derive(clap::Args)]
+pub struct EquationsArgs {
+    spec: String,
+}
+
+impl EquationsArgs {
+    /// Prints the equations document of the spec (the document in models/).
+    pub fn run(self, out: &mut dyn Write) -> Result<(), AppError> {
+        let name = app::resolve_spec(&self.spec)?;
+        let doc = gaitlab::models::SOURCES
+            .iter()
+            .find(|s| s.0 == name)
+            .expect("a bundled model")
+            .2;
+        let _ = out.write_all(doc.as_bytes());
+        Ok(())
+    }
+}
+
+#[derive(clap::Args)]
+pub struct CheckArgs {
+    file: PathBuf,
+}
+
+impl CheckArgs {
+    /// Loads and checks the spec file, deriving nothing.
+    pub fn run(self, out: &mut dyn Write) -> Result<(), AppError> {
+        let m = gaitlab_codegen::load(&self.file)?;
+        let _ = writeln!(
+            out,
+            "{}: ok — model `{}`: {} parameters, {} coordinates, {} bodies, {} modes",
+            self.file.display(),
+            m.name,
+            m.params.len(),
+            m.coords.len(),
+            m.bodies.len(),
+            m.modes.len()
+        );
+        Ok(())
+    }
+}
