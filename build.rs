@@ -139,12 +139,25 @@ fn write_registry(names: &[String], dir: &Path, path: &Path) {
             dir.join(format!("{n}.md")).display().to_string()
         );
     }
-    s.push_str("];\n\n/// Calls `v` with the model named `name`.\npub fn visit<V: ModelVisitor>(name: &str, v: V) -> Option<V::Output> {\n    match name {\n");
+    s.push_str("];\n\n/// Every bundled model by name, as the commands use it.\n");
+    s.push_str("pub static MODELS: &[(&str, &'static dyn crate::model_ops::ModelOps)] = &[\n");
     for n in names {
-        // The model type as gaitlab-codegen names it (`resolve::model_type_name`).
-        let ty = heck::ToUpperCamelCase::to_upper_camel_case(n.as_str());
-        let _ = writeln!(s, "        {n:?} => Some(v.visit({n}::{ty})),");
+        let _ = writeln!(s, "    ({n:?}, &{n}::{}),", type_name(n));
+    }
+    s.push_str("];\n\n/// The bundled model named `name`.\n");
+    s.push_str("pub fn model(name: &str) -> Option<&'static dyn crate::model_ops::ModelOps> {\n");
+    s.push_str("    MODELS.iter().find(|m| m.0 == name).map(|m| m.1)\n}\n\n");
+    s.push_str("/// Calls `v` with the model named `name`, as its own type (for generic code outside the\n/// commands, such as the integration tests; the commands use [`model`]).\n");
+    s.push_str("pub fn visit<V: ModelVisitor>(name: &str, v: V) -> Option<V::Output> {\n    match name {\n");
+    for n in names {
+        let _ = writeln!(s, "        {n:?} => Some(v.visit({n}::{})),", type_name(n));
     }
     s.push_str("        _ => None,\n    }\n}\n");
     write_if_changed(path, &s);
+}
+
+/// The type of the model generated from spec `name` (`slip_pw` → `SlipPw`), as
+/// gaitlab-codegen names it (`resolve::model_type_name`): the same `heck` conversion.
+fn type_name(name: &str) -> String {
+    heck::ToUpperCamelCase::to_upper_camel_case(name)
 }
