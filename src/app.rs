@@ -53,7 +53,7 @@ pub fn resolve_spec(arg: &str) -> Result<&'static str, AppError> {
             path: path.into(),
             source,
         })?;
-        if gaitlab_codegen::resolve::fnv1a(&text) != info.spec_hash {
+        if gaitlab_codegen::fnv1a(&text) != info.spec_hash {
             return Err(AppError::SpecChanged { arg: arg.into() });
         }
     }

@@ -69,13 +69,6 @@ pub enum Kind {
     Basin(super::basin::BasinSettings),
 }
 
-fn line_col(text: &str, offset: usize) -> (usize, usize) {
-    let before = &text[..offset.min(text.len())];
-    let line = before.matches('\n').count() + 1;
-    let col = before.len() - before.rfind('\n').map(|i| i + 1).unwrap_or(0) + 1;
-    (line, col)
-}
-
 /// The error of key `key` whose value is at `span` in the study file `file`.
 fn at(
     file: &Path,
@@ -84,7 +77,7 @@ fn at(
     key: &'static str,
     reason: impl std::fmt::Display,
 ) -> AppError {
-    let (line, column) = line_col(text, span.start);
+    let gaitlab_codegen::Location { line, column } = gaitlab_codegen::locate(text, span.start);
     AppError::StudyKey {
         file: file.into(),
         line,
@@ -102,7 +95,10 @@ pub fn load(path: &Path) -> Result<Study, AppError> {
         source,
     })?;
     let raw: StudyFile = toml::from_str(&text).map_err(|e| {
-        let (line, column) = e.span().map(|s| line_col(&text, s.start)).unwrap_or((1, 1));
+        let gaitlab_codegen::Location { line, column } = e
+            .span()
+            .map(|s| gaitlab_codegen::locate(&text, s.start))
+            .unwrap_or(gaitlab_codegen::Location { line: 1, column: 1 });
         AppError::StudyToml {
             file: path.into(),
             line,
