@@ -20,6 +20,8 @@ pub mod doc;
 #[cfg(feature = "symbolic")]
 pub mod emit;
 #[cfg(feature = "symbolic")]
+pub mod simplify;
+#[cfg(feature = "symbolic")]
 pub mod symbolic;
 
 pub use error::{CodegenError, Location, SpecError};
