@@ -10,7 +10,7 @@
 
 use std::collections::BTreeMap;
 
-use symbolica::atom::{Atom, AtomView, Symbol};
+use symbolica::atom::{Atom, AtomCore, AtomView, Symbol};
 
 use super::factors::{Product, factored, pull_common};
 use super::fourier::{Fourier, sum_atoms};
@@ -34,6 +34,7 @@ pub fn compact(f: &Fourier, rates: &[Symbol]) -> Atom {
                 .or_default()
                 .push(rest);
         };
+        let c = c.expand();
         match c.as_view() {
             AtomView::Add(a) => a.iter().for_each(&mut add),
             v => add(v),

@@ -21,7 +21,8 @@ use super::harmonic::{Frequency, Harmonic, Q, Series, number, rational, series_t
 /// Largest power of a sine or cosine multiplied out (higher powers stay opaque factors).
 const MAX_TRIG_POWER: i64 = 32;
 
-/// An expression as `Σ_h c_h · h`, harmonics in a fixed order, coefficients expanded and non-zero.
+/// An expression as `Σ_h c_h · h`, harmonics in a fixed order, coefficients non-zero and in
+/// rational-function normal form (`together`).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Fourier {
     pub terms: BTreeMap<Harmonic, Atom>,
@@ -43,7 +44,9 @@ impl Fourier {
         }
         let mut terms = BTreeMap::new();
         for (h, parts) in pieces {
-            let c = sum_atoms(parts).expand();
+            // Rational functions (a total mass in a denominator) over a common denominator,
+            // reduced: `together` is symbolica's rational-function normal form.
+            let c = sum_atoms(parts).expand().together();
             if !c.is_zero() {
                 terms.insert(h, c);
             }

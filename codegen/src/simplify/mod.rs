@@ -22,6 +22,7 @@ pub mod error;
 pub mod factors;
 pub mod fourier;
 pub mod harmonic;
+pub mod names;
 pub mod rational;
 pub mod verify;
 
