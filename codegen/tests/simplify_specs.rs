@@ -16,7 +16,7 @@ use symbolica::atom::{Atom, AtomCore, AtomView};
 const SPECS: [&str; 5] = ["compass", "pw", "simplest", "slip", "slpw"];
 
 fn spec_path(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("../specs/{name}.toml"))
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("../../specs/{name}.toml"))
 }
 
 struct Derived {
