@@ -388,19 +388,10 @@ fn interrupted(_: &Args) -> Result<String, AppError> {
 
 /// The studies install a Ctrl-C handler (the `ctrlc` crate) the first time one runs, which
 /// would replace Python's SIGINT handler for the rest of the session (and make a second
-/// Ctrl-C exit the interpreter). Install it now, once, and put Python's handlers back, so that
-/// Ctrl-C always raises KeyboardInterrupt in Python.
+/// Ctrl-C exit the interpreter). Tell the library never to install it: Ctrl-C always raises
+/// KeyboardInterrupt in Python, which abandons the running job (`_run` in gaitlab/__init__.py).
 fn keep_python_sigint() {
-    #[cfg(unix)]
-    unsafe {
-        let mut int: libc::sigaction = std::mem::zeroed();
-        let mut term: libc::sigaction = std::mem::zeroed();
-        libc::sigaction(libc::SIGINT, std::ptr::null(), &mut int);
-        libc::sigaction(libc::SIGTERM, std::ptr::null(), &mut term);
-        study::install_interrupt_handler();
-        libc::sigaction(libc::SIGINT, &int, std::ptr::null_mut());
-        libc::sigaction(libc::SIGTERM, &term, std::ptr::null_mut());
-    }
+    study::leave_interrupts_to_host();
 }
 
 type Native = fn(&Args) -> Result<String, AppError>;

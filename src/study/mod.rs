@@ -198,6 +198,13 @@ pub fn install_interrupt_handler() {
     });
 }
 
+/// For embedders that keep the host's own signal handling (the Python package, where Ctrl-C
+/// must raise `KeyboardInterrupt`): marks the handler as installed without installing it, so
+/// that no study ever replaces the host's SIGINT/SIGTERM handlers. Call before any study runs.
+pub fn leave_interrupts_to_host() {
+    HANDLER.get_or_init(|| ());
+}
+
 pub fn interrupted() -> bool {
     INTERRUPTED.load(Ordering::SeqCst)
 }
