@@ -25,12 +25,36 @@ pub fn info(name: &str) -> Option<&'static ModelInfo> {
     models::model(name).map(|m| m.info())
 }
 
+/// Environment variable naming the directory whose `NAME.toml` files the bundled models are
+/// compared with when a SPEC is given by name (default: [`BUILT_SPEC_DIR`]).
+pub const SPEC_DIR_VAR: &str = "GAITLAB_SPEC_DIR";
+
+/// The `specs/` directory of the checkout this gaitlab was built from (the build derives its
+/// `*.toml`).
+pub const BUILT_SPEC_DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/specs");
+
+/// The directory of the bundled models' spec sources: `$GAITLAB_SPEC_DIR` if set and not
+/// empty, else [`BUILT_SPEC_DIR`].
+pub fn spec_dir() -> std::path::PathBuf {
+    match std::env::var_os(SPEC_DIR_VAR) {
+        Some(d) if !d.is_empty() => d.into(),
+        _ => BUILT_SPEC_DIR.into(),
+    }
+}
+
 /// Resolves a SPEC argument (`pw`, `specs/pw.toml`, a path) to a bundled model name. A spec
 /// file whose text differs from the one compiled in is an error: nothing is derived at run
-/// time.
+/// time. For a name, that file is `NAME.toml` in [`spec_dir`] (when it exists: an installed
+/// gaitlab without its checkout runs the compiled model).
 pub fn resolve_spec(arg: &str) -> Result<&'static str, AppError> {
+    resolve_spec_in(arg, &spec_dir())
+}
+
+/// [`resolve_spec`] with the spec source directory `spec_dir` for the name form.
+pub fn resolve_spec_in(arg: &str, spec_dir: &Path) -> Result<&'static str, AppError> {
     let path = Path::new(arg);
-    let name = if arg.ends_with(".toml") || arg.contains('/') {
+    let is_path = arg.ends_with(".toml") || arg.contains('/');
+    let name = if is_path {
         path.file_stem().and_then(|s| s.to_str()).unwrap_or(arg)
     } else {
         arg
@@ -41,7 +65,6 @@ pub fn resolve_spec(arg: &str) -> Result<&'static str, AppError> {
             bundled: bundled(),
         });
     };
-    let is_path = arg.ends_with(".toml") || arg.contains('/');
     if is_path && !path.is_file() {
         return Err(AppError::NoSpecFile {
             arg: arg.into(),
@@ -49,15 +72,29 @@ pub fn resolve_spec(arg: &str) -> Result<&'static str, AppError> {
         });
     }
     if is_path {
-        let text = std::fs::read_to_string(path).map_err(|source| AppError::Read {
-            path: path.into(),
-            source,
-        })?;
-        if gaitlab_codegen::fnv1a(&text) != info.spec_hash {
+        if !same_spec(path, info)? {
             return Err(AppError::SpecChanged { arg: arg.into() });
+        }
+    } else {
+        let source = spec_dir.join(format!("{}.toml", info.name));
+        if source.is_file() && !same_spec(&source, info)? {
+            return Err(AppError::BundledSpecChanged {
+                name: info.name,
+                path: source,
+            });
         }
     }
     Ok(info.name)
+}
+
+/// Whether the spec file at `path` is the text `info`'s model was derived from (its FNV-1a
+/// hash, compiled into the model).
+fn same_spec(path: &Path, info: &ModelInfo) -> Result<bool, AppError> {
+    let text = std::fs::read_to_string(path).map_err(|source| AppError::Read {
+        path: path.into(),
+        source,
+    })?;
+    Ok(gaitlab_codegen::fnv1a(&text) == info.spec_hash)
 }
 
 /// The parameters a name stands for: the parameter of that name, or — for the base name of a

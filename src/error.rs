@@ -32,12 +32,26 @@ pub enum AppError {
         "{arg} has changed since gaitlab was built; run `cargo build` to derive its equations again (nothing is derived at run time)"
     )]
     SpecChanged { arg: String },
+    /// A SPEC given by name whose source (`NAME.toml` in the spec directory) differs from the
+    /// text compiled in.
+    #[error(
+        "`{name}` was built from {}, which has changed since; run `cargo build` to derive its equations again (nothing is derived at run time)",
+        path.display()
+    )]
+    BundledSpecChanged { name: &'static str, path: PathBuf },
     /// A model name that is not bundled (library callers that skip [`crate::app::resolve_spec`]).
     #[error("no bundled model `{0}`")]
     UnknownModel(String),
     /// `gaitlab check`: the spec file is invalid (file, line, column and key in the error).
     #[error(transparent)]
     Check(#[from] CodegenError),
+    /// `gaitlab check --deny-warnings`: the spec is valid but has warnings (printed before).
+    #[error(
+        "{}: {count} warning{} (printed above), and --deny-warnings makes warnings errors",
+        path.display(),
+        if *count == 1 { "" } else { "s" }
+    )]
+    DeniedWarnings { path: PathBuf, count: usize },
     #[error(transparent)]
     Params(#[from] ParamError),
     #[error("{0}")]

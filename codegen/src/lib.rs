@@ -27,7 +27,7 @@ pub mod symbolic;
 
 pub use error::{CodegenError, Location, SpecError, locate};
 pub use hash::fnv1a;
-pub use resolve::{Model, load, resolve_text};
+pub use resolve::{Model, Warning, WarningKind, load, resolve_text};
 
 /// Version of the generator, written into every generated file.
 pub const GENERATOR_VERSION: &str = env!("CARGO_PKG_VERSION");

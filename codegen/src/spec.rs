@@ -231,6 +231,9 @@ pub struct GuardDecl {
     pub reset: Option<Str>,
     /// A failure: the walker stops with this message.
     pub fail: Option<Str>,
+    /// The guard is meant to be zero when its mode starts (`gaitlab check` does not warn).
+    #[serde(default)]
+    pub starts_at_zero: bool,
     #[serde(default)]
     pub doc: Option<Str>,
 }

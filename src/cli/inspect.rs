@@ -37,21 +37,40 @@ impl EquationsArgs {
 #[derive(clap::Args)]
 pub struct CheckArgs {
     file: PathBuf,
+    /// Treat warnings (valid specs that are probably mistakes, docs/spec.md 7.1) as errors:
+    /// exit with status 2 if there is any.
+    #[arg(long)]
+    deny_warnings: bool,
 }
 
 impl CheckArgs {
-    /// Loads and checks the spec file, deriving nothing.
+    /// Loads and checks the spec file, deriving nothing; prints its warnings to stderr.
     pub fn run(self, out: &mut dyn Write) -> Result<(), AppError> {
         let m = gaitlab_codegen::load(&self.file)?;
+        let mut err = std::io::stderr().lock();
+        for w in &m.warnings {
+            let _ = writeln!(err, "gaitlab: {w}");
+        }
+        if self.deny_warnings && !m.warnings.is_empty() {
+            return Err(AppError::DeniedWarnings {
+                path: self.file,
+                count: m.warnings.len(),
+            });
+        }
         let _ = writeln!(
             out,
-            "{}: ok — model `{}`: {} parameters, {} coordinates, {} bodies, {} modes",
+            "{}: ok — model `{}`: {} parameters, {} coordinates, {} bodies, {} modes{}",
             self.file.display(),
             m.name,
             m.params.len(),
             m.coords.len(),
             m.bodies.len(),
-            m.modes.len()
+            m.modes.len(),
+            match m.warnings.len() {
+                0 => String::new(),
+                1 => ", 1 warning".to_string(),
+                n => format!(", {n} warnings"),
+            }
         );
         Ok(())
     }

@@ -12,7 +12,7 @@
 //! Shared machinery has files of its own: the resolver's state and error locations
 //! (`resolver`), positions inside TOML strings (`source`), the expression resolver (`scope`),
 //! bounds on expressions (`bounds`), names (`naming`, `suggest`, `references`,
-//! `generated_names`) and kinematics (`kinematics`).
+//! `generated_names`), kinematics (`kinematics`) and the warnings of a valid spec (`warnings`).
 
 use std::cell::Cell;
 use std::collections::HashMap;
@@ -53,6 +53,7 @@ mod scope;
 mod source;
 mod suggest;
 mod toml_key;
+mod warnings;
 
 pub use crate::hash::fnv1a;
 pub use derived::default_constants;
@@ -60,6 +61,7 @@ pub use naming::model_type_name;
 pub use resolved::*;
 use resolver::Resolver;
 use toml_key::key_from_toml_message;
+pub use warnings::{Warning, WarningKind};
 
 /// Largest spec file accepted, in bytes (`load` reads no more than this, plus one byte).
 pub const MAX_FILE_BYTES: usize = 1 << 20;
@@ -197,7 +199,7 @@ impl Resolver<'_> {
         self.check_masses(spec, &bodies)?;
         self.check_generated_names(spec)?;
 
-        Ok(Model {
+        let mut model = Model {
             file: self.file.clone(),
             spec_hash: fnv1a(self.text),
             name: m.name.get_ref().clone(),
@@ -224,7 +226,10 @@ impl Resolver<'_> {
             checks,
             consts,
             symbols: self.symbols.clone(),
-        })
+            warnings: Vec::new(),
+        };
+        model.warnings = self.warnings(spec, &model);
+        Ok(model)
     }
 }
 

@@ -212,6 +212,8 @@ pub struct Model {
     /// Constants in the order of the bound parameter struct.
     pub consts: Vec<String>,
     pub symbols: HashMap<String, SymKind>,
+    /// What is valid but probably a mistake (docs/spec.md 7.1), in a fixed order.
+    pub warnings: Vec<super::Warning>,
 }
 
 impl Model {
