@@ -25,14 +25,23 @@ fn edit(base: &str, from: &str, to: &str) -> String {
 
 /// 1-based line of the unique occurrence of `needle`.
 fn line(text: &str, needle: &str) -> usize {
-    assert_eq!(text.matches(needle).count(), 1, "`{needle}` must occur once");
+    assert_eq!(
+        text.matches(needle).count(),
+        1,
+        "`{needle}` must occur once"
+    );
     text[..text.find(needle).unwrap()].matches('\n').count() + 1
 }
 
 /// The single warning of `text`, checked against its key, line and printed form.
 fn one(text: &str, key: &str, at: &str) -> Warning {
     let m = ok(text);
-    assert_eq!(m.warnings.len(), 1, "expected one warning: {:#?}", m.warnings);
+    assert_eq!(
+        m.warnings.len(),
+        1,
+        "expected one warning: {:#?}",
+        m.warnings
+    );
     let w = m.warnings[0].clone();
     assert_eq!(w.key, key, "{w}");
     assert_eq!(w.location.line, line(text, at), "{w}");
@@ -42,7 +51,10 @@ fn one(text: &str, key: &str, at: &str) -> Warning {
         "specs/compass.toml:{}:{}: warning: key `{key}`: ",
         w.location.line, w.location.column
     );
-    assert!(shown.starts_with(&prefix), "`{shown}` should start with `{prefix}`");
+    assert!(
+        shown.starts_with(&prefix),
+        "`{shown}` should start with `{prefix}`"
+    );
     assert!(shown.ends_with(&w.kind.to_string()), "{shown}");
     w
 }
@@ -85,8 +97,20 @@ fn a_relabelling_that_leaves_a_freed_coordinate_unmapped() {
     );
     assert!(w.to_string().contains("map.theta2 = \"theta2\""), "{w}");
     // Mapping it to itself says that keeping it is meant; a `set` assigns it too.
-    assert!(ok(&edit(COMPASS, "map.theta2 = \"-theta2\"", "map.theta2 = \"theta2\"")).warnings.is_empty());
-    let set = edit(&text, "impact = \"plastic\"", "set.theta2 = \"-theta2\"\nimpact = \"plastic\"");
+    assert!(
+        ok(&edit(
+            COMPASS,
+            "map.theta2 = \"-theta2\"",
+            "map.theta2 = \"theta2\""
+        ))
+        .warnings
+        .is_empty()
+    );
+    let set = edit(
+        &text,
+        "impact = \"plastic\"",
+        "set.theta2 = \"-theta2\"\nimpact = \"plastic\"",
+    );
     assert!(ok(&set).warnings.is_empty());
 }
 
@@ -97,9 +121,18 @@ fn a_coordinate_that_never_changes() {
         "y      = { unit = \"m\",   doc = \"stance foot position normal to the slope\" }\n",
         "y      = { unit = \"m\",   doc = \"stance foot position normal to the slope\" }\nz = { unit = \"m\", doc = \"forgotten\" }\n",
     );
-    let text = edit(&text, "locked = [\"x\", \"y\"]", "locked = [\"x\", \"y\", \"z\"]");
+    let text = edit(
+        &text,
+        "locked = [\"x\", \"y\"]",
+        "locked = [\"x\", \"y\", \"z\"]",
+    );
     let w = one(&text, "coordinates.z", "z = { unit");
-    assert_eq!(w.kind, WarningKind::NeverFreed { coordinate: "z".into() });
+    assert_eq!(
+        w.kind,
+        WarningKind::NeverFreed {
+            coordinate: "z".into()
+        }
+    );
     // x and y are locked in every mode too, but the reset maps them: no warning (the base).
 }
 
@@ -111,7 +144,12 @@ fn a_body_that_does_not_move() {
         "leg_2 = { mass = \"m\",  frame = \"swing\",  at = [\"0\", \"a\"] }\nballast = { mass = \"m\", x = \"L\", y = \"a\" }\n",
     );
     let w = one(&text, "bodies.ballast", "ballast = ");
-    assert_eq!(w.kind, WarningKind::StaticBody { body: "ballast".into() });
+    assert_eq!(
+        w.kind,
+        WarningKind::StaticBody {
+            body: "ballast".into()
+        }
+    );
 }
 
 #[test]
@@ -119,9 +157,15 @@ fn a_parameter_no_expression_uses() {
     let k = "k = { value = 1.0, unit = \"1\", doc = \"forgotten\" }\n";
     let text = edit(COMPASS, "[derived]\n", &format!("{k}\n[derived]\n"));
     let w = one(&text, "parameters.k", "k = { value");
-    assert_eq!(w.kind, WarningKind::UnusedParameter { parameter: "k".into() });
+    assert_eq!(
+        w.kind,
+        WarningKind::UnusedParameter {
+            parameter: "k".into()
+        }
+    );
     // A check alone does not use it.
-    let checked = format!("{text}\n[[checks]]\nrequire = \"k > 0\"\nmessage = \"k must be positive\"\n");
+    let checked =
+        format!("{text}\n[[checks]]\nrequire = \"k > 0\"\nmessage = \"k must be positive\"\n");
     assert_eq!(ok(&checked).warnings.len(), 1);
 }
 
@@ -152,11 +196,23 @@ fn a_guard_the_reset_leaves_at_zero() {
         guard: guard.into(),
         from: "single_support.heel_strike".into(),
     };
-    assert_eq!(kinds, [&zero("heel_strike"), &zero("split")], "{:#?}", m.warnings);
+    assert_eq!(
+        kinds,
+        [&zero("heel_strike"), &zero("split")],
+        "{:#?}",
+        m.warnings
+    );
     assert_eq!(m.warnings[1].key, "modes[0].guards[1].when");
-    assert_eq!(m.warnings[1].location.line, line(&text, "when = \"theta2\""));
+    assert_eq!(
+        m.warnings[1].location.line,
+        line(&text, "when = \"theta2\"")
+    );
     // `starts_at_zero = true` says that it is meant.
-    let meant = edit(&text, "name = \"split\"\n", "name = \"split\"\nstarts_at_zero = true\n");
+    let meant = edit(
+        &text,
+        "name = \"split\"\n",
+        "name = \"split\"\nstarts_at_zero = true\n",
+    );
     assert_eq!(ok(&meant).warnings.len(), 1);
 }
 
@@ -180,7 +236,11 @@ fn a_guard_on_the_surface_of_the_guard_that_fired() {
 fn a_guard_entered_on_its_own_surface() {
     // Without the reset, the mode starts where its heel-strike guard just fired.
     let text = edit(COMPASS, "reset = \"heel_strike\"\n", "");
-    let w = one(&text, "modes[0].guards[0].when", "when = \"swing_contact_y\"");
+    let w = one(
+        &text,
+        "modes[0].guards[0].when",
+        "when = \"swing_contact_y\"",
+    );
     assert_eq!(
         w.kind,
         WarningKind::GuardZeroAtStart {

@@ -10,6 +10,7 @@ mod gaits;
 mod impact;
 mod mechanics;
 mod search;
+mod spec_checks;
 mod springs;
 mod studies_arclength;
 mod studies_domain_basin;

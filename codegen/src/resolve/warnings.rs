@@ -109,6 +109,9 @@ impl fmt::Display for Warning {
 const SAMPLES: usize = 6;
 /// `|h| <= ZERO_TOL` at every sample: identically zero.
 const ZERO_TOL: f64 = 1e-10;
+/// Most expression nodes the zero-at-start test evaluates for one spec (then it stops, so
+/// that a spec with very many guards is still checked in bounded time; docs/limits.md).
+pub const MAX_WARNING_WORK: usize = 20_000_000;
 
 impl Resolver<'_> {
     /// Every warning of the resolved model `m` of `spec`, in spec order of the kinds above.
@@ -159,7 +162,11 @@ impl Resolver<'_> {
                     if assigned.contains(cname.as_str()) || !seen.insert((r, c)) {
                         continue;
                     }
-                    let at = d.map.keys().next().map_or(decl.span().start, |k| k.span().start);
+                    let at = d
+                        .map
+                        .keys()
+                        .next()
+                        .map_or(decl.span().start, |k| k.span().start);
                     out.push(self.warning(
                         at,
                         format!("resets.{}.map", rname.get_ref()),
@@ -204,7 +211,10 @@ impl Resolver<'_> {
         let mut out = Vec::new();
         for (b, (name, _)) in m.bodies.iter().zip(&spec.bodies) {
             let mut moves = false;
-            for e in [Some(&b.x), Some(&b.y), b.angle.as_ref()].into_iter().flatten() {
+            for e in [Some(&b.x), Some(&b.y), b.angle.as_ref()]
+                .into_iter()
+                .flatten()
+            {
                 e.visit_symbols(&mut |s, _| {
                     moves |= matches!(self.symbols.get(s), Some(SymKind::Coord(_)));
                 });
@@ -271,6 +281,20 @@ impl Resolver<'_> {
             return out;
         };
         let after_swap = self.defaults.get(1).unwrap_or(values);
+        let size = |e: &Expr| e.size_and_depth().0;
+        let reset_size: Vec<usize> = m
+            .resets
+            .iter()
+            .map(|r| {
+                [&r.set, &r.map]
+                    .into_iter()
+                    .flatten()
+                    .flatten()
+                    .map(size)
+                    .sum()
+            })
+            .collect();
+        let mut work = 0usize;
         for (fi, from) in m.modes.iter().enumerate() {
             for (gi, g) in from.guards.iter().enumerate() {
                 let Action::Transition { next, reset } = g.action else {
@@ -286,6 +310,13 @@ impl Resolver<'_> {
                     let gd = spec.modes[next].get_ref().guards[hi].get_ref();
                     if gd.starts_at_zero || seen.contains(&(next, hi)) {
                         continue;
+                    }
+                    work += SAMPLES
+                        * (size(&h.function)
+                            + size(&g.function)
+                            + reset.map_or(0, |r| reset_size[r]));
+                    if work > MAX_WARNING_WORK {
+                        return out;
                     }
                     if zero_on_surface(&h.function, &g.function, r, m, values, binding) {
                         seen.insert((next, hi));
