@@ -41,6 +41,9 @@ pub struct CheckArgs {
     /// exit with status 2 if there is any.
     #[arg(long)]
     deny_warnings: bool,
+    /// Print one JSON object on stdout (the counts and `warnings`) instead of the `ok` line.
+    #[arg(long)]
+    json: bool,
 }
 
 impl CheckArgs {
@@ -51,11 +54,17 @@ impl CheckArgs {
         for w in &m.warnings {
             let _ = writeln!(err, "gaitlab: {w}");
         }
+        if self.json {
+            let _ = writeln!(out, "{}", check_json(&self.file, &m));
+        }
         if self.deny_warnings && !m.warnings.is_empty() {
             return Err(AppError::DeniedWarnings {
                 path: self.file,
                 count: m.warnings.len(),
             });
+        }
+        if self.json {
+            return Ok(());
         }
         let _ = writeln!(
             out,
@@ -74,4 +83,31 @@ impl CheckArgs {
         );
         Ok(())
     }
+}
+
+/// The `check --json` object: the spec file, the model's counts and every warning (kind, key,
+/// line, column, message).
+fn check_json(file: &std::path::Path, m: &gaitlab_codegen::Model) -> serde_json::Value {
+    let warnings: Vec<serde_json::Value> = m
+        .warnings
+        .iter()
+        .map(|w| {
+            serde_json::json!({
+                "kind": w.kind.name(),
+                "key": w.key,
+                "line": w.location.line,
+                "column": w.location.column,
+                "message": w.kind.to_string(),
+            })
+        })
+        .collect();
+    serde_json::json!({
+        "file": file.display().to_string(),
+        "model": m.name,
+        "parameters": m.params.len(),
+        "coordinates": m.coords.len(),
+        "bodies": m.bodies.len(),
+        "modes": m.modes.len(),
+        "warnings": warnings,
+    })
 }

@@ -57,6 +57,22 @@ fn check_prints_warnings_and_deny_warnings_fails() {
         err.contains("1 warning (printed above), and --deny-warnings"),
         "{err}"
     );
+    // --json: the warnings as a list, with their kind, key and place.
+    let (code, out, err) = gaitlab(&["check", "--json", spec.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["model"], "compass");
+    assert_eq!(v["parameters"], 7);
+    let w = v["warnings"].as_array().unwrap();
+    assert_eq!(w.len(), 1, "{out}");
+    assert_eq!(w[0]["kind"], "unused_parameter");
+    assert_eq!(w[0]["key"], "parameters.k");
+    assert_eq!(w[0]["line"], line);
+    assert!(w[0]["message"].as_str().unwrap().contains("parameter `k`"));
+    let (code, out, _) = gaitlab(&["check", "--json", "specs/compass.toml"]);
+    assert_eq!(code, 0);
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["warnings"].as_array().map(Vec::len), Some(0));
     // Without warnings, --deny-warnings passes and the output is as before.
     let (code, out, err) = gaitlab(&["check", "--deny-warnings", "specs/compass.toml"]);
     assert_eq!((code, err.as_str()), (0, ""));
