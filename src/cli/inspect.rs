@@ -37,22 +37,77 @@ impl EquationsArgs {
 #[derive(clap::Args)]
 pub struct CheckArgs {
     file: PathBuf,
+    /// Treat warnings (valid specs that are probably mistakes, docs/spec.md 7.1) as errors:
+    /// exit with status 2 if there is any.
+    #[arg(long)]
+    deny_warnings: bool,
+    /// Print one JSON object on stdout (the counts and `warnings`) instead of the `ok` line.
+    #[arg(long)]
+    json: bool,
 }
 
 impl CheckArgs {
-    /// Loads and checks the spec file, deriving nothing.
+    /// Loads and checks the spec file, deriving nothing; prints its warnings to stderr.
     pub fn run(self, out: &mut dyn Write) -> Result<(), AppError> {
         let m = gaitlab_codegen::load(&self.file)?;
+        let mut err = std::io::stderr().lock();
+        for w in &m.warnings {
+            let _ = writeln!(err, "gaitlab: {w}");
+        }
+        if self.json {
+            let _ = writeln!(out, "{}", check_json(&self.file, &m));
+        }
+        if self.deny_warnings && !m.warnings.is_empty() {
+            return Err(AppError::DeniedWarnings {
+                path: self.file,
+                count: m.warnings.len(),
+            });
+        }
+        if self.json {
+            return Ok(());
+        }
         let _ = writeln!(
             out,
-            "{}: ok — model `{}`: {} parameters, {} coordinates, {} bodies, {} modes",
+            "{}: ok — model `{}`: {} parameters, {} coordinates, {} bodies, {} modes{}",
             self.file.display(),
             m.name,
             m.params.len(),
             m.coords.len(),
             m.bodies.len(),
-            m.modes.len()
+            m.modes.len(),
+            match m.warnings.len() {
+                0 => String::new(),
+                1 => ", 1 warning".to_string(),
+                n => format!(", {n} warnings"),
+            }
         );
         Ok(())
     }
+}
+
+/// The `check --json` object: the spec file, the model's counts and every warning (kind, key,
+/// line, column, message).
+fn check_json(file: &std::path::Path, m: &gaitlab_codegen::Model) -> serde_json::Value {
+    let warnings: Vec<serde_json::Value> = m
+        .warnings
+        .iter()
+        .map(|w| {
+            serde_json::json!({
+                "kind": w.kind.name(),
+                "key": w.key,
+                "line": w.location.line,
+                "column": w.location.column,
+                "message": w.kind.to_string(),
+            })
+        })
+        .collect();
+    serde_json::json!({
+        "file": file.display().to_string(),
+        "model": m.name,
+        "parameters": m.params.len(),
+        "coordinates": m.coords.len(),
+        "bodies": m.bodies.len(),
+        "modes": m.modes.len(),
+        "warnings": warnings,
+    })
 }
