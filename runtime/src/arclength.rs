@@ -403,16 +403,10 @@ pub fn follow<M: Model>(
         dir_after: dir,
         ..Arc::default()
     };
-    let nv = values.len();
-    if nv < 2 {
+    let Some(h) = grid_spacing(values) else {
         return out;
-    }
-    let h = (values[nv - 1] - values[0]).abs() / (nv - 1) as f64;
-    if !(h > 0.0) {
-        return out;
-    }
+    };
     let (l_cur, x_cur) = (cur.0, cur.1.clone());
-    let n = x_cur.x.len();
     let xnorm = x_cur.x.iter().map(|v| v * v).sum::<f64>().sqrt();
     let mut curve = Curve {
         walker_at,
@@ -426,7 +420,51 @@ pub fn follow<M: Model>(
     let Some(ev0) = curve.eval(&x_cur, l_cur) else {
         return out;
     };
-    // The scale of x: its change over one grid spacing (from the secant, or the tangent).
+    let Some(t) = first_tangent(&mut curve, prev, (l_cur, &x_cur), &ev0, dir, xnorm) else {
+        return out;
+    };
+    let tracer = Tracer {
+        curve,
+        values,
+        h,
+        xnorm,
+        nopts,
+        settings,
+    };
+    let y = CurvePoint {
+        x: x_cur,
+        lambda: l_cur,
+        ev: ev0,
+        residual: 0.0,
+        iterations: 0,
+    };
+    tracer.trace(y, t, &mut out);
+    out
+}
+
+/// The spacing of the grid `values` (None with fewer than two distinct values).
+fn grid_spacing(values: &[f64]) -> Option<f64> {
+    let nv = values.len();
+    if nv < 2 {
+        return None;
+    }
+    let h = (values[nv - 1] - values[0]).abs() / (nv - 1) as f64;
+    (h > 0.0).then_some(h)
+}
+
+/// Sets the scale s_x of the curve — the change of x over one grid spacing, from the secant
+/// through `prev` and `cur` or else from the tangent, clamped to [1e-5, 0.1] · (1 + ‖x‖) —
+/// and returns the unit tangent at `cur`, oriented along the secant (or along `dir` in λ).
+fn first_tangent<M: Model>(
+    curve: &mut Curve<'_, M>,
+    prev: Option<(f64, &SectionPoint)>,
+    (l_cur, x_cur): (f64, &SectionPoint),
+    ev0: &Eval,
+    dir: isize,
+    xnorm: f64,
+) -> Option<DVector<f64>> {
+    let n = x_cur.x.len();
+    let h = curve.sl;
     let mut secant = DVector::zeros(n + 1);
     secant[n] = dir as f64;
     let mut sx = None;
@@ -450,7 +488,7 @@ pub fn follow<M: Model>(
     let sx = match sx {
         Some(s) => s,
         None => curve
-            .tangent(&ev0, &secant)
+            .tangent(ev0, &secant)
             .map(|t| {
                 let tx = t.rows(0, n).norm();
                 if t[n].abs() > 1e-12 {
@@ -466,53 +504,186 @@ pub fn follow<M: Model>(
     for i in 0..n {
         secant[i] /= curve.sx;
     }
-    let Some(mut t) = curve.tangent(&ev0, &secant) else {
-        return out;
-    };
-    let (vmin, vmax) = (values[0].min(values[nv - 1]), values[0].max(values[nv - 1]));
-    let mut y = CurvePoint {
-        x: x_cur,
-        lambda: l_cur,
-        ev: ev0,
-        residual: 0.0,
-        iterations: 0,
-    };
-    // Current direction of travel in λ (sign of dλ/ds).
-    let mut travel = if t[n] >= 0.0 { 1.0 } else { -1.0 };
-    let mut ds = settings.ds0;
-    // Grid values strictly beyond `from` and up to `to` in the direction `d`, in order.
-    let crossed = |from: f64, to: f64, d: f64| -> Vec<usize> {
-        let mut v: Vec<usize> = (0..nv)
-            .filter(|&i| d * (values[i] - from) > 1e-12 * h && d * (to - values[i]) >= 0.0)
+    curve.tangent(ev0, &secant)
+}
+
+/// A piece of one arclength step along which λ is monotone: (σ, λ) at both ends, the direction
+/// of travel in λ, and the number of folds passed before it.
+type Segment = ((f64, f64), (f64, f64), f64, usize);
+
+/// One pseudo-arclength run over a grid: the curve and what the crossings are checked against.
+struct Tracer<'a, M: Model> {
+    curve: Curve<'a, M>,
+    values: &'a [f64],
+    /// Grid spacing.
+    h: f64,
+    /// ‖x‖ at the start (the scale of the agreement test of corrected grid solutions).
+    xnorm: f64,
+    nopts: &'a NewtonOptions,
+    settings: &'a ArcSettings,
+}
+
+impl<M: Model> Tracer<'_, M> {
+    /// Steps along the curve from (y, t), with step-size control, recording folds and grid
+    /// crossings into `out`, until the run hands the branch back, enough crossings after a fold
+    /// are recorded, λ leaves the grid by two spacings, or the step size falls below its minimum.
+    fn trace(&self, mut y: CurvePoint, mut t: DVector<f64>, out: &mut Arc) {
+        let n = t.len() - 1;
+        let values = self.values;
+        let (nv, h) = (values.len(), self.h);
+        let (vmin, vmax) = (values[0].min(values[nv - 1]), values[0].max(values[nv - 1]));
+        // Current direction of travel in λ (sign of dλ/ds).
+        let mut travel = if t[n] >= 0.0 { 1.0 } else { -1.0 };
+        let mut ds = self.settings.ds0;
+        let mut after_folds = 0;
+        for _ in 0..self.settings.max_steps {
+            let Some((p, tn, segments, fold)) = self.step(&y, &t, ds, travel, out.folds.len())
+            else {
+                ds *= 0.5;
+                if ds < self.settings.ds_min {
+                    break;
+                }
+                continue;
+            };
+            if let Some(f) = fold {
+                out.folds.push(f);
+                travel = -travel;
+            }
+            let lam1 = p.lambda;
+            let stop = self.record(&y, &t, segments, out, &mut after_folds);
+            if stop || lam1 < vmin - 2.0 * h || lam1 > vmax + 2.0 * h {
+                break;
+            }
+            if p.iterations <= 3 {
+                ds = (1.5 * ds).min(self.settings.ds_max);
+            }
+            y = p;
+            t = tn;
+        }
+    }
+
+    /// One arclength step of length `ds` from (y, t): the new point, its tangent, the pieces
+    /// with λ monotone, and the fold passed (where dλ/ds changed sign). None if the corrector
+    /// fails, the tangent turns by more than 45°, or the fold cannot be located.
+    fn step(
+        &self,
+        y: &CurvePoint,
+        t: &DVector<f64>,
+        ds: f64,
+        travel: f64,
+        nfolds: usize,
+    ) -> Option<(CurvePoint, DVector<f64>, Vec<Segment>, Option<Fold>)> {
+        let n = t.len() - 1;
+        let curve = &self.curve;
+        let (p, tn) = curve
+            .correct(&y.x, y.lambda, t, ds)
+            .and_then(|p| curve.tangent(&p.ev, t).map(|tn| (p, tn)))
+            .filter(|(_, tn)| tn.dot(t) > std::f64::consts::FRAC_1_SQRT_2)?;
+        let lam1 = p.lambda;
+        if travel * tn[n] >= 0.0 {
+            let segments = vec![((0.0, y.lambda), (ds, lam1), travel, nfolds)];
+            return Some((p, tn, segments, None));
+        }
+        // dλ/ds changed sign: a fold between σ = 0 and ds, where t_λ(σ) = 0.
+        let (sf, q) = illinois(0.0, t[n], ds, tn[n], 1e-9, |s| {
+            let q = curve.correct(&y.x, y.lambda, t, s)?;
+            let tq = curve.tangent(&q.ev, t)?;
+            Some((tq[n], q))
+        })?;
+        let segments = vec![
+            ((0.0, y.lambda), (sf, q.lambda), travel, nfolds),
+            ((sf, q.lambda), (ds, lam1), -travel, nfolds + 1),
+        ];
+        let fold = Fold {
+            value: q.lambda,
+            fixed_point: FixedPoint {
+                point: q.x,
+                steps: curve.k,
+                monodromy: q.ev.jac,
+                residual: q.residual,
+                iterations: q.iterations,
+            },
+        };
+        Some((p, tn, segments, Some(fold)))
+    }
+
+    /// Records the grid solutions crossed on the pieces of a step: before any fold into
+    /// `out.before`, after one into `out.after` (only those after the last fold). Returns
+    /// whether the run stops: without a fold once grid values were crossed (the grid
+    /// continuation takes over), after one once enough crossings are recorded.
+    fn record(
+        &self,
+        y: &CurvePoint,
+        t: &DVector<f64>,
+        segments: Vec<Segment>,
+        out: &mut Arc,
+        after_folds: &mut usize,
+    ) -> bool {
+        for (a, b, d, nf) in segments {
+            let sols = self.cross(y, t, a, b, d);
+            if nf == 0 {
+                // Without a fold the run hands the branch back to the grid continuation.
+                out.before.extend(sols);
+                if out.folds.is_empty() && !out.before.is_empty() {
+                    return true;
+                }
+            } else {
+                // Crossings between two folds are dropped: only those after the last count.
+                if nf != *after_folds {
+                    out.after.clear();
+                    *after_folds = nf;
+                }
+                out.dir_after = d as isize;
+                out.after.extend(sols);
+                if out.after.len() >= self.settings.crossings_after_fold {
+                    out.after.truncate(self.settings.crossings_after_fold);
+                    return true;
+                }
+            }
+        }
+        false
+    }
+
+    /// Grid values strictly beyond `from` and up to `to` in the direction `d`, in order.
+    fn crossed(&self, from: f64, to: f64, d: f64) -> Vec<usize> {
+        let values = self.values;
+        let mut v: Vec<usize> = (0..values.len())
+            .filter(|&i| d * (values[i] - from) > 1e-12 * self.h && d * (to - values[i]) >= 0.0)
             .collect();
         if d < 0.0 {
             v.reverse();
         }
         v
-    };
-    // Solutions at grid values crossed on the curve from (y, t) for σ in [a, b] (λ monotone
-    // there), corrected at fixed λ.
-    let cross = |curve: &Curve<M>,
-                 y: &CurvePoint,
-                 t: &DVector<f64>,
-                 (a, la): (f64, f64),
-                 (b, lb): (f64, f64),
-                 d: f64|
-     -> Vec<(usize, FixedPoint)> {
+    }
+
+    /// Solutions at grid values crossed on the curve from (y, t) for σ in [a, b] (λ monotone
+    /// there), located by [`illinois`] and corrected at fixed λ with [`find_fixed_point`]; a
+    /// corrected gait counts if it lies within 1e-5 · (1 + ‖x‖) of the curve point.
+    fn cross(
+        &self,
+        y: &CurvePoint,
+        t: &DVector<f64>,
+        (a, la): (f64, f64),
+        (b, lb): (f64, f64),
+        d: f64,
+    ) -> Vec<(usize, FixedPoint)> {
+        let curve = &self.curve;
         let mut found = Vec::new();
-        for gi in crossed(la, lb, d) {
-            let v = values[gi];
+        for gi in self.crossed(la, lb, d) {
+            let v = self.values[gi];
             let located = if (lb - v).abs() < 1e-14 * (1.0 + v.abs()) && b != a {
                 curve.correct(&y.x, y.lambda, t, b).map(|p| (b, p))
             } else {
-                illinois(a, la - v, b, lb - v, 1e-12 * h, |s| {
+                illinois(a, la - v, b, lb - v, 1e-12 * self.h, |s| {
                     let p = curve.correct(&y.x, y.lambda, t, s)?;
                     Some((p.lambda - v, p))
                 })
             };
             let Some((_, p)) = located else { continue };
-            let Some(w) = walker_at(v) else { continue };
-            if let Ok(fp) = find_fixed_point(&w, &p.x, k, opts, nopts) {
+            let Some(w) = (curve.walker_at)(v) else {
+                continue;
+            };
+            if let Ok(fp) = find_fixed_point(&w, &p.x, curve.k, curve.opts, self.nopts) {
                 let dist = fp
                     .point
                     .x
@@ -520,92 +691,11 @@ pub fn follow<M: Model>(
                     .zip(&p.x.x)
                     .map(|(u, w)| (u - w).abs())
                     .fold(0.0, f64::max);
-                if dist < 1e-5 * (1.0 + xnorm) {
+                if dist < 1e-5 * (1.0 + self.xnorm) {
                     found.push((gi, fp));
                 }
             }
         }
         found
-    };
-    let mut after_folds = 0;
-    for _ in 0..settings.max_steps {
-        let next = curve
-            .correct(&y.x, y.lambda, &t, ds)
-            .and_then(|p| curve.tangent(&p.ev, &t).map(|tn| (p, tn)))
-            .filter(|(_, tn)| tn.dot(&t) > std::f64::consts::FRAC_1_SQRT_2);
-        let Some((p, tn)) = next else {
-            ds *= 0.5;
-            if ds < settings.ds_min {
-                break;
-            }
-            continue;
-        };
-        let lam1 = p.lambda;
-        // Pieces of this step with λ monotone: (σ, λ) at both ends, the direction of travel
-        // and the number of folds passed before the piece.
-        let mut segments = Vec::new();
-        if travel * tn[n] < 0.0 {
-            // dλ/ds changed sign: a fold between σ = 0 and ds, where t_λ(σ) = 0.
-            let fold = illinois(0.0, t[n], ds, tn[n], 1e-9, |s| {
-                let q = curve.correct(&y.x, y.lambda, &t, s)?;
-                let tq = curve.tangent(&q.ev, &t)?;
-                Some((tq[n], q))
-            });
-            let Some((sf, q)) = fold else {
-                ds *= 0.5;
-                if ds < settings.ds_min {
-                    break;
-                }
-                continue;
-            };
-            segments.push(((0.0, y.lambda), (sf, q.lambda), travel, out.folds.len()));
-            out.folds.push(Fold {
-                value: q.lambda,
-                fixed_point: FixedPoint {
-                    point: q.x,
-                    steps: k,
-                    monodromy: q.ev.jac,
-                    residual: q.residual,
-                    iterations: q.iterations,
-                },
-            });
-            travel = -travel;
-            segments.push(((sf, q.lambda), (ds, lam1), travel, out.folds.len()));
-        } else {
-            segments.push(((0.0, y.lambda), (ds, lam1), travel, out.folds.len()));
-        }
-        let mut stop = false;
-        for (a, b, d, nf) in segments {
-            if stop {
-                break;
-            }
-            let sols = cross(&curve, &y, &t, a, b, d);
-            if nf == 0 {
-                // Without a fold the run hands the branch back to the grid continuation.
-                out.before.extend(sols);
-                stop = out.folds.is_empty() && !out.before.is_empty();
-            } else {
-                // Crossings between two folds are dropped: only those after the last count.
-                if nf != after_folds {
-                    out.after.clear();
-                    after_folds = nf;
-                }
-                out.dir_after = d as isize;
-                out.after.extend(sols);
-                if out.after.len() >= settings.crossings_after_fold {
-                    out.after.truncate(settings.crossings_after_fold);
-                    stop = true;
-                }
-            }
-        }
-        if stop || lam1 < vmin - 2.0 * h || lam1 > vmax + 2.0 * h {
-            break;
-        }
-        if p.iterations <= 3 {
-            ds = (1.5 * ds).min(settings.ds_max);
-        }
-        y = p;
-        t = tn;
     }
-    out
 }

@@ -9,8 +9,8 @@ use nalgebra::DMatrix;
 use crate::arclength::{self, ArcSettings, Continued, Fold};
 use crate::error::GaitError;
 use crate::gait::{
-    FixedPoint, NewtonOptions, detect_period, find_fixed_point, floquet, legs_symmetric,
-    simulate_steps, target_energy, with_energy,
+    FixedPoint, NewtonOptions, SectionPoint, detect_period, find_fixed_point, floquet,
+    legs_symmetric, simulate_steps, target_energy, with_energy,
 };
 use crate::hybrid::SimOptions;
 use crate::model::Model;
@@ -65,178 +65,302 @@ pub fn continuation<M: Model>(
     opts: &SimOptions,
     switch_branches: bool,
 ) -> Result<Continued, GaitError> {
-    let nopts = NewtonOptions::default();
-    let n = values.len();
-    let mut out: Vec<Vec<(usize, FixedPoint)>> = vec![Vec::new(); n];
-    let mut folds: Vec<Fold> = Vec::new();
-    let k0 = start.steps;
-    let g0 = start;
-    out[anchor].push((0, g0.clone()));
-    let mut branches = vec![
-        Branch {
-            id: 0,
-            k: k0,
-            dir: 1,
-            points: vec![(anchor, g0.clone())],
-        },
-        Branch {
-            id: 0,
-            k: k0,
-            dir: -1,
-            points: vec![(anchor, g0)],
-        },
-    ];
-    let mut next_id = 1;
+    let mut grid = Grid::new(walker_at, values, anchor, start, opts, switch_branches);
     let mut bi = 0;
-    let count = |m: &[(f64, f64)]| {
-        m.iter()
-            .filter(|(a, b)| b.abs() < 1e-9 && *a < -1.0)
-            .count()
-    };
-    // Real multipliers beyond +1 (their number changes at a fold).
-    let count_up = |m: &[(f64, f64)]| m.iter().filter(|(a, b)| b.abs() < 1e-9 && *a > 1.0).count();
-    let walker_opt = |v: f64| walker_at(v).ok();
-    let arc_settings = ArcSettings::default();
-    while bi < branches.len() {
-        let dir = branches[bi].dir;
-        let mut i = branches[bi].points.last().unwrap().0;
+    while bi < grid.branches.len() {
+        grid.follow_branch(bi)?;
+        bi += 1;
+    }
+    for o in grid.out.iter_mut() {
+        o.sort_by_key(|x| x.0);
+    }
+    Ok(Continued {
+        gaits: grid.out,
+        folds: grid.folds,
+    })
+}
+
+/// Most branches followed in one continuation.
+const MAX_BRANCHES: usize = 10;
+
+/// Real multipliers beyond −1 (their number changes at a period doubling).
+fn count_below_minus_one(m: &[(f64, f64)]) -> usize {
+    m.iter()
+        .filter(|(a, b)| b.abs() < 1e-9 && *a < -1.0)
+        .count()
+}
+
+/// Real multipliers beyond +1 (their number changes at a fold).
+fn count_above_one(m: &[(f64, f64)]) -> usize {
+    m.iter().filter(|(a, b)| b.abs() < 1e-9 && *a > 1.0).count()
+}
+
+/// The state of a continuation over the grid: the solutions found at each value, the folds,
+/// and the branches (followed one after the other, in the order they were found).
+struct Grid<'a, M: Model> {
+    walker_at: &'a dyn Fn(f64) -> Result<Walker<M>, GaitError>,
+    values: &'a [f64],
+    opts: &'a SimOptions,
+    switch_branches: bool,
+    nopts: NewtonOptions,
+    arc_settings: ArcSettings,
+    /// For each grid index: (branch id, fixed point).
+    out: Vec<Vec<(usize, FixedPoint)>>,
+    folds: Vec<Fold>,
+    branches: Vec<Branch>,
+    next_id: usize,
+}
+
+impl<'a, M: Model> Grid<'a, M> {
+    /// The main branch (id 0) through `start` at `values[anchor]`, to be followed both ways.
+    fn new(
+        walker_at: &'a dyn Fn(f64) -> Result<Walker<M>, GaitError>,
+        values: &'a [f64],
+        anchor: usize,
+        start: FixedPoint,
+        opts: &'a SimOptions,
+        switch_branches: bool,
+    ) -> Self {
+        let mut out: Vec<Vec<(usize, FixedPoint)>> = vec![Vec::new(); values.len()];
+        let k0 = start.steps;
+        out[anchor].push((0, start.clone()));
+        let branches = vec![
+            Branch {
+                id: 0,
+                k: k0,
+                dir: 1,
+                points: vec![(anchor, start.clone())],
+            },
+            Branch {
+                id: 0,
+                k: k0,
+                dir: -1,
+                points: vec![(anchor, start)],
+            },
+        ];
+        Grid {
+            walker_at,
+            values,
+            opts,
+            switch_branches,
+            nopts: NewtonOptions::default(),
+            arc_settings: ArcSettings::default(),
+            out,
+            folds: Vec::new(),
+            branches,
+            next_id: 1,
+        }
+    }
+
+    /// Follows branch `bi` value by value in its direction until it leaves the grid or ends.
+    fn follow_branch(&mut self, bi: usize) -> Result<(), GaitError> {
+        let dir = self.branches[bi].dir;
+        let mut i = self.branches[bi].points.last().unwrap().0;
         let mut pending_flip = false;
         loop {
             let i1 = i as isize + dir;
-            if i1 < 0 || i1 >= n as isize {
+            if i1 < 0 || i1 >= self.values.len() as isize {
                 break;
             }
-            let i1 = i1 as usize;
-            let w1 = walker_at(values[i1])?;
-            let b = &branches[bi];
-            let cur = b.points.last().unwrap().1.clone();
-            // Secant predictor from the last two solutions of this branch.
-            let mut guess = cur.point.clone();
-            if b.points.len() >= 2 {
-                let (ip, prev) = &b.points[b.points.len() - 2];
-                let r = (values[i1] - values[i]) / (values[i] - values[*ip]);
-                if r.is_finite() {
-                    for (g, (a, c)) in guess
-                        .x
-                        .iter_mut()
-                        .zip(prev.point.x.iter().zip(&cur.point.x))
-                    {
-                        *g = c + r * (c - a);
-                    }
-                }
-            }
-            if let Some(e) = target_energy(&w1) {
-                guess = with_energy(&w1, &guess, e).unwrap_or(guess);
-            }
-            let k = b.k;
-            let next = find_fixed_point(&w1, &guess, k, opts, &nopts)
-                .or_else(|_| find_fixed_point(&w1, &cur.point, k, opts, &nopts));
-            let mut m0 = floquet(&walker_at(values[i])?, &cur);
-            // The new solutions on this branch: the next grid value, or (pseudo-arclength) the
-            // grid values reached past a difficult stretch.
-            let mut steps = Vec::new();
-            let mut ended = false;
-            match next {
-                Ok(fp1) if !switch_branches || count_up(&m0) == count_up(&floquet(&w1, &fp1)) => {
-                    steps.push((i1, fp1));
-                }
-                Err(_) if !switch_branches => break, // the branch ends (a fold, or the gait is lost)
-                _ => {
-                    let prev = (b.points.len() >= 2).then(|| {
-                        let (ip, p) = &b.points[b.points.len() - 2];
-                        (values[*ip], &p.point)
-                    });
-                    let arc = arclength::follow(
-                        &walker_opt,
-                        k,
-                        prev,
-                        (values[i], &cur.point),
-                        dir,
-                        values,
-                        opts,
-                        &nopts,
-                        &arc_settings,
-                    );
-                    steps = arc.before;
-                    if !arc.folds.is_empty() {
-                        // Around a fold: this branch ends here and the other side, crossed on
-                        // the way back, is a new branch.
-                        ended = true;
-                        for f in arc.folds {
-                            let known = folds
-                                .iter()
-                                .any(|g| (g.value - f.value).abs() <= 1e-9 * (1.0 + f.value.abs()));
-                            if !known {
-                                folds.push(f);
-                            }
-                        }
-                        let seen = arc.after.first().is_some_and(|(j, fp)| {
-                            out[*j].iter().any(|(_, q)| {
-                                q.steps == fp.steps
-                                    && q.point
-                                        .x
-                                        .iter()
-                                        .zip(&fp.point.x)
-                                        .all(|(a, c)| (a - c).abs() < 1e-7 * (1.0 + c.abs()))
-                            })
-                        });
-                        if !arc.after.is_empty() && !seen && branches.len() < 10 {
-                            for (j, fp) in &arc.after {
-                                out[*j].push((next_id, fp.clone()));
-                            }
-                            branches.push(Branch {
-                                id: next_id,
-                                k,
-                                dir: arc.dir_after,
-                                points: arc.after,
-                            });
-                            next_id += 1;
-                        }
-                    }
-                    if steps.is_empty() {
-                        break; // the branch ends (the gait is lost, or it turned at a fold)
-                    }
-                }
-            }
-            for (j, fp1) in steps {
-                let m1 = floquet(&walker_at(values[j])?, &fp1);
-                if count(&m0) != count(&m1) {
-                    pending_flip = true;
-                }
-                let id = branches[bi].id;
-                branches[bi].points.push((j, fp1.clone()));
-                out[j].push((id, fp1.clone()));
-                // Past a period doubling (a multiplier crossed −1) the doubled branch is sought
-                // on the side where this branch is unstable, repeatedly at the next values until
-                // it is found (near the bifurcation the doubled orbit is close and weakly
-                // attracting).
-                if switch_branches && pending_flip && count(&m1) > 0 && branches.len() < 10 {
-                    let wj = walker_at(values[j])?;
-                    if let Some(fp2) = doubled_branch(&wj, &fp1, k, opts, &nopts) {
-                        out[j].push((next_id, fp2.clone()));
-                        branches.push(Branch {
-                            id: next_id,
-                            k: 2 * k,
-                            dir,
-                            points: vec![(j, fp2)],
-                        });
-                        next_id += 1;
-                        pending_flip = false;
-                    }
-                }
-                m0 = m1;
-                i = j;
-            }
+            let Some((steps, ended, m0)) = self.next_solutions(bi, i, i1 as usize)? else {
+                break; // the branch ends (a fold, or the gait is lost)
+            };
+            i = self.accept(bi, i, steps, m0, &mut pending_flip)?;
             if ended {
                 break;
             }
         }
-        bi += 1;
+        Ok(())
     }
-    for o in out.iter_mut() {
-        o.sort_by_key(|x| x.0);
+
+    /// The secant predictor at `values[i1]` from the last two solutions of branch `b` (the last
+    /// one, `cur`, at `values[i]`), moved onto the energy level of `w1` for conservative walkers.
+    fn predict(
+        &self,
+        b: &Branch,
+        i: usize,
+        i1: usize,
+        cur: &FixedPoint,
+        w1: &Walker<M>,
+    ) -> SectionPoint {
+        let values = self.values;
+        let mut guess = cur.point.clone();
+        if b.points.len() >= 2 {
+            let (ip, prev) = &b.points[b.points.len() - 2];
+            let r = (values[i1] - values[i]) / (values[i] - values[*ip]);
+            if r.is_finite() {
+                for (g, (a, c)) in guess
+                    .x
+                    .iter_mut()
+                    .zip(prev.point.x.iter().zip(&cur.point.x))
+                {
+                    *g = c + r * (c - a);
+                }
+            }
+        }
+        if let Some(e) = target_energy(w1) {
+            guess = with_energy(w1, &guess, e).unwrap_or(guess);
+        }
+        guess
     }
-    Ok(Continued { gaits: out, folds })
+
+    /// The new solutions of branch `bi` past `values[i]` towards `values[i1]`: the gait at the
+    /// next value, or (pseudo-arclength, [`Grid::around`]) the grid values reached past a
+    /// difficult stretch, whether the branch ended at a fold, and the multipliers at
+    /// `values[i]`. None: the branch ends here.
+    #[allow(clippy::type_complexity)]
+    fn next_solutions(
+        &mut self,
+        bi: usize,
+        i: usize,
+        i1: usize,
+    ) -> Result<Option<(Vec<(usize, FixedPoint)>, bool, Vec<(f64, f64)>)>, GaitError> {
+        let (walker_at, values, opts) = (self.walker_at, self.values, self.opts);
+        let w1 = walker_at(values[i1])?;
+        let b = &self.branches[bi];
+        let cur = b.points.last().unwrap().1.clone();
+        let guess = self.predict(b, i, i1, &cur, &w1);
+        let k = b.k;
+        let next = find_fixed_point(&w1, &guess, k, opts, &self.nopts)
+            .or_else(|_| find_fixed_point(&w1, &cur.point, k, opts, &self.nopts));
+        let m0 = floquet(&walker_at(values[i])?, &cur);
+        match next {
+            Ok(fp1)
+                if !self.switch_branches
+                    || count_above_one(&m0) == count_above_one(&floquet(&w1, &fp1)) =>
+            {
+                return Ok(Some((vec![(i1, fp1)], false, m0)));
+            }
+            Err(_) if !self.switch_branches => return Ok(None),
+            _ => {}
+        }
+        let (steps, ended) = self.around(bi, i, &cur);
+        if steps.is_empty() {
+            return Ok(None); // the gait is lost, or the branch turned at a fold
+        }
+        Ok(Some((steps, ended, m0)))
+    }
+
+    /// Pseudo-arclength continuation of branch `bi` from its last solution `cur` at
+    /// `values[i]`: the grid solutions before any fold, and whether it went around a fold
+    /// (then the folds are recorded, and the other side, crossed on the way back, becomes a
+    /// new branch unless it is known already).
+    fn around(
+        &mut self,
+        bi: usize,
+        i: usize,
+        cur: &FixedPoint,
+    ) -> (Vec<(usize, FixedPoint)>, bool) {
+        let (walker_at, values) = (self.walker_at, self.values);
+        let b = &self.branches[bi];
+        let (k, dir) = (b.k, b.dir);
+        let prev = (b.points.len() >= 2).then(|| {
+            let (ip, p) = &b.points[b.points.len() - 2];
+            (values[*ip], &p.point)
+        });
+        let walker_opt = |v: f64| walker_at(v).ok();
+        let arc = arclength::follow(
+            &walker_opt,
+            k,
+            prev,
+            (values[i], &cur.point),
+            dir,
+            values,
+            self.opts,
+            &self.nopts,
+            &self.arc_settings,
+        );
+        if arc.folds.is_empty() {
+            return (arc.before, false);
+        }
+        for f in arc.folds {
+            let known = self
+                .folds
+                .iter()
+                .any(|g| (g.value - f.value).abs() <= 1e-9 * (1.0 + f.value.abs()));
+            if !known {
+                self.folds.push(f);
+            }
+        }
+        self.branch_after_fold(k, arc.after, arc.dir_after);
+        (arc.before, true)
+    }
+
+    /// The solutions crossed after a fold start a new branch (of the k-step map, followed in
+    /// direction `dir`), unless the first of them is known already or there are enough
+    /// branches.
+    fn branch_after_fold(&mut self, k: usize, after: Vec<(usize, FixedPoint)>, dir: isize) {
+        let seen = after.first().is_some_and(|(j, fp)| {
+            self.out[*j].iter().any(|(_, q)| {
+                q.steps == fp.steps
+                    && q.point
+                        .x
+                        .iter()
+                        .zip(&fp.point.x)
+                        .all(|(a, c)| (a - c).abs() < 1e-7 * (1.0 + c.abs()))
+            })
+        });
+        if after.is_empty() || seen || self.branches.len() >= MAX_BRANCHES {
+            return;
+        }
+        for (j, fp) in &after {
+            self.out[*j].push((self.next_id, fp.clone()));
+        }
+        self.branches.push(Branch {
+            id: self.next_id,
+            k,
+            dir,
+            points: after,
+        });
+        self.next_id += 1;
+    }
+
+    /// Adds the new solutions `steps` to branch `bi` (last at `values[i]`, multipliers `m0`
+    /// there) and returns the index of the last. Past a period doubling (a multiplier crossed
+    /// −1) the doubled branch is sought on the side where this branch is unstable, repeatedly
+    /// at the next values until it is found (near the bifurcation the doubled orbit is close
+    /// and weakly attracting).
+    fn accept(
+        &mut self,
+        bi: usize,
+        mut i: usize,
+        steps: Vec<(usize, FixedPoint)>,
+        mut m0: Vec<(f64, f64)>,
+        pending_flip: &mut bool,
+    ) -> Result<usize, GaitError> {
+        let (walker_at, values) = (self.walker_at, self.values);
+        let (k, dir) = (self.branches[bi].k, self.branches[bi].dir);
+        for (j, fp1) in steps {
+            let m1 = floquet(&walker_at(values[j])?, &fp1);
+            if count_below_minus_one(&m0) != count_below_minus_one(&m1) {
+                *pending_flip = true;
+            }
+            let id = self.branches[bi].id;
+            self.branches[bi].points.push((j, fp1.clone()));
+            self.out[j].push((id, fp1.clone()));
+            if self.switch_branches
+                && *pending_flip
+                && count_below_minus_one(&m1) > 0
+                && self.branches.len() < MAX_BRANCHES
+            {
+                let wj = walker_at(values[j])?;
+                if let Some(fp2) = doubled_branch(&wj, &fp1, k, self.opts, &self.nopts) {
+                    self.out[j].push((self.next_id, fp2.clone()));
+                    self.branches.push(Branch {
+                        id: self.next_id,
+                        k: 2 * k,
+                        dir,
+                        points: vec![(j, fp2)],
+                    });
+                    self.next_id += 1;
+                    *pending_flip = false;
+                }
+            }
+            m0 = m1;
+            i = j;
+        }
+        Ok(i)
+    }
 }
 
 /// A doubled orbit next to an orbit of the k-step map whose multiplier has passed −1.

@@ -518,6 +518,9 @@ impl Solver {
         self.integrate(rhs, &mut NoEvents, t0, y0, t_end, opts, None)
     }
 
+    /// The driver of [`Solver::integrate`] for the pair `S`: set-up, then one accepted or
+    /// rejected trial step per iteration ([`Control::next_trial`], [`trial`], [`Control::accept`],
+    /// [`step_events`], [`observe`]).
     #[allow(clippy::too_many_arguments)]
     fn run<S: Scheme, R: OdeRhs, E: EventSet<R>>(
         &mut self,
@@ -554,7 +557,70 @@ impl Solver {
                 stats,
             });
         }
+        let setup = Setup::new(opts, n, ne, m, t0, t_end);
+        let mut b = self.buffers::<S>(n, ne, ns);
+        let h = start::<S, R, E>(rhs, events, &setup, &mut b, opts, t0, y0, &mut stats)?;
+        let mut ctl = Control::new::<S>(t0, h);
+        loop {
+            let (t1, last) = ctl.next_trial(&setup, opts.max_steps)?;
+            let Some((err, fac11)) = trial::<S, R>(rhs, &setup, &mut b, &mut ctl, t1, &mut stats)?
+            else {
+                continue;
+            };
+            // Accepted step from (t, y) to (t1, y1).
+            let hnew = ctl.accept::<S>(err, fac11, &setup);
+            stats.steps += 1;
+            let (t, h) = (ctl.t, ctl.h);
+            let mut dense_ready = false;
+            if ne > 0 {
+                let hit = step_events::<S, R, E>(
+                    rhs,
+                    events,
+                    &setup,
+                    &mut b,
+                    (t, t1, h),
+                    opts.event_tol,
+                    &mut dense_ready,
+                    &mut stats,
+                )?;
+                if let Some((index, te)) = hit {
+                    if te != t
+                        && let Some(obs) = observer.as_mut()
+                    {
+                        obs(&dense_step::<S>(t, te, h, n, b.cont));
+                    }
+                    return Ok(Outcome {
+                        t: te,
+                        y: b.ytmp.to_vec(),
+                        event: Some(EventHit { index, t: te }),
+                        h_last: h.abs(),
+                        h_next: hnew.abs(),
+                        stats,
+                    });
+                }
+            }
+            if let Some(obs) = observer.as_mut() {
+                observe::<S, R>(rhs, &mut b, (t, t1, h), dense_ready, obs, &mut stats)?;
+            }
+            b.y.copy_from_slice(b.y1);
+            b.k.copy_within(S::FSAL * n..(S::FSAL + 1) * n, 0);
+            ctl.t = t1;
+            if last {
+                return Ok(Outcome {
+                    t: t_end,
+                    y: b.y.to_vec(),
+                    event: None,
+                    h_last: h.abs(),
+                    h_next: hnew.abs(),
+                    stats,
+                });
+            }
+            ctl.h = hnew;
+        }
+    }
 
+    /// The work buffers cut to a call's dimensions (state `n`, `ne` guards, `ns` samples).
+    fn buffers<S: Scheme>(&mut self, n: usize, ne: usize, ns: usize) -> Buffers<'_> {
         let Solver {
             y,
             y1,
@@ -566,223 +632,368 @@ impl Solver {
             sign,
             cand,
         } = self;
-        let y = &mut y[..n];
-        let y1 = &mut y1[..n];
-        let ytmp = &mut ytmp[..n];
-        let k = &mut k[..S::STAGES * n];
-        let cont = &mut cont[..S::NCONT * n];
-        let g = &mut g[..ne * ns];
-        let gtmp = &mut gtmp[..ne];
-        let sign = &mut sign[..ne];
-        let cand = &mut cand[..ne];
-
-        let posneg = (t_end - t0).signum();
-        let hmax = if opts.hmax > 0.0 {
-            opts.hmax.abs()
-        } else {
-            f64::INFINITY
-        };
-        let tol = Tol {
-            atol: opts.atol,
-            rtol: opts.rtol,
-            nerr: opts.error_dims.map_or(n, |e| e.min(n)),
-        };
-
-        y.copy_from_slice(y0);
-        eval_stage(rhs, t0, y, k, 0, n, &mut stats.rhs_evals)?;
-        if k[..n].iter().any(|v| !v.is_finite()) {
-            return Err(IntegrateError::NonFinite { t: t0 });
+        Buffers {
+            y: &mut y[..n],
+            y1: &mut y1[..n],
+            ytmp: &mut ytmp[..n],
+            k: &mut k[..S::STAGES * n],
+            cont: &mut cont[..S::NCONT * n],
+            g: &mut g[..ne * ns],
+            gtmp: &mut gtmp[..ne],
+            sign: &mut sign[..ne],
+            cand: &mut cand[..ne],
         }
-        if ne > 0 {
-            events.guards(rhs, t0, y, &mut g[..ne]);
-            stats.guard_evals += 1;
-            for i in 0..ne {
-                sign[i] = events::sign_of(g[i]);
-            }
-        }
+    }
+}
 
-        let mut h = match opts.h0 {
-            Some(h0) if h0 != 0.0 && h0.is_finite() => h0.abs().min(hmax) * posneg,
-            _ => {
-                let (f0, f1) = k.split_at_mut(n);
-                initial_step(
-                    rhs,
-                    t0,
-                    y,
-                    f0,
-                    posneg,
-                    S::ORDER,
-                    hmax,
-                    &tol,
-                    ytmp,
-                    &mut f1[..n],
-                    &mut stats.rhs_evals,
-                )?
-            }
+/// The work buffers of one call, cut to its dimensions (see [`Solver`]).
+struct Buffers<'a> {
+    y: &'a mut [f64],
+    y1: &'a mut [f64],
+    ytmp: &'a mut [f64],
+    k: &'a mut [f64],
+    cont: &'a mut [f64],
+    g: &'a mut [f64],
+    gtmp: &'a mut [f64],
+    sign: &'a mut [f64],
+    cand: &'a mut [events::Cand],
+}
+
+/// The fixed sizes and settings of one call.
+struct Setup {
+    /// Dimension of the state.
+    n: usize,
+    /// Number of guards.
+    ne: usize,
+    /// Interior guard samples per step.
+    m: usize,
+    /// Guard samples per step, both ends included (`m + 2`).
+    ns: usize,
+    /// Direction of integration, ±1.
+    posneg: f64,
+    /// Largest step size (positive).
+    hmax: f64,
+    t_end: f64,
+    tol: Tol,
+}
+
+impl Setup {
+    fn new(opts: &Options, n: usize, ne: usize, m: usize, t0: f64, t_end: f64) -> Setup {
+        Setup {
+            n,
+            ne,
+            m,
+            ns: m + 2,
+            posneg: (t_end - t0).signum(),
+            hmax: if opts.hmax > 0.0 {
+                opts.hmax.abs()
+            } else {
+                f64::INFINITY
+            },
+            t_end,
+            tol: Tol {
+                atol: opts.atol,
+                rtol: opts.rtol,
+                nerr: opts.error_dims.map_or(n, |e| e.min(n)),
+            },
+        }
+    }
+}
+
+/// The state of the step-size controller between trial steps.
+struct Control {
+    /// Time of the last accepted step's end.
+    t: f64,
+    /// Size of the next trial step (signed).
+    h: f64,
+    /// facold^β of Hairer's codes (facold = max(err of the last accepted step, 1e-4)).
+    facold_beta: f64,
+    /// The last trial was rejected.
+    reject: bool,
+    /// Consecutive non-finite trials.
+    nonfinite: usize,
+    /// Trial steps so far (accepted and rejected).
+    attempts: usize,
+}
+
+impl Control {
+    fn new<S: Scheme>(t0: f64, h: f64) -> Control {
+        Control {
+            t: t0,
+            h,
+            facold_beta: S::pow_beta(1e-4),
+            reject: false,
+            nonfinite: 0,
+            attempts: 0,
+        }
+    }
+
+    /// The end of the next trial step and whether it is the last (clipped to `t_end`), or the
+    /// failure that ends the call (too many steps, a step size that underflows).
+    #[inline(always)]
+    fn next_trial<X: std::fmt::Debug>(
+        &mut self,
+        s: &Setup,
+        max_steps: usize,
+    ) -> Result<(f64, bool), IntegrateError<X>> {
+        let (t, h) = (self.t, self.h);
+        if self.attempts >= max_steps {
+            return Err(IntegrateError::MaxSteps { t, max_steps });
+        }
+        if h == 0.0 || !h.is_finite() || 0.1 * h.abs() <= t.abs() * UROUND {
+            return Err(if self.nonfinite > 0 {
+                IntegrateError::NonFinite { t }
+            } else {
+                IntegrateError::StepTooSmall { t, h }
+            });
+        }
+        let mut last = false;
+        if (t + 1.01 * h - s.t_end) * s.posneg > 0.0 {
+            self.h = s.t_end - t;
+            last = true;
+        }
+        self.attempts += 1;
+        Ok((if last { s.t_end } else { t + self.h }, last))
+    }
+
+    /// After an accepted step with error norm `err` (`fac11 = err^α`): the next step size
+    /// `h · clamp(0.9 · facold^β / err^α, fac_min, fac_max)`, at most `hmax`, and no larger
+    /// than `h` right after a rejection.
+    #[inline(always)]
+    fn accept<S: Scheme>(&mut self, err: f64, fac11: f64, s: &Setup) -> f64 {
+        let ratio = (SAFE * self.facold_beta / fac11).clamp(S::FAC_MIN, S::FAC_MAX);
+        self.facold_beta = S::pow_beta(err.max(1e-4));
+        let mut hnew = self.h * ratio;
+        if hnew.abs() > s.hmax {
+            hnew = s.posneg * s.hmax;
+        }
+        if self.reject {
+            hnew = s.posneg * hnew.abs().min(self.h.abs());
+        }
+        self.reject = false;
+        hnew
+    }
+}
+
+/// Set-up at `t0`: f(t0, y0) into stage 1, the guards' initial signs, and the first step size
+/// (`opts.h0`, or Hairer's [`initial_step`]).
+#[allow(clippy::too_many_arguments)]
+fn start<S: Scheme, R: OdeRhs, E: EventSet<R>>(
+    rhs: &mut R,
+    events: &mut E,
+    s: &Setup,
+    b: &mut Buffers,
+    opts: &Options,
+    t0: f64,
+    y0: &[f64],
+    stats: &mut Stats,
+) -> Result<f64, IntegrateError<R::Error>> {
+    let (n, ne) = (s.n, s.ne);
+    b.y.copy_from_slice(y0);
+    eval_stage(rhs, t0, b.y, b.k, 0, n, &mut stats.rhs_evals)?;
+    if b.k[..n].iter().any(|v| !v.is_finite()) {
+        return Err(IntegrateError::NonFinite { t: t0 });
+    }
+    if ne > 0 {
+        events.guards(rhs, t0, b.y, &mut b.g[..ne]);
+        stats.guard_evals += 1;
+        for i in 0..ne {
+            b.sign[i] = events::sign_of(b.g[i]);
+        }
+    }
+    Ok(match opts.h0 {
+        Some(h0) if h0 != 0.0 && h0.is_finite() => h0.abs().min(s.hmax) * s.posneg,
+        _ => {
+            let (f0, f1) = b.k.split_at_mut(n);
+            initial_step(
+                rhs,
+                t0,
+                b.y,
+                f0,
+                s.posneg,
+                S::ORDER,
+                s.hmax,
+                &s.tol,
+                b.ytmp,
+                &mut f1[..n],
+                &mut stats.rhs_evals,
+            )?
+        }
+    })
+}
+
+/// One trial step of size `ctl.h` from (`ctl.t`, y) to `t1`: `Some((err, err^α))` if the error
+/// test passed (y1 and the FSAL stage hold the new state and its derivative), `None` after a
+/// rejection, with `ctl.h` reduced (by 0.1 after a non-finite trial, else by the controller).
+#[inline(always)]
+fn trial<S: Scheme, R: OdeRhs>(
+    rhs: &mut R,
+    s: &Setup,
+    b: &mut Buffers,
+    ctl: &mut Control,
+    t1: f64,
+    stats: &mut Stats,
+) -> Result<Option<(f64, f64)>, IntegrateError<R::Error>> {
+    let n = s.n;
+    let (t, h) = (ctl.t, ctl.h);
+    let mut err = S::attempt(
+        rhs,
+        t,
+        t1,
+        h,
+        b.y,
+        b.k,
+        b.y1,
+        b.ytmp,
+        &s.tol,
+        &mut stats.rhs_evals,
+    )?;
+    if err.is_finite() && err <= 1.0 {
+        S::finish(rhs, t1, b.y1, b.k, &mut stats.rhs_evals)?;
+        if b.k[S::FSAL * n..(S::FSAL + 1) * n]
+            .iter()
+            .any(|v| !v.is_finite())
+        {
+            err = f64::NAN;
+        }
+    }
+    if !err.is_finite() {
+        // A non-finite trial (overflow, or the rhs left its domain): retry smaller.
+        stats.rejected += 1;
+        ctl.nonfinite += 1;
+        if ctl.nonfinite >= MAX_NONFINITE {
+            return Err(IntegrateError::NonFinite { t });
+        }
+        ctl.reject = true;
+        ctl.h *= 0.1;
+        return Ok(None);
+    }
+    ctl.nonfinite = 0;
+    let fac11 = S::pow_expo1(err);
+    if err > 1.0 {
+        ctl.h *= S::FAC_MIN.max(SAFE / fac11);
+        ctl.reject = true;
+        stats.rejected += 1;
+        return Ok(None);
+    }
+    Ok(Some((err, fac11)))
+}
+
+/// The guards over the accepted step `(t, t1, h)`: sampled at the step end (and at `m`
+/// interior points of the dense output), then the earliest accepted crossing located
+/// ([`events::search`]); `Some((guard, time))` with the state there in `ytmp`. Without one the
+/// signs move on to the step end. `dense_ready` tells (and is set when) `cont` holds the
+/// step's continuous extension.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn step_events<S: Scheme, R: OdeRhs, E: EventSet<R>>(
+    rhs: &mut R,
+    events: &mut E,
+    s: &Setup,
+    b: &mut Buffers,
+    (t, t1, h): (f64, f64, f64),
+    event_tol: f64,
+    dense_ready: &mut bool,
+    stats: &mut Stats,
+) -> Result<Option<(usize, f64)>, IntegrateError<R::Error>> {
+    let (n, ne, ns, m) = (s.n, s.ne, s.ns, s.m);
+    if m > 0 {
+        S::dense(
+            rhs,
+            t,
+            h,
+            b.y,
+            b.y1,
+            b.k,
+            b.ytmp,
+            b.cont,
+            &mut stats.rhs_evals,
+        )?;
+        *dense_ready = true;
+        for j in 1..=m {
+            let theta = j as f64 / (m + 1) as f64;
+            S::eval(theta, b.cont, n, b.ytmp);
+            events.guards(rhs, t + h * theta, b.ytmp, &mut b.g[j * ne..(j + 1) * ne]);
+        }
+        stats.guard_evals += m;
+    }
+    events.guards(rhs, t1, b.y1, &mut b.g[(ns - 1) * ne..ns * ne]);
+    stats.guard_evals += 1;
+    if events::any_bracket(b.g, ne, ns, b.sign, |i| events.direction(i)) {
+        if !*dense_ready {
+            S::dense(
+                rhs,
+                t,
+                h,
+                b.y,
+                b.y1,
+                b.k,
+                b.ytmp,
+                b.cont,
+                &mut stats.rhs_evals,
+            )?;
+            *dense_ready = true;
+        }
+        let mut ctx = events::StepCtx {
+            t0: t,
+            t1,
+            h,
+            ns,
+            ne,
+            y0: b.y,
+            cont: b.cont,
+            g: b.g,
+            sign: b.sign,
+            tol: event_tol,
+            guard_evals: &mut stats.guard_evals,
         };
-
-        let mut t = t0;
-        // facold^β of Hairer's codes (facold = max(err of the last accepted step, 1e-4)).
-        let mut facold_beta = S::pow_beta(1e-4);
-        let mut reject = false;
-        let mut nonfinite = 0usize;
-        let mut attempts = 0usize;
-        loop {
-            if attempts >= opts.max_steps {
-                return Err(IntegrateError::MaxSteps {
-                    t,
-                    max_steps: opts.max_steps,
-                });
-            }
-            if h == 0.0 || !h.is_finite() || 0.1 * h.abs() <= t.abs() * UROUND {
-                return Err(if nonfinite > 0 {
-                    IntegrateError::NonFinite { t }
-                } else {
-                    IntegrateError::StepTooSmall { t, h }
-                });
-            }
-            let mut last = false;
-            if (t + 1.01 * h - t_end) * posneg > 0.0 {
-                h = t_end - t;
-                last = true;
-            }
-            attempts += 1;
-            let t1 = if last { t_end } else { t + h };
-
-            let mut err = S::attempt(rhs, t, t1, h, y, k, y1, ytmp, &tol, &mut stats.rhs_evals)?;
-            if err.is_finite() && err <= 1.0 {
-                S::finish(rhs, t1, y1, k, &mut stats.rhs_evals)?;
-                if k[S::FSAL * n..(S::FSAL + 1) * n]
-                    .iter()
-                    .any(|v| !v.is_finite())
-                {
-                    err = f64::NAN;
-                }
-            }
-            if !err.is_finite() {
-                // A non-finite trial (overflow, or the rhs left its domain): retry smaller.
-                stats.rejected += 1;
-                nonfinite += 1;
-                if nonfinite >= MAX_NONFINITE {
-                    return Err(IntegrateError::NonFinite { t });
-                }
-                reject = true;
-                h *= 0.1;
-                continue;
-            }
-            nonfinite = 0;
-
-            let fac11 = S::pow_expo1(err);
-            if err > 1.0 {
-                h *= S::FAC_MIN.max(SAFE / fac11);
-                reject = true;
-                stats.rejected += 1;
-                continue;
-            }
-
-            // Accepted step from (t, y) to (t1, y1).
-            let ratio = (SAFE * facold_beta / fac11).clamp(S::FAC_MIN, S::FAC_MAX);
-            facold_beta = S::pow_beta(err.max(1e-4));
-            let mut hnew = h * ratio;
-            if hnew.abs() > hmax {
-                hnew = posneg * hmax;
-            }
-            if reject {
-                hnew = posneg * hnew.abs().min(h.abs());
-            }
-            reject = false;
-            stats.steps += 1;
-            let mut dense_ready = false;
-
-            if ne > 0 {
-                if m > 0 {
-                    S::dense(rhs, t, h, y, y1, k, ytmp, cont, &mut stats.rhs_evals)?;
-                    dense_ready = true;
-                    for j in 1..=m {
-                        let theta = j as f64 / (m + 1) as f64;
-                        S::eval(theta, cont, n, ytmp);
-                        events.guards(rhs, t + h * theta, ytmp, &mut g[j * ne..(j + 1) * ne]);
-                    }
-                    stats.guard_evals += m;
-                }
-                events.guards(rhs, t1, y1, &mut g[(ns - 1) * ne..ns * ne]);
-                stats.guard_evals += 1;
-
-                if events::any_bracket(g, ne, ns, sign, |i| events.direction(i)) {
-                    if !dense_ready {
-                        S::dense(rhs, t, h, y, y1, k, ytmp, cont, &mut stats.rhs_evals)?;
-                        dense_ready = true;
-                    }
-                    let mut ctx = events::StepCtx {
-                        t0: t,
-                        t1,
-                        h,
-                        ns,
-                        ne,
-                        y0: y,
-                        cont,
-                        g,
-                        sign,
-                        tol: opts.event_tol,
-                        guard_evals: &mut stats.guard_evals,
-                    };
-                    if let Some((index, te)) =
-                        events::search::<S, R, E>(&mut ctx, rhs, events, cand, ytmp, gtmp)
-                    {
-                        if te != t
-                            && let Some(obs) = observer.as_mut()
-                        {
-                            obs(&DenseStep {
-                                method: S::METHOD,
-                                t0: t,
-                                t1: te,
-                                h,
-                                dim: n,
-                                cont,
-                            });
-                        }
-                        return Ok(Outcome {
-                            t: te,
-                            y: ytmp.to_vec(),
-                            event: Some(EventHit { index, t: te }),
-                            h_last: h.abs(),
-                            h_next: hnew.abs(),
-                            stats,
-                        });
-                    }
-                }
-                events::update_signs(g, ne, ns, sign);
-                g.copy_within((ns - 1) * ne..ns * ne, 0);
-            }
-
-            if let Some(obs) = observer.as_mut() {
-                if !dense_ready {
-                    S::dense(rhs, t, h, y, y1, k, ytmp, cont, &mut stats.rhs_evals)?;
-                }
-                obs(&DenseStep {
-                    method: S::METHOD,
-                    t0: t,
-                    t1,
-                    h,
-                    dim: n,
-                    cont,
-                });
-            }
-
-            y.copy_from_slice(y1);
-            k.copy_within(S::FSAL * n..(S::FSAL + 1) * n, 0);
-            t = t1;
-            if last {
-                return Ok(Outcome {
-                    t: t_end,
-                    y: y.to_vec(),
-                    event: None,
-                    h_last: h.abs(),
-                    h_next: hnew.abs(),
-                    stats,
-                });
-            }
-            h = hnew;
+        if let Some(hit) = events::search::<S, R, E>(&mut ctx, rhs, events, b.cand, b.ytmp, b.gtmp)
+        {
+            return Ok(Some(hit));
         }
+    }
+    events::update_signs(b.g, ne, ns, b.sign);
+    b.g.copy_within((ns - 1) * ne..ns * ne, 0);
+    Ok(None)
+}
+
+/// Hands the accepted step `(t, t1, h)` to the observer (computing its dense output unless
+/// `dense_ready`).
+#[inline(always)]
+fn observe<S: Scheme, R: OdeRhs>(
+    rhs: &mut R,
+    b: &mut Buffers,
+    (t, t1, h): (f64, f64, f64),
+    dense_ready: bool,
+    obs: &mut &mut dyn FnMut(&DenseStep),
+    stats: &mut Stats,
+) -> Result<(), IntegrateError<R::Error>> {
+    if !dense_ready {
+        S::dense(
+            rhs,
+            t,
+            h,
+            b.y,
+            b.y1,
+            b.k,
+            b.ytmp,
+            b.cont,
+            &mut stats.rhs_evals,
+        )?;
+    }
+    obs(&dense_step::<S>(t, t1, h, b.y.len(), b.cont));
+    Ok(())
+}
+
+/// The continuous extension of the step from `t0` of size `h`, valid up to `t1`.
+#[inline(always)]
+fn dense_step<S: Scheme>(t0: f64, t1: f64, h: f64, dim: usize, cont: &[f64]) -> DenseStep<'_> {
+    DenseStep {
+        method: S::METHOD,
+        t0,
+        t1,
+        h,
+        dim,
+        cont,
     }
 }
