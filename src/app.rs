@@ -7,6 +7,7 @@ use gaitlab_runtime::error::{GaitError, ParamError};
 use gaitlab_runtime::gait::{FixedPoint, SectionPoint, StepCharacteristics, characteristics};
 use gaitlab_runtime::hybrid::SimOptions;
 use gaitlab_runtime::model::{Model, ModelInfo};
+use gaitlab_runtime::reduced::{Reason, Reduced, reduced_multipliers};
 use gaitlab_runtime::search::{self, FoundGait, Start};
 use gaitlab_runtime::walker::Walker;
 use serde::Serialize;
@@ -185,6 +186,36 @@ pub struct GaitReport {
     pub steps: Vec<StepCharacteristics>,
     /// How the search found it.
     pub found_by: String,
+    /// Every section point of the periodic orbit in step order, from the fixed point on
+    /// (`period` entries; period 1: the fixed point alone).
+    pub orbit: Vec<OrbitPointReport>,
+    /// The multipliers of the reduced map: `floquet` without its structural zeros
+    /// ([`gaitlab_runtime::reduced`]), by decreasing modulus.
+    pub floquet_reduced: Vec<[f64; 2]>,
+    /// The multipliers removed from the map, with why (for conservative walkers also the
+    /// energy's multiplier 1, which `floquet` leaves out already).
+    pub floquet_removed: Vec<RemovedReport>,
+}
+
+/// A section point of a periodic orbit.
+#[derive(Clone, Debug, Serialize)]
+pub struct OrbitPointReport {
+    /// Step of the orbit that starts here (1 = the fixed point).
+    pub step: usize,
+    pub stance_leg: String,
+    /// The state by the names of `fixed_point`.
+    pub state: serde_json::Map<String, serde_json::Value>,
+}
+
+/// A multiplier removed from the reduced map.
+#[derive(Clone, Debug, Serialize)]
+pub struct RemovedReport {
+    /// Its computed value `[re, im]`, full precision.
+    pub multiplier: [f64; 2],
+    /// `energy`, `locked`, `guard` or `reset` ([`gaitlab_runtime::reduced::Reason`]).
+    pub reason: Reason,
+    /// The mode, guard or reset responsible, in words.
+    pub detail: String,
 }
 
 /// The periodic gait found, with everything a report needs.
@@ -197,6 +228,10 @@ pub struct Gait {
     pub steps: Vec<StepCharacteristics>,
     /// How it was found.
     pub method: String,
+    /// The section points of the orbit in step order (`period` of them, the fixed point first).
+    pub orbit: Vec<SectionPoint>,
+    /// The multipliers of the reduced map and those removed.
+    pub reduced: Reduced,
 }
 
 impl WalkOptions {
@@ -347,7 +382,12 @@ fn with_steps<M: Model>(
     let nsteps = if period % 2 == 1 { 2 * period } else { period };
     let steps = characteristics(walker, &g.fixed_point.point, nsteps, &opts.sim)
         .map_err(GaitError::from)?;
+    let orbit = search::orbit::orbit_points(walker, &g.fixed_point.point, period, &opts.sim);
+    let reduced = reduced_multipliers(walker, &g.fixed_point, &g.multipliers, &opts.sim)
+        .map_err(GaitError::from)?;
     Ok(Gait {
+        orbit,
+        reduced,
         fixed_point: g.fixed_point,
         period,
         multipliers: g.multipliers,
@@ -421,6 +461,27 @@ pub fn gait_report<M: Model>(walker: &Walker<M>, g: &Gait) -> GaitReport {
         fixed_point: fixed_point_json(walker, &g.fixed_point.point),
         steps: g.steps.clone(),
         found_by: g.method.clone(),
+        orbit: g
+            .orbit
+            .iter()
+            .enumerate()
+            .map(|(i, p)| OrbitPointReport {
+                step: i + 1,
+                stance_leg: walker.info.leg_names()[p.legs.stance_leg()].to_string(),
+                state: fixed_point_json(walker, p),
+            })
+            .collect(),
+        floquet_reduced: g.reduced.multipliers.iter().map(|&(a, b)| [a, b]).collect(),
+        floquet_removed: g
+            .reduced
+            .removed
+            .iter()
+            .map(|r| RemovedReport {
+                multiplier: [r.multiplier.0, r.multiplier.1],
+                reason: r.reason,
+                detail: r.detail.clone(),
+            })
+            .collect(),
     }
 }
 

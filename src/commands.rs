@@ -115,6 +115,72 @@ fn write_section(out: &mut dyn Write, s: &app::SectionReport) {
     }
 }
 
+/// Multipliers as printed: real and imaginary parts below
+/// [`gaitlab_runtime::reduced::PRINT_ZERO`] times `scale` (the largest modulus) as 0.
+fn multiplier_list(m: &[(f64, f64)], scale: f64) -> String {
+    use gaitlab_runtime::reduced::shown;
+    let fl: Vec<String> = m
+        .iter()
+        .map(|&(a, b)| {
+            let (a, b) = (shown(a, scale), shown(b, scale));
+            if b.abs() > 1e-12 {
+                format!("{a:.6}{b:+.6}i")
+            } else if a == 0.0 {
+                "0".to_string()
+            } else {
+                format!("{a:.6}")
+            }
+        })
+        .collect();
+    fl.join(", ")
+}
+
+/// The multipliers of the reduced map, with how many were removed and why.
+fn write_reduced(out: &mut dyn Write, r: &gaitlab_runtime::reduced::Reduced, scale: f64) {
+    if r.removed.is_empty() {
+        return;
+    }
+    let mut why: Vec<(String, usize)> = Vec::new();
+    for x in &r.removed {
+        let text = format!("{:?}: {}", x.reason, x.detail).to_lowercase();
+        match why.iter_mut().find(|(t, _)| *t == text) {
+            Some((_, n)) => *n += 1,
+            None => why.push((text, 1)),
+        }
+    }
+    let why: Vec<String> = why.into_iter().map(|(t, n)| format!("{n} × {t}")).collect();
+    let _ = writeln!(
+        out,
+        "  of the reduced map: {} (removed {})",
+        multiplier_list(&r.multipliers, scale),
+        why.join("; ")
+    );
+}
+
+/// The section points of an orbit of period > 1, one line per step.
+fn write_orbit(
+    out: &mut dyn Write,
+    info: &gaitlab_runtime::model::ModelInfo,
+    names: &[String],
+    orbit: &[SectionPoint],
+) {
+    let _ = writeln!(out, "orbit (the section point before each step):");
+    for (i, p) in orbit.iter().enumerate() {
+        let state: Vec<String> = names
+            .iter()
+            .zip(&p.x)
+            .map(|(k, v)| format!("{k} = {v:.9}"))
+            .collect();
+        let _ = writeln!(
+            out,
+            "  step {} (leg {}): {}",
+            i + 1,
+            leg_name(info, p.legs.stance_leg()),
+            state.join(", ")
+        );
+    }
+}
+
 /// The table of one gait: period, stability, fixed point, multipliers, per-step values.
 fn write_gait(
     out: &mut dyn Write,
@@ -143,18 +209,15 @@ fn write_gait(
     for (k, v) in names.iter().zip(&gait.fixed_point.point.x) {
         let _ = writeln!(out, "  {k:>14} = {v:>14.9}");
     }
-    let fl: Vec<String> = gait
-        .multipliers
-        .iter()
-        .map(|(a, b)| {
-            if b.abs() > 1e-12 {
-                format!("{a:.6}{b:+.6}i")
-            } else {
-                format!("{a:.6}")
-            }
-        })
-        .collect();
-    let _ = writeln!(out, "Floquet multipliers: {}", fl.join(", "));
+    if gait.orbit.len() > 1 {
+        write_orbit(out, info, &names, &gait.orbit);
+    }
+    let _ = writeln!(
+        out,
+        "Floquet multipliers: {}",
+        multiplier_list(&gait.multipliers, maxm)
+    );
+    write_reduced(out, &gait.reduced, maxm);
     let _ = writeln!(
         out,
         "\n{:>4} {:>4} {:>15} {:>13} {:>15} {:>15} {:>11} {:>15}",

@@ -42,6 +42,16 @@ pub enum AppError {
     Params(#[from] ParamError),
     #[error("{0}")]
     Gait(#[from] GaitError),
+    /// `sweep` (continuation): no value of the grid has a gait (`reason`: why at the value
+    /// nearest the default, where the search started).
+    #[error(
+        "no value of {name} (the sweep's {values} values) has a gait (nearest the default: {reason})"
+    )]
+    NoGaitOnGrid {
+        name: String,
+        values: usize,
+        reason: Box<AppError>,
+    },
 
     // ---- files ----
     #[error("cannot read {}: {source}", path.display())]
@@ -250,7 +260,7 @@ impl AppError {
     pub fn exit_code(&self) -> i32 {
         match self {
             AppError::Gait(GaitError::Params(_)) => 2,
-            AppError::Gait(_) => 3,
+            AppError::Gait(_) | AppError::NoGaitOnGrid { .. } => 3,
             _ => 2,
         }
     }

@@ -11,6 +11,7 @@ pub mod grf;
 pub mod hybrid;
 pub mod linalg;
 pub mod ode;
+pub mod reduced;
 pub mod scalar;
 pub mod search;
 pub mod section;

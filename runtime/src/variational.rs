@@ -344,6 +344,63 @@ pub fn step_with_jacobian<M: Model>(
     }
 }
 
+/// Relative size (to the largest) under which a singular value of an event map counts as zero
+/// ([`event_map_rank`]): the maps are exact derivatives (dual numbers), so their structural
+/// zeros sit at roundoff, far below this.
+pub const EVENT_RANK_TOL: f64 = 1e-9;
+
+/// The rank of the linearised event map of `event` (a transition recorded by the simulator):
+/// the reset's Jacobian on the guard surface,
+///
+/// ```text
+///   A = ∂R/∂y · (I − f⁻ ∇hᵀ / (∇h · f⁻))
+/// ```
+///
+/// (the saltation matrix of the module doc without its flow term, which only carries the time
+/// direction on). Every state after the event lies, to first order, in the range of A, so the
+/// step map's Jacobian has at most this rank (the flows between events are invertible). A is
+/// evaluated exactly (dual numbers); singular values below [`EVENT_RANK_TOL`] times the largest
+/// count as zero.
+pub fn event_map_rank<M: Model>(
+    walker: &Walker<M>,
+    event: &EventRecord,
+) -> Result<usize, SimError> {
+    let info = walker.info;
+    let md = &info.modes[event.mode];
+    let y = free_state(info, event.mode, &event.q_minus, &event.qd_minus);
+    let dim = y.len();
+    let mut f = vec![0.0; dim];
+    ModeRhs::<'_, M, f64>::new(walker, event.mode, event.legs, &event.q_minus)
+        .eval(&y, &mut f)
+        .map_err(|source| SimError::Dynamics {
+            t: event.t,
+            mode: md.name.into(),
+            source,
+        })?;
+    let guard = &md.guards[event.guard];
+    let (lin, ..) = with_dim!(dim, K => linearise_k::<M, K>(
+        walker, event.mode, event.guard, event.legs, &event.q_minus, &y
+    ))
+    .map_err(|source| SimError::Reset {
+        reset: guard.name.into(),
+        source,
+    })?;
+    let f = nalgebra::DVector::from_column_slice(&f);
+    let grad = nalgebra::DVector::from_column_slice(&lin.grad_h);
+    let hdot = grad.dot(&f);
+    if hdot.abs() < 1e-300 {
+        return Err(SimError::Reset {
+            reset: guard.name.into(),
+            source: ResetError::Grazing,
+        });
+    }
+    let dr = DMatrix::from_row_slice(lin.n_out, dim, &lin.dr);
+    let a = &dr * (DMatrix::identity(dim, dim) - &f * grad.transpose() / hdot);
+    let sv = a.singular_values();
+    let top = sv.iter().copied().fold(0.0, f64::max);
+    Ok(sv.iter().filter(|&&s| s > EVENT_RANK_TOL * top).count())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -27,6 +27,9 @@ fn walk_json_is_one_object_with_the_documented_keys() {
             "fixed_point",
             "steps",
             "found_by",
+            "orbit",
+            "floquet_reduced",
+            "floquet_removed",
             "other_gaits"
         ]
     );

@@ -15,3 +15,4 @@ mod studies_arclength;
 mod studies_domain_basin;
 mod studies_phase_animate;
 mod studies_sweep;
+mod walk_report;

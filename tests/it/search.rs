@@ -152,7 +152,10 @@ fn walk_json_lists_the_other_gaits_and_is_deterministic() {
                 "floquet",
                 "fixed_point",
                 "steps",
-                "found_by"
+                "found_by",
+                "orbit",
+                "floquet_reduced",
+                "floquet_removed"
             ]
         );
     }

@@ -195,11 +195,14 @@ impl Sweep<'_> {
         // Continuation over the whole grid (so that every shard sees the same gaits): it gives
         // the gaits of `continuation` and the starting states of `brute`, for which the base
         // branch suffices (no branch switching; the runs themselves show the doublings).
-        let Continued { gaits: cont, folds } = if range.is_empty() {
-            Continued::default()
+        let (Continued { gaits: cont, folds }, start_err) = if range.is_empty() {
+            (Continued::default(), None)
         } else {
             let switch = s.method == Method::Continuation;
-            continuation(&m, &base, &pis, &values, &wopts, switch).unwrap_or_default()
+            match continuation(&m, &base, &pis, &values, &wopts, switch) {
+                Ok(c) => (c, None),
+                Err(e) => (Continued::default(), Some(e)),
+            }
         };
         let tasks: Vec<usize> = range.clone().collect();
         let rows: Vec<Option<Vec<Row>>> = match s.method {
@@ -329,8 +332,49 @@ impl Sweep<'_> {
                 arclength::fmt_value(f.value)
             );
         }
+        if s.method == Method::Continuation && !range.is_empty() {
+            return no_gait_summary(self.out, &s.vary.name, &cont, range, total, start_err);
+        }
         Ok(())
     }
+}
+
+/// The end of a continuation sweep's summary: at how many of the run's values (`range`) no
+/// continued branch has a gait. An error (exit code 3) only when no value of the whole grid has
+/// one (`start_err`: why the search for a starting gait failed).
+fn no_gait_summary(
+    out: &mut dyn Write,
+    name: &str,
+    cont: &[Vec<(usize, gaitlab_runtime::gait::FixedPoint)>],
+    range: std::ops::Range<usize>,
+    total: usize,
+    start_err: Option<AppError>,
+) -> Result<(), AppError> {
+    let none = range
+        .clone()
+        .filter(|&i| cont.get(i).is_none_or(|s| s.is_empty()))
+        .count();
+    let _ = writeln!(
+        out,
+        "no gait at {none} of the {} values{}",
+        range.len(),
+        if range.len() == total {
+            ""
+        } else {
+            " of this shard"
+        }
+    );
+    if cont.iter().all(|s| s.is_empty()) {
+        let reason = start_err.unwrap_or_else(|| {
+            gaitlab_runtime::error::GaitError::NotFound { reasons: vec![] }.into()
+        });
+        return Err(AppError::NoGaitOnGrid {
+            name: name.to_string(),
+            values: total,
+            reason: Box::new(reason),
+        });
+    }
+    Ok(())
 }
 
 /// `gaitlab sweep`.
