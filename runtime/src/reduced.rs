@@ -166,3 +166,44 @@ pub const PRINT_ZERO: f64 = 1e-8;
 pub fn shown(v: f64, scale: f64) -> f64 {
     if v.abs() < PRINT_ZERO * scale { 0.0 } else { v }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::gait::{NewtonOptions, find_fixed_point, floquet};
+    use crate::testing::{self, ALPHA, section_point as point, wheel};
+
+    /// The rimless wheel's step map on (θ, θ̇) has the multipliers 0 and η² ([`crate::testing`],
+    /// Coleman et al. 1997): the section's position θ⁺ = −α is fixed (the guard surface is one
+    /// position, the reset maps it onto one velocity), so exactly one is removed, as a guard
+    /// zero, and η² is kept.
+    #[test]
+    fn the_rimless_wheel_keeps_eta_squared_and_drops_the_guard_zero() {
+        let (w, b) = (testing::walker(), wheel());
+        let opts = SimOptions::default();
+        let fp = find_fixed_point(
+            &w,
+            &point(-ALPHA, b.omega_star()),
+            1,
+            &opts,
+            &NewtonOptions::default(),
+        )
+        .unwrap();
+        let m = floquet(&w, &fp);
+        let r = reduced_multipliers(&w, &fp, &m, &opts).unwrap();
+        assert_eq!(r.removed.len(), 1, "{r:?}");
+        assert_eq!(r.removed[0].reason, Reason::Guard);
+        assert!(r.removed[0].multiplier.0.abs() < 1e-9);
+        assert_eq!(r.multipliers.len(), 1);
+        let eta2 = b.eta() * b.eta();
+        assert!((r.multipliers[0].0 - eta2).abs() < 1e-8, "{r:?} vs {eta2}");
+    }
+
+    #[test]
+    fn printed_values_below_the_threshold_are_zero() {
+        assert_eq!(shown(4e-27, 1.0), 0.0);
+        assert_eq!(shown(1.98e-9, 0.9), 0.0);
+        assert_eq!(shown(2e-8, 1.0), 2e-8);
+        assert_eq!(shown(-0.5, 1.0), -0.5);
+    }
+}

@@ -544,18 +544,8 @@ impl Solver {
         let ns = m + 2;
         self.reserve(n, ne, ns);
         let mut stats = Stats::default();
-        if !(t0.is_finite() && t_end.is_finite()) || y0.iter().any(|v| !v.is_finite()) {
-            return Err(IntegrateError::NonFinite { t: t0 });
-        }
-        if t_end == t0 {
-            return Ok(Outcome {
-                t: t0,
-                y: y0.to_vec(),
-                event: None,
-                h_last: 0.0,
-                h_next: 0.0,
-                stats,
-            });
+        if let Some(done) = trivial(t0, y0, t_end)? {
+            return Ok(done);
         }
         let setup = Setup::new(opts, n, ne, m, t0, t_end);
         let mut b = self.buffers::<S>(n, ne, ns);
@@ -589,14 +579,8 @@ impl Solver {
                     {
                         obs(&dense_step::<S>(t, te, h, n, b.cont));
                     }
-                    return Ok(Outcome {
-                        t: te,
-                        y: b.ytmp.to_vec(),
-                        event: Some(EventHit { index, t: te }),
-                        h_last: h.abs(),
-                        h_next: hnew.abs(),
-                        stats,
-                    });
+                    let event = Some(EventHit { index, t: te });
+                    return Ok(outcome(te, b.ytmp, event, h, hnew, stats));
                 }
             }
             if let Some(obs) = observer.as_mut() {
@@ -606,14 +590,7 @@ impl Solver {
             b.k.copy_within(S::FSAL * n..(S::FSAL + 1) * n, 0);
             ctl.t = t1;
             if last {
-                return Ok(Outcome {
-                    t: t_end,
-                    y: b.y.to_vec(),
-                    event: None,
-                    h_last: h.abs(),
-                    h_next: hnew.abs(),
-                    stats,
-                });
+                return Ok(outcome(t_end, b.y, None, h, hnew, stats));
             }
             ctl.h = hnew;
         }
@@ -643,6 +620,39 @@ impl Solver {
             sign: &mut sign[..ne],
             cand: &mut cand[..ne],
         }
+    }
+}
+
+/// The outcome of a call without a step: an error for non-finite input, `t_end == t0` ends at
+/// once.
+fn trivial<X: std::fmt::Debug>(
+    t0: f64,
+    y0: &[f64],
+    t_end: f64,
+) -> Result<Option<Outcome>, IntegrateError<X>> {
+    if !(t0.is_finite() && t_end.is_finite()) || y0.iter().any(|v| !v.is_finite()) {
+        return Err(IntegrateError::NonFinite { t: t0 });
+    }
+    Ok((t_end == t0).then(|| Outcome {
+        t: t0,
+        y: y0.to_vec(),
+        event: None,
+        h_last: 0.0,
+        h_next: 0.0,
+        stats: Stats::default(),
+    }))
+}
+
+/// The outcome of a call that ends at `t` in the state `y` after a step of size `h` (the
+/// controller proposed `hnew` next).
+fn outcome(t: f64, y: &[f64], event: Option<EventHit>, h: f64, hnew: f64, stats: Stats) -> Outcome {
+    Outcome {
+        t,
+        y: y.to_vec(),
+        event,
+        h_last: h.abs(),
+        h_next: hnew.abs(),
+        stats,
     }
 }
 
