@@ -511,6 +511,10 @@ fn first_tangent<M: Model>(
 /// of travel in λ, and the number of folds passed before it.
 type Segment = ((f64, f64), (f64, f64), f64, usize);
 
+/// One arclength step: the new curve point, its tangent, its pieces with λ monotone, and the
+/// fold passed on the way, if any.
+type ArcStep = (CurvePoint, DVector<f64>, Vec<Segment>, Option<Fold>);
+
 /// One pseudo-arclength run over a grid: the curve and what the crossings are checked against.
 struct Tracer<'a, M: Model> {
     curve: Curve<'a, M>,
@@ -572,7 +576,7 @@ impl<M: Model> Tracer<'_, M> {
         ds: f64,
         travel: f64,
         nfolds: usize,
-    ) -> Option<(CurvePoint, DVector<f64>, Vec<Segment>, Option<Fold>)> {
+    ) -> Option<ArcStep> {
         let n = t.len() - 1;
         let curve = &self.curve;
         let (p, tn) = curve
