@@ -219,8 +219,8 @@ impl WalkOptions {
 }
 
 /// The integration tolerance (relative and absolute) of every command and study file that
-/// does not set one (`--tol`, a study file's `tol`).
-pub const DEFAULT_TOL: f64 = 1e-10;
+/// does not set one (`--tol`, a study file's `tol`): [`crate::settings::DEFAULTS`]`.tol`.
+pub const DEFAULT_TOL: f64 = crate::settings::DEFAULTS.tol;
 
 /// Largest `--settle-steps`, `--attempts` and `--starts` accepted.
 pub const MAX_SEARCH_COUNT: usize = 100_000;

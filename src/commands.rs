@@ -5,12 +5,14 @@ use std::path::Path;
 
 use gaitlab_runtime::gait::{SectionPoint, section_state};
 use gaitlab_runtime::hybrid::{EventRecord, HybridState, Observer, Segment, SimOptions, Simulator};
-use gaitlab_runtime::model::Model;
+use gaitlab_runtime::model::{Model, ModelInfo};
 use gaitlab_runtime::ode::DenseStep;
 use gaitlab_runtime::walker::Walker;
 
 use crate::app::{self, AppError, WalkOptions};
 use crate::model_ops::bundled_model;
+use crate::study::output::Output;
+use crate::study::table::{CsvText, num};
 
 fn leg_name(info: &gaitlab_runtime::model::ModelInfo, leg: usize) -> &'static str {
     info.leg_names()[leg]
@@ -204,11 +206,49 @@ pub fn walk(
     })
 }
 
+/// Opens the CSV file of `simulate --csv` at `path` (under a temporary name, see
+/// [`Output`]) and writes its header.
+fn open_csv(path: &Path, info: &ModelInfo) -> Result<(Output, CsvFile), AppError> {
+    let (mut output, name) = Output::for_file(path);
+    let tmp = output.stage(&name)?;
+    let f = std::fs::File::create(&tmp).map_err(|source| AppError::Create {
+        path: path.into(),
+        source,
+    })?;
+    let mut w = crate::study::table::writer(std::io::BufWriter::new(f));
+    let mut header = vec!["time".to_string()];
+    header.extend(info.coordinates.iter().map(|c| c.name.to_string()));
+    header.extend(info.coordinates.iter().map(|c| format!("{}_dot", c.name)));
+    header.extend(
+        ["kinetic_energy", "potential_energy", "total_energy", "stance_leg", "step", "mode"]
+            .map(String::from),
+    );
+    w.write_record(&header)
+        .map_err(|e| AppError::Stream {
+            path: path.into(),
+            source: e.into(),
+        })?;
+    Ok((output, w))
+}
+
+/// Flushes the CSV file of `simulate --csv` and renames it into place at `path`.
+fn close_csv((output, mut w): (Output, CsvFile), path: Option<&Path>) -> Result<(), AppError> {
+    w.flush().map_err(|source| AppError::Stream {
+        path: path.unwrap_or(Path::new("")).into(),
+        source,
+    })?;
+    drop(w);
+    output.commit()
+}
+
+/// The CSV file of `simulate --csv`, written under a temporary name.
+type CsvFile = csv::Writer<std::io::BufWriter<std::fs::File>>;
+
 /// CSV sampling of the trajectory at a fixed interval.
 struct Sampler<'a> {
     dt: f64,
     next: f64,
-    rows: &'a mut dyn Write,
+    rows: &'a mut CsvFile,
     err: Option<std::io::Error>,
     y: Vec<f64>,
     q: Vec<f64>,
@@ -227,20 +267,14 @@ impl<M: Model> Observer<M> for Sampler<'_> {
             dense.eval(t, &mut self.y);
             seg.full_state(&self.y, &mut self.q, &mut self.qd);
             let (k, v) = seg.walker.energies(seg.legs, &self.q, &self.qd);
-            let mut line = format!("{t:.9}");
-            for x in self.q.iter().chain(&self.qd) {
-                line.push_str(&format!(",{x:.12e}"));
-            }
+            let mut row = vec![format!("{t:.9}")];
+            row.extend(self.q.iter().chain(&self.qd).chain([&k, &v, &(k + v)]).map(|&x| num(x)));
             let info = seg.walker.info;
-            line.push_str(&format!(
-                ",{k:.12e},{v:.12e},{:.12e},{},{},{}\n",
-                k + v,
-                leg_name(info, seg.legs.stance_leg()),
-                seg.step,
-                info.modes[seg.mode].name
-            ));
-            if let Err(e) = self.rows.write_all(line.as_bytes()) {
-                self.err = Some(e);
+            row.push(leg_name(info, seg.legs.stance_leg()).into());
+            row.push(seg.step.to_string());
+            row.push(info.modes[seg.mode].name.into());
+            if let Err(e) = self.rows.write_record(&row) {
+                self.err = Some(e.into());
             }
             self.next += self.dt;
         }
@@ -276,33 +310,7 @@ impl Simulate<'_> {
                 got: None,
             });
         }
-        let mut file = match self.csv {
-            Some(path) => {
-                let f = std::fs::File::create(path).map_err(|source| AppError::Create {
-                    path: path.into(),
-                    source,
-                })?;
-                let mut w = std::io::BufWriter::new(f);
-                let mut header = String::from("time");
-                for c in info.coordinates {
-                    header.push(',');
-                    header.push_str(c.name);
-                }
-                for c in info.coordinates {
-                    header.push_str(&format!(",{}_dot", c.name));
-                }
-                header.push_str(
-                    ",kinetic_energy,potential_energy,total_energy,stance_leg,step,mode\n",
-                );
-                w.write_all(header.as_bytes())
-                    .map_err(|source| AppError::Stream {
-                        path: path.into(),
-                        source,
-                    })?;
-                Some(w)
-            }
-            None => None,
-        };
+        let mut file = self.csv.map(|path| open_csv(path, info)).transpose()?;
         if !self.quiet {
             let _ = writeln!(
                 out,
@@ -315,7 +323,7 @@ impl Simulate<'_> {
         for _ in 0..self.steps {
             let leg = st.legs.stance_leg();
             let result = match file.as_mut() {
-                Some(w) => {
+                Some((_, w)) => {
                     let mut s = Sampler {
                         dt: self.dt,
                         next: st.t,
@@ -341,8 +349,9 @@ impl Simulate<'_> {
             let events: Vec<EventRecord> = match result {
                 Ok(ev) => ev,
                 Err(e) => {
-                    if let Some(w) = file.as_mut() {
-                        let _ = w.flush();
+                    // The time series up to the failure is kept (it shows how the walker fell).
+                    if let Some(f) = file {
+                        close_csv(f, self.csv)?;
                     }
                     return Err(AppError::Gait(e.into()));
                 }
@@ -374,11 +383,8 @@ impl Simulate<'_> {
             }
             t_prev = st.t;
         }
-        if let Some(mut w) = file {
-            w.flush().map_err(|source| AppError::Stream {
-                path: self.csv.unwrap_or(Path::new("")).into(),
-                source,
-            })?;
+        if let Some(f) = file {
+            close_csv(f, self.csv)?;
         }
         let _ = writeln!(
             out,
@@ -515,21 +521,26 @@ pub fn grf(
     out: &mut dyn Write,
 ) -> Result<(), AppError> {
     let c = bundled_model(name)?.grf(Grf { sets, opts })?;
+    if csv.is_none() && plot.is_none() {
+        return Err(AppError::GrfNeedsOutput);
+    }
+    // Both files are written under temporary names, then renamed: a failure writes neither.
+    let mut written = Vec::new();
     if let Some(path) = csv {
-        let mut s = String::from("time,t_normalised,leg,fx,fy,fx_bw,fy_bw\n");
-        for &(t, leg, fx, fy) in &c.rows {
-            s.push_str(&format!(
-                "{t:.9},{:.9},{},{fx:.9e},{fy:.9e},{:.9e},{:.9e}\n",
-                t / c.period,
-                c.leg_names[leg],
-                fx / c.weight,
-                fy / c.weight
-            ));
-        }
-        std::fs::write(path, s).map_err(|source| AppError::Write {
-            path: path.into(),
-            source,
-        })?;
+        let (mut o, file) = Output::for_file(path);
+        o.write(&file, grf_csv(&c).as_bytes())?;
+        written.push(o);
+    }
+    if let Some(path) = plot {
+        let (mut o, file) = Output::for_file(path);
+        let panel = grf_panel(name, &c);
+        o.draw(&file, |p| Ok(gaitlab_plot::figure(p, "", &[panel], 1)?))?;
+        written.push(o);
+    }
+    for o in written {
+        o.commit()?;
+    }
+    if let Some(path) = csv {
         let _ = writeln!(
             out,
             "wrote {}: {} samples over one stride of {:.4} s",
@@ -539,47 +550,65 @@ pub fn grf(
         );
     }
     if let Some(path) = plot {
-        use gaitlab_plot::{Color, Panel, Series, Style, figure};
-        let mut panel = Panel::new(
-            format!("{name}: ground reaction forces over one stride"),
-            "time / stride",
-            "force / body weight",
-        );
-        for (leg, color) in [(0usize, Color::Blue), (1, Color::Red)] {
-            // Split each leg's samples into its stance intervals so lines do not join across swing.
-            let mut vertical = Vec::new();
-            let mut horizontal = Vec::new();
-            let mut last_t = f64::NEG_INFINITY;
-            for &(t, l, fx, fy) in c.rows.iter().filter(|r| r.1 == leg) {
-                let _ = l;
-                if t - last_t > 0.05 * c.period {
-                    vertical.push((f64::NAN, f64::NAN));
-                    horizontal.push((f64::NAN, f64::NAN));
-                }
-                vertical.push((t / c.period, fy / c.weight));
-                horizontal.push((t / c.period, fx / c.weight));
-                last_t = t;
-            }
-            let name = c.leg_names[leg];
-            panel = panel
-                .with_series(Series::new(
-                    format!("leg {name} vertical"),
-                    color,
-                    Style::Solid,
-                    vertical,
-                ))
-                .with_series(Series::new(
-                    format!("leg {name} horizontal"),
-                    color,
-                    Style::Dotted,
-                    horizontal,
-                ));
-        }
-        figure(path, "", &[panel.with_x_range(0.0, 1.0)], 1)?;
         let _ = writeln!(out, "wrote {}", path.display());
     }
-    if csv.is_none() && plot.is_none() {
-        return Err(AppError::GrfNeedsOutput);
-    }
     Ok(())
+}
+
+/// The CSV of `grf --csv`.
+fn grf_csv(c: &GrfCurves) -> String {
+    let mut s = CsvText::new(["time", "t_normalised", "leg", "fx", "fy", "fx_bw", "fy_bw"]);
+    for &(t, leg, fx, fy) in &c.rows {
+        s.row([
+            format!("{t:.9}"),
+            format!("{:.9}", t / c.period),
+            c.leg_names[leg].into(),
+            format!("{fx:.9e}"),
+            format!("{fy:.9e}"),
+            format!("{:.9e}", fx / c.weight),
+            format!("{:.9e}", fy / c.weight),
+        ]);
+    }
+    s.finish()
+}
+
+/// The panel of `grf --plot`: each leg's vertical and horizontal force over one stride.
+fn grf_panel(name: &str, c: &GrfCurves) -> gaitlab_plot::Panel {
+    use gaitlab_plot::{Color, Panel, Series, Style};
+    let mut panel = Panel::new(
+        format!("{name}: ground reaction forces over one stride"),
+        "time / stride",
+        "force / body weight",
+    );
+    for (leg, color) in [(0usize, Color::Blue), (1, Color::Red)] {
+        // Split each leg's samples into its stance intervals so lines do not join across swing.
+        let mut vertical = Vec::new();
+        let mut horizontal = Vec::new();
+        let mut last_t = f64::NEG_INFINITY;
+        for &(t, l, fx, fy) in c.rows.iter().filter(|r| r.1 == leg) {
+            let _ = l;
+            if t - last_t > 0.05 * c.period {
+                vertical.push((f64::NAN, f64::NAN));
+                horizontal.push((f64::NAN, f64::NAN));
+            }
+            vertical.push((t / c.period, fy / c.weight));
+            horizontal.push((t / c.period, fx / c.weight));
+            last_t = t;
+        }
+        let name = c.leg_names[leg];
+        panel = panel
+            .with_series(Series::new(
+                format!("leg {name} vertical"),
+                color,
+                Style::Solid,
+                vertical,
+            ))
+            .with_series(Series::new(
+                format!("leg {name} horizontal"),
+                color,
+                Style::Dotted,
+                horizontal,
+            ));
+    }
+    panel.with_x_range(0.0, 1.0)
 }

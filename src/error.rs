@@ -10,6 +10,7 @@ use gaitlab_plot::PlotError;
 use gaitlab_runtime::error::{GaitError, ParamError};
 
 use crate::study::merge::MergeError;
+use crate::study::output::OutputError;
 
 /// Errors of the command-line tool.
 #[derive(Debug, thiserror::Error)]
@@ -78,6 +79,9 @@ pub enum AppError {
     },
     #[error(transparent)]
     Merge(#[from] MergeError),
+    /// An output that cannot be written (a figure name outside the output directory).
+    #[error(transparent)]
+    Output(#[from] OutputError),
 
     // ---- flags ----
     /// A flag value without the expected form: `` `--set x`: expected NAME=VALUE, e.g. … ``.
@@ -157,9 +161,6 @@ pub enum AppError {
     /// `bench-studies --threads` with a 0 or no count.
     #[error("--threads: give thread counts of at least 1")]
     ThreadCounts,
-    /// A figure name the plot crate does not write.
-    #[error("figure `{0}`: expected a .svg or .png file name")]
-    FigureName(String),
     /// An axis of a study that cannot be drawn (`what` names it: `` `--vary mu_B` ``).
     #[error("{what}: {problem}")]
     Axis { what: String, problem: AxisProblem },
@@ -241,6 +242,9 @@ pub enum AxisProblem {
     ZeroCount,
     #[error("START and STOP must be finite")]
     NotFinite,
+    /// STOP − START overflows (`-1e308:1e308`): the values between would not be finite.
+    #[error("STOP - START must be finite (the values between START and STOP would overflow)")]
+    Span,
     #[error("START and STOP are equal; use COUNT 1 for a single value")]
     Equal,
 }

@@ -8,6 +8,7 @@ pub mod bench;
 pub mod commands;
 pub mod error;
 pub mod model_ops;
+pub mod settings;
 pub mod study;
 pub mod units;
 

@@ -3,6 +3,7 @@
 use std::io::Write;
 
 use gaitlab::app::{self, AppError};
+use gaitlab::settings::DEFAULTS;
 use gaitlab::study::RangeArg;
 use gaitlab::study::basin::{self, BasinAxis, BasinSettings};
 
@@ -17,7 +18,7 @@ pub struct BasinArgs {
     #[arg(long, required = true)]
     grid: Vec<RangeArg>,
     /// Steps simulated from each initial state.
-    #[arg(long, default_value_t = basin::DEFAULT_MAX_STEPS)]
+    #[arg(long, default_value_t = DEFAULTS.max_steps)]
     max_steps: usize,
     #[command(flatten)]
     study: StudyArgs,

@@ -4,6 +4,7 @@
 use std::path::PathBuf;
 
 use gaitlab::app::{self, AppError, WalkOptions};
+use gaitlab::settings::DEFAULTS;
 use gaitlab::study::{Shard, StudyCtx};
 
 #[derive(clap::Args, Clone, Debug)]
@@ -14,7 +15,7 @@ pub struct ModelArgs {
     #[arg(long = "set", value_name = "NAME=VALUE")]
     pub set: Vec<String>,
     /// Integration tolerance (relative and absolute), in (0, 1).
-    #[arg(long, default_value_t = app::DEFAULT_TOL, allow_hyphen_values = true)]
+    #[arg(long, default_value_t = DEFAULTS.tol, allow_hyphen_values = true)]
     pub tol: f64,
 }
 

@@ -3,6 +3,7 @@
 use std::io::Write;
 
 use gaitlab::app::{self, AppError};
+use gaitlab::settings::DEFAULTS;
 use gaitlab::study::sweep::{self, Method, SweepSettings};
 use gaitlab::study::{RangeArg, Vary};
 
@@ -19,9 +20,9 @@ pub struct SweepArgs {
     /// `brute` (run --steps steps at each value and keep the last --keep).
     #[arg(long, value_enum, default_value_t = Method::Continuation)]
     method: Method,
-    #[arg(long, default_value_t = sweep::DEFAULT_STEPS)]
+    #[arg(long, default_value_t = DEFAULTS.steps)]
     steps: usize,
-    #[arg(long, default_value_t = sweep::DEFAULT_KEEP)]
+    #[arg(long, default_value_t = DEFAULTS.keep)]
     keep: usize,
     #[command(flatten)]
     study: StudyArgs,

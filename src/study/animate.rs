@@ -32,6 +32,7 @@ use serde::{Deserialize, Serialize};
 
 use super::legs::{Geometry, hip_at, leg_state};
 use super::trace::{Tracer, walk_options};
+use super::output::Output;
 use super::{Manifest, Run};
 use crate::app::{self, AppError};
 use crate::model_ops::bundled_model;
@@ -250,19 +251,19 @@ pub fn frames(poses: &[Pose]) -> Vec<Frame> {
 pub fn animate(name: &str, s: &AnimateSettings, out: &mut dyn Write) -> Result<(), AppError> {
     let mut a = bundled_model(name)?.animation(Poses { s })?;
     if let Some(dir) = s.file.parent().filter(|d| !d.as_os_str().is_empty()) {
-        super::create_dir(dir)?;
+        std::fs::create_dir_all(dir).map_err(|source| AppError::Create {
+            path: dir.into(),
+            source,
+        })?;
     }
     let frames = frames(&a.poses);
-    gaitlab_plot::animation(&s.file, &a.title, &frames, s.fps)?;
-    a.manifest.seconds = a.run.seconds();
-    let mut name_m = s.file.as_os_str().to_owned();
-    name_m.push(".manifest.json");
-    let mpath = PathBuf::from(name_m);
-    let text = serde_json::to_string_pretty(&a.manifest)?;
-    std::fs::write(&mpath, text + "\n").map_err(|source| AppError::Write {
-        path: mpath.clone(),
-        source,
+    let (mut output, file_name) = Output::for_file(&s.file);
+    output.draw(&file_name, |p| {
+        gaitlab_plot::animation(p, &a.title, &frames, s.fps)?;
+        Ok(())
     })?;
+    a.manifest.seconds = a.run.seconds();
+    output.finish(&format!("{file_name}.manifest.json"), &a.manifest)?;
     let _ = writeln!(
         out,
         "animation of {}: {} steps, {} frames at {} fps ({:.3} s) -> {}",

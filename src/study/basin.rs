@@ -36,19 +36,36 @@ use gaitlab_runtime::model::{LegAssignment, Model, ModelInfo};
 use gaitlab_runtime::walker::Walker;
 use serde::{Deserialize, Serialize};
 
-use super::domain::{check_axis, check_figure_name, increasing, sanitize, unravel};
-use super::merge::{Merged, ShardKind, merge_shards, model_of};
-use super::{Manifest, Run, StudyCtx, Vary, create_dir, run_tasks, write_manifest};
+use super::domain::{check_axis, increasing, unravel};
+use super::merge::{Column, ShardKind, merge_shards, model_of, write_merged};
+use super::output::{Figures, Origin, Output, StudyCsv, check_figure};
+use super::table::{CsvText, Table, num, sanitize};
+use super::{Manifest, Run, StudyCtx, Vary, run_tasks};
 use crate::app::{self, AppError, WalkOptions};
 use crate::model_ops::bundled_model;
+use crate::settings::DEFAULTS;
 
-/// Default number of steps simulated from each initial state.
-pub const DEFAULT_MAX_STEPS: usize = 50;
+/// Default number of steps simulated from each initial state: [`DEFAULTS`]`.max_steps`.
+pub const DEFAULT_MAX_STEPS: usize = DEFAULTS.max_steps;
 /// The figure's file name inside the output directory.
 pub const DEFAULT_FIGURE: &str = "basin.svg";
 /// Relative distance (max-norm) to the periodic orbit at which a state has converged.
 pub const CONVERGED: f64 = 1e-6;
 pub const CSV_NAME: &str = "basin.csv";
+/// The outcomes of a cell, in the order of the run summary.
+const OUTCOMES: [&str; 5] = ["converges", "falls", "wanders", "invalid", "not run"];
+/// The shards of a basin: one CSV row per cell.
+const SHARDS: ShardKind = ShardKind {
+    command: "basin",
+    csv: CSV_NAME,
+    task: "cell",
+    one_row_per_task: true,
+    columns: &[
+        ("outcome", Column::Choice(&OUTCOMES)),
+        ("steps", Column::OptCount),
+        ("detail", Column::Text),
+    ],
+};
 
 /// One axis of the grid of initial states: `NAME=START:STOP:COUNT`, NAME a free coordinate of
 /// the gait's start mode or its velocity `<coord>_dot`.
@@ -310,7 +327,7 @@ fn validate(info: &ModelInfo, s: &BasinSettings) -> Result<[usize; 2], AppError>
             flag: "`--max-steps`",
         });
     }
-    check_figure_name(&s.figure)?;
+    check_figure(&s.figure, Origin::Flag("--figure"))?;
     Ok([c0, c1])
 }
 
@@ -352,7 +369,7 @@ impl Basin<'_> {
         let counts = [s.axes[0].count, s.axes[1].count];
         let total = counts[0] * counts[1];
         let range = self.ctx.shard.map(|sh| sh.slice(total)).unwrap_or(0..total);
-        create_dir(&self.ctx.out)?;
+        let output = Output::create(&self.ctx.out)?;
         let at = |i: usize| {
             let idx = unravel(i, &counts);
             [values[0][idx[0]], values[1][idx[1]]]
@@ -360,27 +377,15 @@ impl Basin<'_> {
         let tasks: Vec<usize> = range.clone().collect();
         let outcomes = run_tasks(&tasks, "basin", self.ctx.progress, |i| slice.cell(at(i)));
         let complete = outcomes.iter().all(|o| o.is_some());
-        let mut csv = csv_header(&s.axes[0].coord, &s.axes[1].coord);
-        csv.push('\n');
+        let mut csv = CsvText::new(columns(&s.axes[0].coord, &s.axes[1].coord));
         for (&i, o) in tasks.iter().zip(&outcomes) {
             let [a, b] = at(i);
             let (outcome, steps, detail) = o.as_ref().unwrap_or(&Outcome::NotRun).fields();
-            csv.push_str(&format!("{a:.12e},{b:.12e},{outcome},{steps},{detail}\n"));
+            csv.row([num(a), num(b), outcome.into(), steps, detail]);
         }
-        let csv_path = self.ctx.out.join(CSV_NAME);
-        std::fs::write(&csv_path, &csv).map_err(|source| AppError::Write {
-            path: csv_path.clone(),
-            source,
-        })?;
-        let mut outputs = vec![CSV_NAME.to_string()];
-        if self.ctx.shard.is_none() {
-            basin_figure(&csv, s, info.name, &self.ctx.out.join(&s.figure))?;
-            outputs.push(s.figure.clone());
-        }
+        let csv = csv.finish();
         let manifest = Manifest {
             complete,
-            seconds: run.seconds(),
-            outputs,
             ..Manifest::new(
                 "basin",
                 info,
@@ -392,7 +397,17 @@ impl Basin<'_> {
                 total,
             )?
         };
-        write_manifest(&self.ctx.out, &manifest)?;
+        let figure = |o: &mut Output| draw_figure(o, &csv, s, info.name);
+        output.study(
+            StudyCsv {
+                name: CSV_NAME,
+                text: &csv,
+                rows: tasks.len(),
+            },
+            self.ctx.shard.is_none().then_some(&figure as Figures),
+            manifest,
+            Some(&run),
+        )?;
         let counts_text: Vec<String> = outcome_counts(&csv)
             .iter()
             .map(|(o, n)| format!("{n} {o}"))
@@ -423,9 +438,13 @@ impl Basin<'_> {
     }
 }
 
-/// The CSV header of a basin over two state components.
+fn columns<'a>(a: &'a str, b: &'a str) -> [&'a str; 5] {
+    [a, b, "outcome", "steps", "detail"]
+}
+
+/// The CSV header of a basin over two state components (without a line break).
 pub fn csv_header(a: &str, b: &str) -> String {
-    format!("{a},{b},outcome,steps,detail")
+    columns(a, b).join(",")
 }
 
 /// `gaitlab basin`: writes `basin.csv`, the figure (unsharded runs only) and `manifest.json`
@@ -442,18 +461,13 @@ pub fn basin(
 /// How many cells of a basin CSV have each outcome (`converges`, `falls`, `wanders`,
 /// `invalid`, `not run`), in that order, omitting outcomes that do not occur.
 pub fn outcome_counts(csv: &str) -> Vec<(String, usize)> {
-    let order = ["converges", "falls", "wanders", "invalid", "not run"];
     let mut n = [0usize; 5];
-    for l in csv.lines().skip(1) {
-        if let Some(k) = l
-            .split(',')
-            .nth(2)
-            .and_then(|o| order.iter().position(|x| *x == o))
-        {
+    for r in Table::parse(csv).rows {
+        if let Some(k) = r.get(2).and_then(|o| OUTCOMES.iter().position(|x| *x == o)) {
             n[k] += 1;
         }
     }
-    order
+    OUTCOMES
         .iter()
         .zip(n)
         .filter(|(_, c)| *c > 0)
@@ -515,14 +529,10 @@ pub fn basin_figure(
     path: &Path,
 ) -> Result<(), AppError> {
     let (nx, ny) = (s.axes[0].count, s.axes[1].count);
-    let classes: Vec<Option<usize>> = csv
-        .lines()
-        .skip(1)
-        .map(|l| {
-            let mut f = l.split(',').skip(2);
-            let (o, n) = (f.next().unwrap_or(""), f.next().unwrap_or(""));
-            category_of(o, n)
-        })
+    let classes: Vec<Option<usize>> = Table::parse(csv)
+        .rows
+        .iter()
+        .map(|f| category_of(f.get(2).unwrap_or(""), f.get(3).unwrap_or("")))
         .collect();
     if classes.len() != nx * ny {
         return Err(AppError::CsvRows {
@@ -574,37 +584,28 @@ pub fn basin_figure(
     Ok(())
 }
 
+/// Draws the basin figure of the CSV text `csv` into `o`.
+fn draw_figure(
+    o: &mut Output,
+    csv: &str,
+    s: &BasinSettings,
+    model: &str,
+) -> Result<Vec<String>, AppError> {
+    o.draw(&s.figure, |p| basin_figure(csv, s, model, p))?;
+    Ok(vec![s.figure.clone()])
+}
+
 /// Merges basin shards (the directories of `--shard K/N` runs) into `out`: the CSV, figure
 /// and manifest a single run writes.
 pub fn merge_basins(dirs: &[PathBuf], out: &Path, w: &mut dyn Write) -> Result<(), AppError> {
-    let Merged {
-        first,
-        csv,
-        seconds,
-    } = merge_shards(
-        dirs,
-        ShardKind {
-            command: "basin",
-            csv: CSV_NAME,
-            task: "cell",
-            one_row_per_task: true,
-        },
-    )?;
-    let settings: BasinSettings =
-        serde_json::from_value(first.settings.clone()).map_err(AppError::ManifestSettings)?;
-    create_dir(out)?;
-    let path = out.join(CSV_NAME);
-    std::fs::write(&path, &csv).map_err(|source| AppError::Write { path, source })?;
-    let model = model_of(&first);
-    basin_figure(&csv, &settings, &model, &out.join(&settings.figure))?;
-    let mut m: Manifest = first.clone();
-    m.shard = None;
-    m.tasks = (0, first.total_tasks);
-    m.complete = true;
-    m.seconds = seconds;
-    m.outputs = vec![CSV_NAME.to_string(), settings.figure.clone()];
-    write_manifest(out, &m)?;
-    let counts: Vec<String> = outcome_counts(&csv)
+    let merged = merge_shards(dirs, out, SHARDS)?;
+    let settings: BasinSettings = merged.settings()?;
+    merged.check_figure(&settings.figure)?;
+    let model = model_of(&merged.first);
+    write_merged(out, &merged, SHARDS, &|o| {
+        draw_figure(o, &merged.csv, &settings, &model)
+    })?;
+    let counts: Vec<String> = outcome_counts(&merged.csv)
         .iter()
         .map(|(o, n)| format!("{n} {o}"))
         .collect();

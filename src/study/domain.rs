@@ -31,8 +31,10 @@ use gaitlab_runtime::model::{Model, ModelInfo};
 use gaitlab_runtime::walker::Walker;
 use serde::{Deserialize, Serialize};
 
-use super::merge::{Merged, ShardKind, merge_shards, model_of};
-use super::{Manifest, Run, StudyCtx, Vary, create_dir, run_tasks, write_manifest};
+use super::merge::{Column, ShardKind, merge_shards, model_of, write_merged};
+use super::output::{Figures, Origin, Output, StudyCsv, check_figure};
+use super::table::{CsvText, Table, num, opt, opt_num, sanitize};
+use super::{Manifest, Run, StudyCtx, Vary, run_tasks};
 use crate::app::{self, AppError, WalkOptions};
 use crate::error::AxisProblem;
 use crate::model_ops::bundled_model;
@@ -137,6 +139,16 @@ const SHARDS: ShardKind = ShardKind {
     csv: CSV_NAME,
     task: "cell",
     one_row_per_task: true,
+    columns: &[
+        ("status", Column::Text),
+        ("stable", Column::OptBool),
+        ("period", Column::OptCount),
+        ("grf_peaks", Column::OptCount),
+        ("speed", Column::OptNumber),
+        ("step_length", Column::OptNumber),
+        ("fy1", Column::OptNumber),
+        ("fy2", Column::OptNumber),
+    ],
 };
 const COLUMNS: [&str; 8] = [
     "status",
@@ -149,35 +161,28 @@ const COLUMNS: [&str; 8] = [
     "fy2",
 ];
 
-fn fmt_f(v: Option<f64>) -> String {
-    match v {
-        Some(x) if x.is_finite() => format!("{x:.12e}"),
-        _ => String::new(),
-    }
-}
-
-/// Commas and line breaks would break the CSV: messages use `;` instead.
-pub(super) fn sanitize(s: &str) -> String {
-    s.replace([',', '\n', '\r'], ";")
-}
-
-/// The CSV header of a domain over `names`.
-pub fn csv_header(names: &[&str]) -> String {
+/// The column names of a domain over `names`.
+fn columns<'a>(names: &[&'a str]) -> Vec<&'a str> {
     let mut h: Vec<&str> = names.to_vec();
     h.extend(COLUMNS);
-    h.join(",")
+    h
 }
 
-fn row(values: &[f64], c: &Cell) -> String {
-    let mut f: Vec<String> = values.iter().map(|v| format!("{v:.12e}")).collect();
+/// The CSV header of a domain over `names` (without a line break).
+pub fn csv_header(names: &[&str]) -> String {
+    columns(names).join(",")
+}
+
+fn row(values: &[f64], c: &Cell) -> Vec<String> {
+    let mut f: Vec<String> = values.iter().map(|&v| num(v)).collect();
     f.push(sanitize(&c.status.to_string()));
-    f.push(c.stable.map(|b| b.to_string()).unwrap_or_default());
-    f.push(c.period.map(|p| p.to_string()).unwrap_or_default());
-    f.push(c.grf_peaks.map(|p| p.to_string()).unwrap_or_default());
+    f.push(opt(c.stable));
+    f.push(opt(c.period));
+    f.push(opt(c.grf_peaks));
     for v in [c.speed, c.step_length, c.fy1, c.fy2] {
-        f.push(fmt_f(v));
+        f.push(opt_num(v));
     }
-    f.join(",")
+    f
 }
 
 /// Multi-index of task `i` on a row-major grid with the last axis fastest.
@@ -190,24 +195,14 @@ pub(super) fn unravel(mut i: usize, counts: &[usize]) -> Vec<usize> {
     idx
 }
 
-/// Checks that a figure name has an extension the plot crate writes.
-pub(super) fn check_figure_name(figure: &str) -> Result<(), AppError> {
-    let ext = Path::new(figure)
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(str::to_ascii_lowercase);
-    match ext.as_deref() {
-        Some("svg") | Some("png") => Ok(()),
-        _ => Err(AppError::FigureName(figure.into())),
-    }
-}
-
 /// Checks that an axis's values can be drawn: strictly monotone (or a single value).
 pub(super) fn check_axis(what: &str, start: f64, stop: f64, count: usize) -> Result<(), AppError> {
     let problem = if count == 0 {
         AxisProblem::ZeroCount
     } else if !start.is_finite() || !stop.is_finite() {
         AxisProblem::NotFinite
+    } else if !(stop - start).is_finite() {
+        AxisProblem::Span
     } else if count > 1 && start == stop {
         AxisProblem::Equal
     } else {
@@ -235,7 +230,8 @@ fn validate(info: &ModelInfo, s: &DomainSettings) -> Result<(), AppError> {
         }
         check_axis(&format!("`--vary {}`", v.name), v.start, v.stop, v.count)?;
     }
-    check_figure_name(&s.figure)
+    check_figure(&s.figure, Origin::Flag("--figure"))?;
+    Ok(())
 }
 
 /// The gait at one cell's parameters (never panics: a panic is reported as the cell's status).
@@ -310,7 +306,7 @@ impl Domain<'_> {
         let total: usize = counts.iter().product();
         let range = self.ctx.shard.map(|sh| sh.slice(total)).unwrap_or(0..total);
         let wopts = WalkOptions::single_gait().with_tol(s.tol);
-        create_dir(&self.ctx.out)?;
+        let output = Output::create(&self.ctx.out)?;
         let values_at = |i: usize| -> Vec<f64> {
             unravel(i, &counts)
                 .iter()
@@ -330,8 +326,7 @@ impl Domain<'_> {
         });
         let complete = cells.iter().all(|c| c.is_some());
         let names: Vec<&str> = s.vary.iter().map(|v| v.name.as_str()).collect();
-        let mut csv = csv_header(&names);
-        csv.push('\n');
+        let mut csv = CsvText::new(columns(&names));
         let mut counted = [0usize; 4];
         for (&i, c) in tasks.iter().zip(&cells) {
             let c = c
@@ -340,22 +335,11 @@ impl Domain<'_> {
             if let Some(k) = c.status.summary_column() {
                 counted[k] += 1;
             }
-            csv.push_str(&row(&values_at(i), &c));
-            csv.push('\n');
+            csv.row(row(&values_at(i), &c));
         }
-        let csv_path = self.ctx.out.join(CSV_NAME);
-        std::fs::write(&csv_path, &csv).map_err(|source| AppError::Write {
-            path: csv_path.clone(),
-            source,
-        })?;
-        let mut outputs = vec![CSV_NAME.to_string()];
-        if self.ctx.shard.is_none() {
-            outputs.extend(domain_figures(&csv, s, info.name, &self.ctx.out)?);
-        }
+        let csv = csv.finish();
         let manifest = Manifest {
             complete,
-            seconds: run.seconds(),
-            outputs,
             ..Manifest::new(
                 "domain",
                 info,
@@ -367,7 +351,17 @@ impl Domain<'_> {
                 total,
             )?
         };
-        write_manifest(&self.ctx.out, &manifest)?;
+        let figures = |o: &mut Output| domain_figures(&csv, s, info.name, o);
+        output.study(
+            StudyCsv {
+                name: CSV_NAME,
+                text: &csv,
+                rows: tasks.len(),
+            },
+            self.ctx.shard.is_none().then_some(&figures as Figures),
+            manifest,
+            Some(&run),
+        )?;
         let _ = writeln!(
             self.out,
             "domain of {} over {} ({} of {} cells{}): {} walk, {} unstable, {} no gait, {} invalid in {:.2} s -> {}",
@@ -507,32 +501,29 @@ pub fn slice_name(figure: &str, k: usize) -> String {
     }
 }
 
-/// Draws the domain figure(s) from the CSV text into `dir`; returns the file names written.
+/// Draws the domain figure(s) from the CSV text into `out`; returns the file names written.
 pub fn domain_figures(
     csv: &str,
     s: &DomainSettings,
     model: &str,
-    dir: &Path,
+    out: &mut Output,
 ) -> Result<Vec<String>, AppError> {
-    let mut lines = csv.lines();
-    let header: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
+    let table = Table::parse(csv);
     let col = |name: &str| {
-        header
-            .iter()
-            .position(|h| *h == name)
-            .ok_or_else(|| AppError::CsvColumn {
-                file: CSV_NAME,
-                column: name.into(),
-            })
+        table.column(name).ok_or_else(|| AppError::CsvColumn {
+            file: CSV_NAME,
+            column: name.into(),
+        })
     };
     let (cs, cp, cg) = (col("status")?, col("period")?, col("grf_peaks")?);
     let counts: Vec<usize> = s.vary.iter().map(|v| v.count).collect();
     let total: usize = counts.iter().product();
     // One class per row (`None`: not run).
-    let classes: Vec<Option<Class>> = lines
-        .map(|l| {
-            let f: Vec<&str> = l.split(',').collect();
-            match CellStatus::from_csv(f.get(cs).copied().unwrap_or("")) {
+    let classes: Vec<Option<Class>> = table
+        .rows
+        .iter()
+        .map(|f| {
+            match CellStatus::from_csv(f.get(cs).unwrap_or("")) {
                 CellStatus::Walks => match f.get(cg).and_then(|v| v.parse().ok()) {
                     Some(n) => Some(Class::Peaks(n)),
                     None => Some(Class::Period(
@@ -596,7 +587,10 @@ pub fn domain_figures(
         } else {
             (s.figure.clone(), format!("{model}: walking domain"))
         };
-        gaitlab_plot::heatmap(&dir.join(&file), &title, &xl, &yl, &xs, &ys, &cells, &cats)?;
+        out.draw(&file, |p| {
+            gaitlab_plot::heatmap(p, &title, &xl, &yl, &xs, &ys, &cells, &cats)?;
+            Ok(())
+        })?;
         written.push(file);
     }
     Ok(written)
@@ -605,26 +599,13 @@ pub fn domain_figures(
 /// Merges domain shards (the directories of `--shard K/N` runs) into `out`: the CSV, figure(s)
 /// and manifest a single run writes.
 pub fn merge_domains(dirs: &[PathBuf], out: &Path, w: &mut dyn Write) -> Result<(), AppError> {
-    let Merged {
-        first,
-        csv,
-        seconds,
-    } = merge_shards(dirs, SHARDS)?;
-    let settings: DomainSettings =
-        serde_json::from_value(first.settings.clone()).map_err(AppError::ManifestSettings)?;
-    create_dir(out)?;
-    let path = out.join(CSV_NAME);
-    std::fs::write(&path, &csv).map_err(|source| AppError::Write { path, source })?;
-    let model = model_of(&first);
-    let mut outputs = vec![CSV_NAME.to_string()];
-    outputs.extend(domain_figures(&csv, &settings, &model, out)?);
-    let mut m = first.clone();
-    m.shard = None;
-    m.tasks = (0, first.total_tasks);
-    m.complete = true;
-    m.seconds = seconds;
-    m.outputs = outputs;
-    write_manifest(out, &m)?;
+    let merged = merge_shards(dirs, out, SHARDS)?;
+    let settings: DomainSettings = merged.settings()?;
+    merged.check_figure(&settings.figure)?;
+    let model = model_of(&merged.first);
+    write_merged(out, &merged, SHARDS, &|o| {
+        domain_figures(&merged.csv, &settings, &model, o)
+    })?;
     let _ = writeln!(
         w,
         "merged {} shards of the domain of {model} into {}",

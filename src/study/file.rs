@@ -19,7 +19,8 @@
 //! ```
 //!
 //! Errors name the study file, the line and the key. The study file is copied into the output
-//! directory as `study.toml` next to the study's own `manifest.json`.
+//! directory as `study.toml` next to the study's own `manifest.json` (after the study's
+//! outputs are written). Keys left out take [`DEFAULTS`], as the flags do.
 
 use std::io::Write;
 use std::ops::Range;
@@ -28,8 +29,14 @@ use std::path::Path;
 use serde::Deserialize;
 use toml::Spanned;
 
-use super::StudyCtx;
+use gaitlab_runtime::model::ModelInfo;
+
+use super::basin::{BasinAxis, BasinSettings};
+use super::domain::DomainSettings;
+use super::sweep::{Method, SweepSettings};
+use super::{StudyCtx, Vary};
 use crate::app::{self, AppError};
+use crate::settings::DEFAULTS;
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -64,121 +71,42 @@ pub struct Study {
 
 #[derive(Debug)]
 pub enum Kind {
-    Sweep(super::sweep::SweepSettings),
-    Domain(super::domain::DomainSettings),
-    Basin(super::basin::BasinSettings),
+    Sweep(SweepSettings),
+    Domain(DomainSettings),
+    Basin(BasinSettings),
 }
 
-/// The error of key `key` whose value is at `span` in the study file `file`.
-fn at(
-    file: &Path,
-    text: &str,
-    span: Range<usize>,
-    key: &'static str,
-    reason: impl std::fmt::Display,
-) -> AppError {
-    let gaitlab_codegen::Location { line, column } = gaitlab_codegen::locate(text, span.start);
-    AppError::StudyKey {
-        file: file.into(),
-        line,
-        column,
-        key,
-        reason: reason.to_string(),
-    }
+/// A study file's path and text, for errors that locate a key.
+struct Source<'a> {
+    file: &'a Path,
+    text: &'a str,
 }
 
-/// Reads and checks a study file.
-pub fn load(path: &Path) -> Result<Study, AppError> {
-    let file = path;
-    let text = std::fs::read_to_string(path).map_err(|source| AppError::Read {
-        path: path.into(),
-        source,
-    })?;
-    let raw: StudyFile = toml::from_str(&text).map_err(|e| {
-        let gaitlab_codegen::Location { line, column } = e
-            .span()
-            .map(|s| gaitlab_codegen::locate(&text, s.start))
-            .unwrap_or(gaitlab_codegen::Location { line: 1, column: 1 });
-        AppError::StudyToml {
-            file: path.into(),
+impl Source<'_> {
+    /// The error of key `key` whose value is at `span`.
+    fn at(&self, span: Range<usize>, key: &'static str, reason: impl std::fmt::Display) -> AppError {
+        let gaitlab_codegen::Location { line, column } =
+            gaitlab_codegen::locate(self.text, span.start);
+        AppError::StudyKey {
+            file: self.file.into(),
             line,
             column,
-            message: e.message().into(),
+            key,
+            reason: reason.to_string(),
         }
-    })?;
-    let spec = app::resolve_spec(raw.spec.get_ref())
-        .map_err(|e| at(file, &text, raw.spec.span(), "spec", e))?;
-    let info = app::info(spec).expect("resolved spec");
-    let sets: Vec<String> = raw.set.iter().map(|s| s.get_ref().clone()).collect();
-    for s in &raw.set {
-        app::parameters(info, std::slice::from_ref(s.get_ref()))
-            .map_err(|e| at(file, &text, s.span(), "set", e))?;
     }
-    let tol = raw.tol.unwrap_or(app::DEFAULT_TOL);
-    if !(tol > 0.0 && tol < 1e-2) {
-        return Err(AppError::StudyTolerance {
-            file: path.into(),
-            tol,
-        });
-    }
-    let varies: Vec<Spanned<String>> = match &raw.vary {
-        None => Vec::new(),
-        Some(v) => {
-            let span = v.span();
-            match v.get_ref() {
-                toml::Value::String(s) => vec![Spanned::new(span, s.clone())],
-                toml::Value::Array(items) => {
-                    let mut out = Vec::new();
-                    let mut from = span.start;
-                    for it in items {
-                        let toml::Value::String(s) = it else {
-                            return Err(at(
-                                file,
-                                &text,
-                                span,
-                                "vary",
-                                "expected a string or a list of strings",
-                            ));
-                        };
-                        // The element's position: its text inside the array's span.
-                        let start = text[from..span.end]
-                            .find(s.as_str())
-                            .map(|i| from + i)
-                            .unwrap_or(span.start);
-                        from = start + s.len();
-                        out.push(Spanned::new(start..start + s.len(), s.clone()));
-                    }
-                    out
-                }
-                _ => {
-                    return Err(at(
-                        file,
-                        &text,
-                        span,
-                        "vary",
-                        "expected a string or a list of strings",
-                    ));
-                }
-            }
-        }
-    };
-    let parse_vary = |s: &Spanned<String>| {
-        super::Vary::parse(info, s.get_ref()).map_err(|e| at(file, &text, s.span(), "vary", e))
-    };
-    let need_vary = |n: &str| {
-        at(
-            file,
-            &text,
-            raw.command.span(),
-            "vary",
-            format!("a {n} needs `vary`"),
-        )
-    };
-    let not_for = |key: &'static str, present: bool, cmd: &str| -> Result<(), AppError> {
+
+    /// The error of a `key` given for a `cmd` study, to which it does not apply (located at
+    /// the `command` key).
+    fn not_for(
+        &self,
+        raw: &StudyFile,
+        key: &'static str,
+        present: bool,
+        cmd: &str,
+    ) -> Result<(), AppError> {
         if present {
-            Err(at(
-                file,
-                &text,
+            Err(self.at(
                 raw.command.span(),
                 key,
                 format!("`{key}` does not apply to a {cmd} study"),
@@ -186,127 +114,38 @@ pub fn load(path: &Path) -> Result<Study, AppError> {
         } else {
             Ok(())
         }
+    }
+}
+
+/// What every study needs: the spec, the parameter overrides and the tolerance.
+#[derive(Clone)]
+struct Common {
+    spec: &'static str,
+    info: &'static ModelInfo,
+    sets: Vec<String>,
+    tol: f64,
+}
+
+/// Reads and checks a study file.
+pub fn load(path: &Path) -> Result<Study, AppError> {
+    let text = std::fs::read_to_string(path).map_err(|source| AppError::Read {
+        path: path.into(),
+        source,
+    })?;
+    let src = Source {
+        file: path,
+        text: &text,
     };
+    let raw = parse(&src)?;
+    let common = common(&src, &raw)?;
+    let varies = varies(&src, &raw)?;
     let cmd = raw.command.get_ref().as_str();
     let kind = match cmd {
-        "sweep" => {
-            not_for("grid", raw.grid.is_some(), cmd)?;
-            not_for("max_steps", raw.max_steps.is_some(), cmd)?;
-            if varies.len() != 1 {
-                return Err(if varies.is_empty() {
-                    need_vary("sweep")
-                } else {
-                    at(
-                        file,
-                        &text,
-                        varies[1].span(),
-                        "vary",
-                        "a sweep varies exactly one parameter",
-                    )
-                });
-            }
-            let method = match raw
-                .method
-                .as_ref()
-                .map(|m| (super::sweep::Method::parse(m.get_ref()), m))
-            {
-                None => super::sweep::Method::Continuation,
-                Some((Ok(method), _)) => method,
-                Some((Err(_), m)) => {
-                    let (other, span) = (m.get_ref(), m.span());
-                    return Err(at(
-                        file,
-                        &text,
-                        span,
-                        "method",
-                        format!("unknown method `{other}` (expected `continuation` or `brute`)"),
-                    ));
-                }
-            };
-            let steps = raw.steps.unwrap_or(super::sweep::DEFAULT_STEPS);
-            let keep = raw.keep.unwrap_or(super::sweep::DEFAULT_KEEP);
-            if keep == 0 || keep > steps {
-                return Err(AppError::StudyKeep {
-                    file: path.into(),
-                    keep,
-                    steps,
-                });
-            }
-            Kind::Sweep(super::sweep::SweepSettings {
-                vary: parse_vary(&varies[0])?,
-                method,
-                steps,
-                keep,
-                sets,
-                tol,
-                figure: super::sweep::DEFAULT_FIGURE.into(),
-            })
-        }
-        "domain" => {
-            not_for("method", raw.method.is_some(), cmd)?;
-            not_for("grid", raw.grid.is_some(), cmd)?;
-            not_for("steps", raw.steps.is_some(), cmd)?;
-            not_for("keep", raw.keep.is_some(), cmd)?;
-            not_for("max_steps", raw.max_steps.is_some(), cmd)?;
-            if varies.is_empty() {
-                return Err(need_vary("domain"));
-            }
-            if !(2..=3).contains(&varies.len()) {
-                return Err(at(
-                    file,
-                    &text,
-                    varies[0].span(),
-                    "vary",
-                    format!("a domain varies 2 or 3 parameters, not {}", varies.len()),
-                ));
-            }
-            Kind::Domain(super::domain::DomainSettings {
-                vary: varies.iter().map(parse_vary).collect::<Result<_, _>>()?,
-                sets,
-                tol,
-                figure: super::domain::DEFAULT_FIGURE.into(),
-            })
-        }
-        "basin" => {
-            not_for("method", raw.method.is_some(), cmd)?;
-            not_for("vary", !varies.is_empty(), cmd)?;
-            not_for("steps", raw.steps.is_some(), cmd)?;
-            not_for("keep", raw.keep.is_some(), cmd)?;
-            let Some(grid) = raw.grid.as_ref() else {
-                return Err(at(
-                    file,
-                    &text,
-                    raw.command.span(),
-                    "grid",
-                    "a basin needs `grid`",
-                ));
-            };
-            if grid.get_ref().len() != 2 {
-                return Err(at(
-                    file,
-                    &text,
-                    grid.span(),
-                    "grid",
-                    "a basin needs exactly two axes (two state components)",
-                ));
-            }
-            let axis = |s: &Spanned<String>| {
-                super::basin::BasinAxis::parse(info, s.get_ref())
-                    .map_err(|e| at(file, &text, s.span(), "grid", e))
-            };
-            let g = grid.get_ref();
-            Kind::Basin(super::basin::BasinSettings {
-                axes: [axis(&g[0])?, axis(&g[1])?],
-                max_steps: raw.max_steps.unwrap_or(super::basin::DEFAULT_MAX_STEPS),
-                sets,
-                tol,
-                figure: super::basin::DEFAULT_FIGURE.into(),
-            })
-        }
+        "sweep" => Kind::Sweep(sweep(&src, &raw, &varies, common.clone())?),
+        "domain" => Kind::Domain(domain(&src, &raw, &varies, common.clone())?),
+        "basin" => Kind::Basin(basin(&src, &raw, &varies, common.clone())?),
         other => {
-            return Err(at(
-                file,
-                &text,
+            return Err(src.at(
                 raw.command.span(),
                 "command",
                 format!("unknown study command `{other}` (expected `sweep`, `domain` or `basin`)"),
@@ -316,17 +155,217 @@ pub fn load(path: &Path) -> Result<Study, AppError> {
     Ok(Study {
         figure: raw.figure,
         title: raw.title,
-        spec,
+        spec: common.spec,
         kind,
         text,
     })
 }
 
-/// Runs a loaded study into `ctx.out`.
+/// The TOML of a study file, with the line and column of a syntax error or unknown key.
+fn parse(src: &Source<'_>) -> Result<StudyFile, AppError> {
+    toml::from_str(src.text).map_err(|e| {
+        let gaitlab_codegen::Location { line, column } = e
+            .span()
+            .map(|s| gaitlab_codegen::locate(src.text, s.start))
+            .unwrap_or(gaitlab_codegen::Location { line: 1, column: 1 });
+        AppError::StudyToml {
+            file: src.file.into(),
+            line,
+            column,
+            message: e.message().into(),
+        }
+    })
+}
+
+/// The keys every study has: `spec`, `set` and `tol` (default [`DEFAULTS`]`.tol`).
+fn common(src: &Source<'_>, raw: &StudyFile) -> Result<Common, AppError> {
+    let spec = app::resolve_spec(raw.spec.get_ref())
+        .map_err(|e| src.at(raw.spec.span(), "spec", e))?;
+    let info = app::info(spec).expect("resolved spec");
+    for s in &raw.set {
+        app::parameters(info, std::slice::from_ref(s.get_ref()))
+            .map_err(|e| src.at(s.span(), "set", e))?;
+    }
+    let tol = raw.tol.unwrap_or(DEFAULTS.tol);
+    if !(tol > 0.0 && tol < 1e-2) {
+        return Err(AppError::StudyTolerance {
+            file: src.file.into(),
+            tol,
+        });
+    }
+    Ok(Common {
+        spec,
+        info,
+        sets: raw.set.iter().map(|s| s.get_ref().clone()).collect(),
+        tol,
+    })
+}
+
+/// The `vary` key: a string or a list of strings, each with its own position in the text.
+fn varies(src: &Source<'_>, raw: &StudyFile) -> Result<Vec<Spanned<String>>, AppError> {
+    let Some(v) = &raw.vary else {
+        return Ok(Vec::new());
+    };
+    let span = v.span();
+    let not_strings = || src.at(span.clone(), "vary", "expected a string or a list of strings");
+    match v.get_ref() {
+        toml::Value::String(s) => Ok(vec![Spanned::new(span.clone(), s.clone())]),
+        toml::Value::Array(items) => {
+            let mut out = Vec::new();
+            let mut from = span.start;
+            for it in items {
+                let toml::Value::String(s) = it else {
+                    return Err(not_strings());
+                };
+                // The element's position: its text inside the array's span.
+                let start = src.text[from..span.end]
+                    .find(s.as_str())
+                    .map(|i| from + i)
+                    .unwrap_or(span.start);
+                from = start + s.len();
+                out.push(Spanned::new(start..start + s.len(), s.clone()));
+            }
+            Ok(out)
+        }
+        _ => Err(not_strings()),
+    }
+}
+
+/// A `vary` entry as a varied parameter of the model.
+fn parse_vary(src: &Source<'_>, info: &ModelInfo, s: &Spanned<String>) -> Result<Vary, AppError> {
+    Vary::parse(info, s.get_ref()).map_err(|e| src.at(s.span(), "vary", e))
+}
+
+/// A sweep study: one `vary`, `method`, `steps` and `keep` (defaults [`DEFAULTS`]).
+fn sweep(
+    src: &Source<'_>,
+    raw: &StudyFile,
+    varies: &[Spanned<String>],
+    c: Common,
+) -> Result<SweepSettings, AppError> {
+    src.not_for(raw, "grid", raw.grid.is_some(), "sweep")?;
+    src.not_for(raw, "max_steps", raw.max_steps.is_some(), "sweep")?;
+    match varies {
+        [] => return Err(src.at(raw.command.span(), "vary", "a sweep needs `vary`")),
+        [_] => {}
+        [_, second, ..] => {
+            return Err(src.at(
+                second.span(),
+                "vary",
+                "a sweep varies exactly one parameter",
+            ));
+        }
+    }
+    let method = match &raw.method {
+        None => Method::Continuation,
+        Some(m) => Method::parse(m.get_ref()).map_err(|_| {
+            src.at(
+                m.span(),
+                "method",
+                format!(
+                    "unknown method `{}` (expected `continuation` or `brute`)",
+                    m.get_ref()
+                ),
+            )
+        })?,
+    };
+    let steps = raw.steps.unwrap_or(DEFAULTS.steps);
+    let keep = raw.keep.unwrap_or(DEFAULTS.keep);
+    if keep == 0 || keep > steps {
+        return Err(AppError::StudyKeep {
+            file: src.file.into(),
+            keep,
+            steps,
+        });
+    }
+    Ok(SweepSettings {
+        vary: parse_vary(src, c.info, &varies[0])?,
+        method,
+        steps,
+        keep,
+        sets: c.sets,
+        tol: c.tol,
+        figure: super::sweep::DEFAULT_FIGURE.into(),
+    })
+}
+
+/// A domain study: two or three `vary`.
+fn domain(
+    src: &Source<'_>,
+    raw: &StudyFile,
+    varies: &[Spanned<String>],
+    c: Common,
+) -> Result<DomainSettings, AppError> {
+    for (key, present) in [
+        ("method", raw.method.is_some()),
+        ("grid", raw.grid.is_some()),
+        ("steps", raw.steps.is_some()),
+        ("keep", raw.keep.is_some()),
+        ("max_steps", raw.max_steps.is_some()),
+    ] {
+        src.not_for(raw, key, present, "domain")?;
+    }
+    if varies.is_empty() {
+        return Err(src.at(raw.command.span(), "vary", "a domain needs `vary`"));
+    }
+    if !(2..=3).contains(&varies.len()) {
+        return Err(src.at(
+            varies[0].span(),
+            "vary",
+            format!("a domain varies 2 or 3 parameters, not {}", varies.len()),
+        ));
+    }
+    Ok(DomainSettings {
+        vary: varies
+            .iter()
+            .map(|v| parse_vary(src, c.info, v))
+            .collect::<Result<_, _>>()?,
+        sets: c.sets,
+        tol: c.tol,
+        figure: super::domain::DEFAULT_FIGURE.into(),
+    })
+}
+
+/// A basin study: two `grid` axes and `max_steps` (default [`DEFAULTS`]`.max_steps`).
+fn basin(
+    src: &Source<'_>,
+    raw: &StudyFile,
+    varies: &[Spanned<String>],
+    c: Common,
+) -> Result<BasinSettings, AppError> {
+    for (key, present) in [
+        ("method", raw.method.is_some()),
+        ("vary", !varies.is_empty()),
+        ("steps", raw.steps.is_some()),
+        ("keep", raw.keep.is_some()),
+    ] {
+        src.not_for(raw, key, present, "basin")?;
+    }
+    let Some(grid) = raw.grid.as_ref() else {
+        return Err(src.at(raw.command.span(), "grid", "a basin needs `grid`"));
+    };
+    let [a, b] = &grid.get_ref()[..] else {
+        return Err(src.at(
+            grid.span(),
+            "grid",
+            "a basin needs exactly two axes (two state components)",
+        ));
+    };
+    let axis = |s: &Spanned<String>| {
+        BasinAxis::parse(c.info, s.get_ref()).map_err(|e| src.at(s.span(), "grid", e))
+    };
+    Ok(BasinSettings {
+        axes: [axis(a)?, axis(b)?],
+        max_steps: raw.max_steps.unwrap_or(DEFAULTS.max_steps),
+        sets: c.sets,
+        tol: c.tol,
+        figure: super::basin::DEFAULT_FIGURE.into(),
+    })
+}
+
+/// Runs a loaded study into `ctx.out`; once the study has written its outputs, the study
+/// file is copied next to them as `study.toml` (so a failed run leaves the old one).
 pub fn run(study: &Study, ctx: &StudyCtx, out: &mut dyn Write) -> Result<(), AppError> {
-    super::create_dir(&ctx.out)?;
-    let path = ctx.out.join("study.toml");
-    std::fs::write(&path, &study.text).map_err(|source| AppError::Write { path, source })?;
     if let Some(t) = &study.title {
         let fig = study
             .figure
@@ -339,5 +378,9 @@ pub fn run(study: &Study, ctx: &StudyCtx, out: &mut dyn Write) -> Result<(), App
         Kind::Sweep(s) => super::sweep::sweep(study.spec, s, ctx, out),
         Kind::Domain(s) => super::domain::domain(study.spec, s, ctx, out),
         Kind::Basin(s) => super::basin::basin(study.spec, s, ctx, out),
-    }
+    }?;
+    super::output::write_file(&ctx.out.join(STUDY_FILE), study.text.as_bytes())
 }
+
+/// The copy of the study file in the output directory.
+pub const STUDY_FILE: &str = "study.toml";

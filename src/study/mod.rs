@@ -13,8 +13,10 @@ pub mod domain;
 pub mod file;
 mod legs;
 pub mod merge;
+pub mod output;
 pub mod phase;
 pub mod sweep;
+pub mod table;
 mod trace;
 
 use std::io::IsTerminal;
@@ -263,6 +265,11 @@ pub struct Manifest {
     /// Continuation sweeps: the parameter values of the folds found (every shard finds all).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub folds: Vec<f64>,
+    /// The rows of the study's CSV (below its header): `merge` refuses a shard whose CSV has
+    /// another number of rows (a truncated or replaced file). Absent from the manifests of
+    /// earlier versions and of outputs without a CSV.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rows: Option<usize>,
 }
 
 impl Manifest {
@@ -296,30 +303,30 @@ impl Manifest {
             seconds: 0.0,
             outputs: vec![],
             folds: vec![],
+            rows: None,
         })
+    }
+
+    /// The manifest of the merge of shards whose first (in task order) is `first`: a complete
+    /// run over every task, taking the shards' summed run time `seconds`.
+    pub fn merged(first: &Manifest, seconds: f64) -> Manifest {
+        Manifest {
+            shard: None,
+            tasks: (0, first.total_tasks),
+            complete: true,
+            seconds,
+            ..first.clone()
+        }
     }
 }
 
-pub fn write_manifest(dir: &Path, m: &Manifest) -> Result<(), AppError> {
-    let s = serde_json::to_string_pretty(m)?;
-    let path = dir.join("manifest.json");
-    std::fs::write(&path, s + "\n").map_err(|source| AppError::Write { path, source })
-}
-
 pub fn read_manifest(dir: &Path) -> Result<Manifest, AppError> {
-    let p = dir.join("manifest.json");
+    let p = dir.join(output::MANIFEST);
     let s = std::fs::read_to_string(&p).map_err(|source| AppError::Read {
         path: p.clone(),
         source,
     })?;
     serde_json::from_str(&s).map_err(|source| AppError::Manifest { path: p, source })
-}
-
-pub fn create_dir(dir: &Path) -> Result<(), AppError> {
-    std::fs::create_dir_all(dir).map_err(|source| AppError::Create {
-        path: dir.into(),
-        source,
-    })
 }
 
 /// A timer and bookkeeping for one study run.

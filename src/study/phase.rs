@@ -26,12 +26,16 @@ use serde::{Deserialize, Serialize};
 
 use super::legs::{Geometry, leg_state};
 use super::trace::{Boundary, Sample, Tracer, stride, walk_options};
-use super::{Manifest, Run, StudyCtx, create_dir, write_manifest};
+use super::output::{MANIFEST, Origin, Output, check_figure};
+use super::table::{CsvText, num};
+use super::{Manifest, Run, StudyCtx};
 use crate::app::{self, AppError};
 use crate::model_ops::bundled_model;
 
 /// The figure's file name inside the output directory.
 pub const DEFAULT_FIGURE: &str = "phase.svg";
+/// The CSV file of a phase portrait.
+pub const CSV_NAME: &str = "phase.csv";
 
 /// Settings of `gaitlab phase` (recorded in its manifest).
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
@@ -94,6 +98,7 @@ impl Phase<'_> {
         if self.ctx.shard.is_some_and(|sh| sh.n > 1) {
             return Err(AppError::PhaseSharded);
         }
+        check_figure(&s.figure, Origin::Flag("--figure"))?;
         let params = app::parameters(info, &s.sets)?;
         let walker = Walker::new(m, params.clone())?;
         let opts = walk_options(s.tol)?;
@@ -156,19 +161,28 @@ impl Phase<'_> {
                 }
             }
         }
-        create_dir(&self.ctx.out)?;
-        let mut csv = String::from("time,leg,stance,angle,angle_rate,length,step\n");
+        let mut output = Output::create(&self.ctx.out)?;
+        let mut csv = CsvText::new([
+            "time",
+            "leg",
+            "stance",
+            "angle",
+            "angle_rate",
+            "length",
+            "step",
+        ]);
         for r in &rows {
-            csv.push_str(&format!(
-                "{:.12e},{},{},{:.12e},{:.12e},{:.12e},{}\n",
-                r.t, geo.names[r.leg], r.stance, r.angle, r.rate, r.length, r.step
-            ));
+            csv.row([
+                num(r.t),
+                geo.names[r.leg].into(),
+                r.stance.to_string(),
+                num(r.angle),
+                num(r.rate),
+                num(r.length),
+                r.step.to_string(),
+            ]);
         }
-        let csv_path = self.ctx.out.join("phase.csv");
-        std::fs::write(&csv_path, &csv).map_err(|source| AppError::Write {
-            path: csv_path.clone(),
-            source,
-        })?;
+        output.write(CSV_NAME, csv.finish().as_bytes())?;
         let title = format!(
             "{}: phase portrait, {} period{} ({} steps)",
             info.name,
@@ -176,14 +190,15 @@ impl Phase<'_> {
             if s.periods == 1 { "" } else { "s" },
             s.periods * stride,
         );
-        figure(&rows, &geo, &title, &self.ctx.out.join(&s.figure))?;
+        output.draw(&s.figure, |p| figure(&rows, &geo, &title, p))?;
         let manifest = Manifest {
             threads: 1,
             seconds: run.seconds(),
-            outputs: vec!["phase.csv".into(), s.figure.clone()],
+            outputs: vec![CSV_NAME.into(), s.figure.clone()],
+            rows: Some(rows.len()),
             ..Manifest::new("phase", info, &params, s, self.ctx.seed, None, 0..1, 1)?
         };
-        write_manifest(&self.ctx.out, &manifest)?;
+        output.finish(MANIFEST, &manifest)?;
         let _ = writeln!(
             self.out,
             "phase portrait of {} ({} gait, period {}): {} samples over {:.4} s -> {}",

@@ -9,6 +9,7 @@ mod energy;
 mod gaits;
 mod impact;
 mod mechanics;
+mod output_integrity;
 mod search;
 mod springs;
 mod studies_arclength;

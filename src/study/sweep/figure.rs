@@ -8,9 +8,9 @@ use crate::app::AppError;
 /// blue, on leg B in red (thesis convention).
 pub fn figure_from_csv(csv: &str, param: &str, model: &str, path: &Path) -> Result<(), AppError> {
     use gaitlab_plot::{Color, Panel, Series, Style};
-    let mut lines = csv.lines();
-    let header: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
-    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    let table = crate::study::table::Table::parse(csv);
+    let header: Vec<&str> = table.header.iter().map(String::as_str).collect();
+    let rows: Vec<Vec<&str>> = table.rows.iter().map(|r| r.iter().collect()).collect();
     let col = |name: &str| header.iter().position(|h| *h == name);
     let leg = col("stance_leg").unwrap_or(3);
     let skip = [

@@ -21,10 +21,13 @@ use gaitlab_runtime::walker::Walker;
 use serde::{Deserialize, Serialize};
 
 use super::arclength::{self, Continued};
-use super::merge::{Merged, ShardKind, merge_shards, model_of};
-use super::{Manifest, Run, StudyCtx, Vary, create_dir, run_tasks, task_seed, write_manifest};
+use super::merge::{Column, ShardKind, merge_shards, model_of, write_merged};
+use super::output::{Figures, Origin, Output, StudyCsv, check_figure};
+use super::table::{CsvText, num, opt, opt_num, sanitize};
+use super::{Manifest, Run, StudyCtx, Vary, run_tasks, task_seed};
 use crate::app::{self, AppError, WalkOptions};
 use crate::model_ops::bundled_model;
+use crate::settings::DEFAULTS;
 
 mod brute;
 mod continuation;
@@ -55,12 +58,39 @@ impl Method {
     }
 }
 
-/// Steps per value of a brute-force sweep (`--steps`, a study file's `steps`).
-pub const DEFAULT_STEPS: usize = 300;
-/// Final steps kept per value of a brute-force sweep (`--keep`, a study file's `keep`).
-pub const DEFAULT_KEEP: usize = 32;
+/// Steps per value of a brute-force sweep: [`DEFAULTS`]`.steps`.
+pub const DEFAULT_STEPS: usize = DEFAULTS.steps;
+/// Final steps kept per value of a brute-force sweep: [`DEFAULTS`]`.keep`.
+pub const DEFAULT_KEEP: usize = DEFAULTS.keep;
 /// The figure's file name inside the output directory.
 pub const DEFAULT_FIGURE: &str = "sweep.svg";
+
+/// The shards of a sweep: any number of rows per value (a row per step of each gait).
+const SHARDS: ShardKind = ShardKind {
+    command: "sweep",
+    csv: CSV_NAME,
+    task: "value",
+    one_row_per_task: false,
+    columns: &[
+        ("branch", Column::Count),
+        ("step", Column::Count),
+        ("stance_leg", Column::Text),
+        ("stable", Column::OptBool),
+        ("period", Column::OptCount),
+        ("interleg_angle", Column::OptNumber),
+        ("step_time", Column::OptNumber),
+        ("stance_time", Column::OptNumber),
+        ("step_length", Column::OptNumber),
+        ("speed", Column::OptNumber),
+        ("energy_loss_fraction", Column::OptNumber),
+        ("double_support_time", Column::OptNumber),
+        ("fy1", Column::OptNumber),
+        ("fy2", Column::OptNumber),
+        ("grf_peaks", Column::OptCount),
+        ("impulse_x", Column::OptNumber),
+        ("status", Column::Text),
+    ],
+};
 
 /// Settings of a sweep (recorded in its manifest).
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
@@ -110,21 +140,14 @@ fn step_keys(info: &ModelInfo) -> Vec<&'static str> {
     k
 }
 
-fn fmt(v: Option<f64>) -> String {
-    match v {
-        Some(x) if x.is_finite() => format!("{x:.12e}"),
-        _ => String::new(),
-    }
-}
-
 fn row_fields(r: &Row, keys: &[&str]) -> Vec<String> {
     let mut f = vec![
-        format!("{:.12e}", r.value),
+        num(r.value),
         r.branch.to_string(),
         r.step.to_string(),
         r.stance_leg.clone(),
-        r.stable.map(|b| b.to_string()).unwrap_or_default(),
-        r.period.map(|p| p.to_string()).unwrap_or_default(),
+        opt(r.stable),
+        opt(r.period),
     ];
     for k in keys {
         let v = r.ch.as_ref().and_then(|c| match *k {
@@ -142,27 +165,51 @@ fn row_fields(r: &Row, keys: &[&str]) -> Vec<String> {
             _ => None,
         });
         if *k == "grf_peaks" {
-            f.push(v.map(|n| (n as usize).to_string()).unwrap_or_default());
+            f.push(opt(v.map(|n| n as usize)));
         } else {
-            f.push(fmt(v));
+            f.push(opt_num(v));
         }
     }
-    f.push(r.status.replace([',', '\n'], ";"));
+    f.push(sanitize(&r.status));
     f
 }
 
+/// The column names of a sweep over `param` of the model `info`.
+fn columns<'a>(param: &'a str, info: &ModelInfo) -> Vec<&'a str> {
+    let mut h = vec![param, "branch", "step", "stance_leg", "stable", "period"];
+    h.extend(step_keys(info));
+    h.push("status");
+    h
+}
+
+/// The CSV header of a sweep over `param` of the model `info` (without a line break).
 pub fn csv_header(param: &str, info: &ModelInfo) -> String {
-    let mut h = vec![
-        param.to_string(),
-        "branch".into(),
-        "step".into(),
-        "stance_leg".into(),
-        "stable".into(),
-        "period".into(),
-    ];
-    h.extend(step_keys(info).iter().map(|s| s.to_string()));
-    h.push("status".into());
-    h.join(",")
+    columns(param, info).join(",")
+}
+
+/// The CSV of a sweep over `param`: its header and one row per entry of `rows`.
+fn sweep_csv(param: &str, info: &ModelInfo, rows: &[&Row]) -> String {
+    let mut csv = CsvText::new(columns(param, info));
+    let keys = step_keys(info);
+    for r in rows {
+        csv.row(row_fields(r, &keys));
+    }
+    csv.finish()
+}
+
+/// The CSV file of a sweep.
+pub const CSV_NAME: &str = "sweep.csv";
+
+/// Draws the sweep figure `figure` of the CSV text `csv` into `o`.
+fn draw_figure(
+    o: &mut Output,
+    csv: &str,
+    param: &str,
+    model: &str,
+    figure: &str,
+) -> Result<Vec<String>, AppError> {
+    o.draw(figure, |p| figure_from_csv(csv, param, model, p))?;
+    Ok(vec![figure.to_string()])
 }
 
 pub struct Sweep<'a> {
@@ -184,7 +231,8 @@ impl Sweep<'_> {
         let range = self.ctx.shard.map(|sh| sh.slice(total)).unwrap_or(0..total);
         let wopts = WalkOptions::single_gait().with_tol(s.tol);
         let opts = wopts.sim.clone();
-        create_dir(&self.ctx.out)?;
+        check_figure(&s.figure, Origin::Flag("--figure"))?;
+        let output = Output::create(&self.ctx.out)?;
         let walker_at = |v: f64| -> Result<Walker<M>, AppError> {
             let mut p = base.clone();
             for &i in &pis {
@@ -272,30 +320,11 @@ impl Sweep<'_> {
             }),
         };
         let complete = rows.iter().all(|r| r.is_some());
-        let mut csv = csv_header(&s.vary.name, info);
-        csv.push('\n');
-        let keys = step_keys(info);
-        let mut n_rows = 0;
-        for r in rows.iter().flatten().flatten() {
-            csv.push_str(&row_fields(r, &keys).join(","));
-            csv.push('\n');
-            n_rows += 1;
-        }
-        let csv_path = self.ctx.out.join("sweep.csv");
-        std::fs::write(&csv_path, &csv).map_err(|source| AppError::Write {
-            path: csv_path.clone(),
-            source,
-        })?;
-        let mut outputs = vec!["sweep.csv".to_string()];
-        if self.ctx.shard.is_none() {
-            let fig = self.ctx.out.join(&s.figure);
-            figure_from_csv(&csv, &s.vary.name, info.name, &fig)?;
-            outputs.push(s.figure.clone());
-        }
+        let rows: Vec<&Row> = rows.iter().flatten().flatten().collect();
+        let n_rows = rows.len();
+        let csv = sweep_csv(&s.vary.name, info, &rows);
         let manifest = Manifest {
             complete,
-            seconds: run.seconds(),
-            outputs,
             folds: folds.iter().map(|f| f.value).collect(),
             ..Manifest::new(
                 "sweep",
@@ -308,7 +337,17 @@ impl Sweep<'_> {
                 total,
             )?
         };
-        write_manifest(&self.ctx.out, &manifest)?;
+        let figure = |o: &mut Output| draw_figure(o, &csv, &s.vary.name, info.name, &s.figure);
+        output.study(
+            StudyCsv {
+                name: CSV_NAME,
+                text: &csv,
+                rows: n_rows,
+            },
+            self.ctx.shard.is_none().then_some(&figure as Figures),
+            manifest,
+            Some(&run),
+        )?;
         let _ = writeln!(
             self.out,
             "sweep of {} over {} ({} of {} values{}): {} rows in {:.2} s -> {}",
@@ -349,41 +388,18 @@ pub fn merge_sweeps(
     out: &Path,
     w: &mut dyn Write,
 ) -> Result<(), AppError> {
-    let Merged {
-        first,
-        csv,
-        seconds,
-    } = merge_shards(
-        dirs,
-        ShardKind {
-            command: "sweep",
-            csv: "sweep.csv",
-            task: "value",
-            one_row_per_task: false,
-        },
-    )?;
-    let settings: SweepSettings = serde_json::from_value(first.settings.clone())?;
-    create_dir(out)?;
-    let path = out.join("sweep.csv");
-    std::fs::write(&path, &csv).map_err(|source| AppError::Stream { path, source })?;
-    let model = model_of(&first);
-    figure_from_csv(
-        &csv,
-        &settings.vary.name,
-        &model,
-        &out.join(&settings.figure),
-    )?;
-    let mut m = first.clone();
-    m.shard = None;
-    m.tasks = (0, first.total_tasks);
-    m.seconds = seconds;
-    m.outputs = vec!["sweep.csv".into(), settings.figure.clone()];
-    write_manifest(out, &m)?;
+    let merged = merge_shards(dirs, out, SHARDS)?;
+    let settings: SweepSettings = merged.settings()?;
+    merged.check_figure(&settings.figure)?;
+    let model = model_of(&merged.first);
+    let param = &settings.vary.name;
+    write_merged(out, &merged, SHARDS, &|o| {
+        draw_figure(o, &merged.csv, param, &model, &settings.figure)
+    })?;
     let _ = writeln!(
         w,
-        "merged {} shards of the sweep over {} into {}",
+        "merged {} shards of the sweep over {param} into {}",
         dirs.len(),
-        settings.vary.name,
         out.display()
     );
     Ok(())
