@@ -208,12 +208,11 @@ impl ShardKind {
     }
 }
 
-/// One shard: its manifest, directory, CSV header and rows.
+/// One shard: its manifest, directory and CSV text.
 struct Shard {
     manifest: Manifest,
     dir: PathBuf,
-    header: StringRecord,
-    rows: Vec<StringRecord>,
+    text: String,
 }
 
 /// Reads and checks the manifests and CSVs of the shards in `dirs` of one study of `kind`, to
@@ -230,19 +229,21 @@ pub fn merge_shards(dirs: &[PathBuf], out: &Path, kind: ShardKind) -> Result<Mer
     shards.sort_by_key(|s| s.manifest.tasks.0);
     let (first, first_dir) = (&shards[0].manifest, &shards[0].dir);
     let mut covered = 0;
-    let mut csv = CsvText::new(&shards[0].header);
+    let mut csv: Option<(StringRecord, CsvText)> = None;
     let mut rows = 0;
     let mut seconds = 0.0;
     for s in &shards {
         let m = &s.manifest;
         check_shard(m, first, &s.dir, first_dir, kind.command, kind.task, covered)?;
-        check_rows(s, &shards[0].header, &kind)?;
+        let (header, records) = read_rows(s, &kind, csv.as_ref().map(|c| &c.0))?;
+        check_rows(s, records.len(), &kind)?;
+        let (_, text) = csv.get_or_insert_with(|| (header.clone(), CsvText::new(&header)));
+        for r in &records {
+            text.row(r);
+        }
         covered = m.tasks.1;
         seconds += m.seconds;
-        for r in &s.rows {
-            csv.row(r);
-        }
-        rows += s.rows.len();
+        rows += records.len();
     }
     if covered != first.total_tasks {
         return Err(MergeError::Incomplete {
@@ -255,7 +256,7 @@ pub fn merge_shards(dirs: &[PathBuf], out: &Path, kind: ShardKind) -> Result<Mer
     Ok(Merged {
         first: first.clone(),
         first_dir: first_dir.clone(),
-        csv: csv.finish(),
+        csv: csv.map(|(_, t)| t.finish()).unwrap_or_default(),
         rows,
         seconds,
     })
@@ -299,8 +300,7 @@ fn resolved(p: &Path) -> PathBuf {
     }
 }
 
-/// Reads the manifest and the CSV of the shard in `dir`; the CSV must be a whole one of `kind`
-/// (every row as many fields as the header, every field of its column's kind).
+/// Reads the manifest and the CSV text of the shard in `dir`.
 fn read_shard(dir: &Path, kind: &ShardKind) -> Result<Shard, AppError> {
     let manifest = read_manifest(dir)?;
     if manifest.command != kind.command {
@@ -316,16 +316,38 @@ fn read_shard(dir: &Path, kind: &ShardKind) -> Result<Shard, AppError> {
         path: file.clone(),
         source,
     })?;
+    Ok(Shard {
+        manifest,
+        dir: dir.into(),
+        text,
+    })
+}
+
+/// The header and rows of a shard's CSV, which must be a whole one of `kind`: the header
+/// `first` (the first shard's, when given), every row as many fields as the header, every
+/// field of its column's kind, a line break at the end.
+fn read_rows(
+    s: &Shard,
+    kind: &ShardKind,
+    first: Option<&StringRecord>,
+) -> Result<(StringRecord, Vec<StringRecord>), MergeError> {
+    let file = s.dir.join(kind.csv);
     let bad = |line, problem| MergeError::BadRow {
         file: file.clone(),
         line,
         problem,
     };
-    let mut records = reader(text.as_bytes(), false).into_records();
+    let mut records = reader(s.text.as_bytes(), false).into_records();
     let header = match records.next() {
-        None => return Err(MergeError::Empty { file }.into()),
+        None => return Err(MergeError::Empty { file }),
         Some(h) => h.map_err(|e| bad(1, csv_problem(&e)))?,
     };
+    if first.is_some_and(|f| *f != header) {
+        return Err(MergeError::Header {
+            dir: s.dir.clone(),
+            csv: kind.csv,
+        });
+    }
     let columns: Vec<Column> = header.iter().map(|h| kind.column(h)).collect();
     let mut rows = Vec::new();
     for r in records {
@@ -345,15 +367,10 @@ fn read_shard(dir: &Path, kind: &ShardKind) -> Result<Shard, AppError> {
         }
         rows.push(r);
     }
-    if !text.ends_with('\n') {
-        return Err(bad(text.lines().count() as u64, RowProblem::Unterminated).into());
+    if !s.text.ends_with('\n') {
+        return Err(bad(s.text.lines().count() as u64, RowProblem::Unterminated));
     }
-    Ok(Shard {
-        manifest,
-        dir: dir.into(),
-        header,
-        rows,
-    })
+    Ok((header, rows))
 }
 
 fn csv_problem(e: &csv::Error) -> RowProblem {
@@ -410,24 +427,18 @@ fn check_shard(
     Ok(())
 }
 
-/// Checks that the shard's CSV has the first shard's `header` and as many rows as its manifest
-/// records (or, for manifests without `rows`, one per task where each task writes one).
-fn check_rows(s: &Shard, header: &StringRecord, kind: &ShardKind) -> Result<(), MergeError> {
-    if s.header != *header {
-        return Err(MergeError::Header {
-            dir: s.dir.clone(),
-            csv: kind.csv,
-        });
-    }
+/// Checks that the shard's CSV has as many rows (`rows`) as its manifest records (or, for
+/// manifests without `rows`, one per task where each task writes one).
+fn check_rows(s: &Shard, rows: usize, kind: &ShardKind) -> Result<(), MergeError> {
     let m = &s.manifest;
     let expected = m
         .rows
         .or(kind.one_row_per_task.then_some(m.tasks.1 - m.tasks.0));
     match expected {
-        Some(expected) if expected != s.rows.len() => Err(MergeError::Rows {
+        Some(expected) if expected != rows => Err(MergeError::Rows {
             dir: s.dir.clone(),
             csv: kind.csv,
-            rows: s.rows.len(),
+            rows,
             expected,
         }),
         _ => Ok(()),

@@ -119,9 +119,9 @@ fn merge_refuses_a_truncated_or_garbled_shard() {
     let e = merge_err(cut);
     assert!(e.contains("sweep.csv") && e.contains(&format!(":{n}:")), "{e}");
     // A number that is not one.
-    let garbled = text.replacen(&lines[2][..lines[2].find(',').unwrap()], "1.0e0x", 1);
+    let garbled = text.replacen(&lines[1][..lines[1].find(',').unwrap()], "1.0e0x", 1);
     let e = merge_err(&garbled);
-    assert!(e.contains(":3:") && e.contains("`gamma`") && e.contains("1.0e0x"), "{e}");
+    assert!(e.contains(":2:") && e.contains("`gamma`") && e.contains("1.0e0x"), "{e}");
     // A whole row gone.
     let short: String = lines[..n - 1].iter().map(|l| format!("{l}\n")).collect();
     let e = merge_err(&short);
@@ -183,4 +183,26 @@ fn a_basin_over_an_overflowing_range_writes_nothing() {
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("--grid theta1=-1e308:1e308:3") && err.contains("overflow"), "{err}");
     assert!(!dir.exists(), "nothing written");
+}
+
+/// A run whose last steps fail (here the figure cannot be renamed into place: a directory of
+/// that name is in the way) never leaves its new CSV next to the old manifest: the manifest is
+/// removed before the files are renamed and the new one is written last, so `merge` and later
+/// runs see either the old state or no manifest. Its temporary files are removed.
+#[test]
+fn a_run_failing_while_renaming_leaves_no_stale_manifest() {
+    let dir = out_dir("rename");
+    run(&settings("gamma=4deg:4.2deg:2", "sweep.svg"), &dir, None).unwrap();
+    let (csv, manifest) = (read(&dir.join("sweep.csv")), read(&dir.join("manifest.json")));
+    std::fs::remove_file(dir.join("sweep.svg")).unwrap();
+    std::fs::create_dir_all(dir.join("sweep.svg").join("in_the_way")).unwrap();
+    let e = run(&settings("gamma=5deg:5.2deg:2", "sweep.svg"), &dir, None).unwrap_err();
+    assert!(e.to_string().contains("sweep.svg"), "{e}");
+    let m = dir.join("manifest.json");
+    assert!(
+        !m.exists() || (read(&m) == manifest && read(&dir.join("sweep.csv")) == csv),
+        "a new CSV next to the old manifest"
+    );
+    assert!(read_manifest(&dir).is_err(), "nothing for merge to accept");
+    assert!(files(&dir).iter().all(|f| !f.starts_with(".gaitlab-tmp")), "{:?}", files(&dir));
 }
