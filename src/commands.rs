@@ -220,14 +220,20 @@ fn open_csv(path: &Path, info: &ModelInfo) -> Result<(Output, CsvFile), AppError
     header.extend(info.coordinates.iter().map(|c| c.name.to_string()));
     header.extend(info.coordinates.iter().map(|c| format!("{}_dot", c.name)));
     header.extend(
-        ["kinetic_energy", "potential_energy", "total_energy", "stance_leg", "step", "mode"]
-            .map(String::from),
+        [
+            "kinetic_energy",
+            "potential_energy",
+            "total_energy",
+            "stance_leg",
+            "step",
+            "mode",
+        ]
+        .map(String::from),
     );
-    w.write_record(&header)
-        .map_err(|e| AppError::Stream {
-            path: path.into(),
-            source: e.into(),
-        })?;
+    w.write_record(&header).map_err(|e| AppError::Stream {
+        path: path.into(),
+        source: e.into(),
+    })?;
     Ok((output, w))
 }
 
@@ -268,7 +274,13 @@ impl<M: Model> Observer<M> for Sampler<'_> {
             seg.full_state(&self.y, &mut self.q, &mut self.qd);
             let (k, v) = seg.walker.energies(seg.legs, &self.q, &self.qd);
             let mut row = vec![format!("{t:.9}")];
-            row.extend(self.q.iter().chain(&self.qd).chain([&k, &v, &(k + v)]).map(|&x| num(x)));
+            row.extend(
+                self.q
+                    .iter()
+                    .chain(&self.qd)
+                    .chain([&k, &v, &(k + v)])
+                    .map(|&x| num(x)),
+            );
             let info = seg.walker.info;
             row.push(leg_name(info, seg.legs.stance_leg()).into());
             row.push(seg.step.to_string());

@@ -31,8 +31,8 @@ use gaitlab_runtime::walker::Walker;
 use serde::{Deserialize, Serialize};
 
 use super::legs::{Geometry, hip_at, leg_state};
-use super::trace::{Tracer, walk_options};
 use super::output::Output;
+use super::trace::{Tracer, walk_options};
 use super::{Manifest, Run};
 use crate::app::{self, AppError};
 use crate::model_ops::bundled_model;

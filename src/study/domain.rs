@@ -522,18 +522,16 @@ pub fn domain_figures(
     let classes: Vec<Option<Class>> = table
         .rows
         .iter()
-        .map(|f| {
-            match CellStatus::from_csv(f.get(cs).unwrap_or("")) {
-                CellStatus::Walks => match f.get(cg).and_then(|v| v.parse().ok()) {
-                    Some(n) => Some(Class::Peaks(n)),
-                    None => Some(Class::Period(
-                        f.get(cp).and_then(|v| v.parse().ok()).unwrap_or(0),
-                    )),
-                },
-                CellStatus::Invalid(_) => Some(Class::Invalid),
-                CellStatus::NotRun => None,
-                CellStatus::Unstable | CellStatus::NoGait(_) => Some(Class::NoStableGait),
-            }
+        .map(|f| match CellStatus::from_csv(f.get(cs).unwrap_or("")) {
+            CellStatus::Walks => match f.get(cg).and_then(|v| v.parse().ok()) {
+                Some(n) => Some(Class::Peaks(n)),
+                None => Some(Class::Period(
+                    f.get(cp).and_then(|v| v.parse().ok()).unwrap_or(0),
+                )),
+            },
+            CellStatus::Invalid(_) => Some(Class::Invalid),
+            CellStatus::NotRun => None,
+            CellStatus::Unstable | CellStatus::NoGait(_) => Some(Class::NoStableGait),
         })
         .collect();
     if classes.len() != total {

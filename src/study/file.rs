@@ -84,7 +84,12 @@ struct Source<'a> {
 
 impl Source<'_> {
     /// The error of key `key` whose value is at `span`.
-    fn at(&self, span: Range<usize>, key: &'static str, reason: impl std::fmt::Display) -> AppError {
+    fn at(
+        &self,
+        span: Range<usize>,
+        key: &'static str,
+        reason: impl std::fmt::Display,
+    ) -> AppError {
         let gaitlab_codegen::Location { line, column } =
             gaitlab_codegen::locate(self.text, span.start);
         AppError::StudyKey {
@@ -96,23 +101,33 @@ impl Source<'_> {
         }
     }
 
-    /// The error of a `key` given for a `cmd` study, to which it does not apply (located at
-    /// the `command` key).
-    fn not_for(
+    /// Checks that of the command-specific keys only those in `allowed` are given for a
+    /// `cmd` study: the error of the first other one (located at the `command` key).
+    fn only(
         &self,
         raw: &StudyFile,
-        key: &'static str,
-        present: bool,
+        varies: &[Spanned<String>],
+        allowed: &[&str],
         cmd: &str,
     ) -> Result<(), AppError> {
-        if present {
-            Err(self.at(
+        let given = [
+            ("method", raw.method.is_some()),
+            ("vary", !varies.is_empty()),
+            ("grid", raw.grid.is_some()),
+            ("steps", raw.steps.is_some()),
+            ("keep", raw.keep.is_some()),
+            ("max_steps", raw.max_steps.is_some()),
+        ];
+        match given
+            .into_iter()
+            .find(|(key, present)| *present && !allowed.contains(key))
+        {
+            Some((key, _)) => Err(self.at(
                 raw.command.span(),
                 key,
                 format!("`{key}` does not apply to a {cmd} study"),
-            ))
-        } else {
-            Ok(())
+            )),
+            None => Ok(()),
         }
     }
 }
@@ -179,8 +194,8 @@ fn parse(src: &Source<'_>) -> Result<StudyFile, AppError> {
 
 /// The keys every study has: `spec`, `set` and `tol` (default [`DEFAULTS`]`.tol`).
 fn common(src: &Source<'_>, raw: &StudyFile) -> Result<Common, AppError> {
-    let spec = app::resolve_spec(raw.spec.get_ref())
-        .map_err(|e| src.at(raw.spec.span(), "spec", e))?;
+    let spec =
+        app::resolve_spec(raw.spec.get_ref()).map_err(|e| src.at(raw.spec.span(), "spec", e))?;
     let info = app::info(spec).expect("resolved spec");
     for s in &raw.set {
         app::parameters(info, std::slice::from_ref(s.get_ref()))
@@ -207,7 +222,13 @@ fn varies(src: &Source<'_>, raw: &StudyFile) -> Result<Vec<Spanned<String>>, App
         return Ok(Vec::new());
     };
     let span = v.span();
-    let not_strings = || src.at(span.clone(), "vary", "expected a string or a list of strings");
+    let not_strings = || {
+        src.at(
+            span.clone(),
+            "vary",
+            "expected a string or a list of strings",
+        )
+    };
     match v.get_ref() {
         toml::Value::String(s) => Ok(vec![Spanned::new(span.clone(), s.clone())]),
         toml::Value::Array(items) => {
@@ -243,8 +264,7 @@ fn sweep(
     varies: &[Spanned<String>],
     c: Common,
 ) -> Result<SweepSettings, AppError> {
-    src.not_for(raw, "grid", raw.grid.is_some(), "sweep")?;
-    src.not_for(raw, "max_steps", raw.max_steps.is_some(), "sweep")?;
+    src.only(raw, varies, &["method", "vary", "steps", "keep"], "sweep")?;
     match varies {
         [] => return Err(src.at(raw.command.span(), "vary", "a sweep needs `vary`")),
         [_] => {}
@@ -296,15 +316,7 @@ fn domain(
     varies: &[Spanned<String>],
     c: Common,
 ) -> Result<DomainSettings, AppError> {
-    for (key, present) in [
-        ("method", raw.method.is_some()),
-        ("grid", raw.grid.is_some()),
-        ("steps", raw.steps.is_some()),
-        ("keep", raw.keep.is_some()),
-        ("max_steps", raw.max_steps.is_some()),
-    ] {
-        src.not_for(raw, key, present, "domain")?;
-    }
+    src.only(raw, varies, &["vary"], "domain")?;
     if varies.is_empty() {
         return Err(src.at(raw.command.span(), "vary", "a domain needs `vary`"));
     }
@@ -333,14 +345,7 @@ fn basin(
     varies: &[Spanned<String>],
     c: Common,
 ) -> Result<BasinSettings, AppError> {
-    for (key, present) in [
-        ("method", raw.method.is_some()),
-        ("vary", !varies.is_empty()),
-        ("steps", raw.steps.is_some()),
-        ("keep", raw.keep.is_some()),
-    ] {
-        src.not_for(raw, key, present, "basin")?;
-    }
+    src.only(raw, varies, &["grid", "max_steps"], "basin")?;
     let Some(grid) = raw.grid.as_ref() else {
         return Err(src.at(raw.command.span(), "grid", "a basin needs `grid`"));
     };

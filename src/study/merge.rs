@@ -234,7 +234,15 @@ pub fn merge_shards(dirs: &[PathBuf], out: &Path, kind: ShardKind) -> Result<Mer
     let mut seconds = 0.0;
     for s in &shards {
         let m = &s.manifest;
-        check_shard(m, first, &s.dir, first_dir, kind.command, kind.task, covered)?;
+        check_shard(
+            m,
+            first,
+            &s.dir,
+            first_dir,
+            kind.command,
+            kind.task,
+            covered,
+        )?;
         let (header, records) = read_rows(s, &kind, csv.as_ref().map(|c| &c.0))?;
         check_rows(s, records.len(), &kind)?;
         let (_, text) = csv.get_or_insert_with(|| (header.clone(), CsvText::new(&header)));

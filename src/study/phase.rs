@@ -25,9 +25,9 @@ use gaitlab_runtime::walker::Walker;
 use serde::{Deserialize, Serialize};
 
 use super::legs::{Geometry, leg_state};
-use super::trace::{Boundary, Sample, Tracer, stride, walk_options};
 use super::output::{MANIFEST, Origin, Output, check_figure};
 use super::table::{CsvText, num};
+use super::trace::{Boundary, Sample, Tracer, stride, walk_options};
 use super::{Manifest, Run, StudyCtx};
 use crate::app::{self, AppError};
 use crate::model_ops::bundled_model;

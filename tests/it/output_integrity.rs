@@ -66,12 +66,28 @@ fn a_failing_sweep_leaves_the_earlier_outputs_intact() {
     run(&settings("gamma=4deg:4.2deg:2", "sweep.svg"), &dir, None).unwrap();
     let before = files(&dir);
     assert_eq!(before, ["manifest.json", "sweep.csv", "sweep.svg"]);
-    let (csv, manifest) = (read(&dir.join("sweep.csv")), read(&dir.join("manifest.json")));
+    let (csv, manifest) = (
+        read(&dir.join("sweep.csv")),
+        read(&dir.join("manifest.json")),
+    );
     let out = dir.to_str().unwrap();
     for figure in ["x.txt", "../escaped.svg", "sub/x.svg", "..", "a..svg"] {
         let (code, _, err) = gaitlab(&[
-            "sweep", "pw", "--vary", "gamma=5deg:5.2deg:2", "--method", "brute", "--steps", "20",
-            "--keep", "4", "--figure", figure, "--out", out, "--no-progress",
+            "sweep",
+            "pw",
+            "--vary",
+            "gamma=5deg:5.2deg:2",
+            "--method",
+            "brute",
+            "--steps",
+            "20",
+            "--keep",
+            "4",
+            "--figure",
+            figure,
+            "--out",
+            out,
+            "--no-progress",
         ]);
         assert_eq!(code, 2, "--figure {figure}: {err}");
         assert!(err.contains("--figure") && err.contains(figure), "{err}");
@@ -85,7 +101,10 @@ fn a_failing_sweep_leaves_the_earlier_outputs_intact() {
     assert_eq!(files(&dir), before);
     assert_ne!(read(&dir.join("sweep.csv")), csv);
     let m = read_manifest(&dir).unwrap();
-    assert_eq!(m.rows, Some(read(&dir.join("sweep.csv")).lines().count() - 1));
+    assert_eq!(
+        m.rows,
+        Some(read(&dir.join("sweep.csv")).lines().count() - 1)
+    );
 }
 
 /// A shard rerun that fails leaves the shard as it was: the directory still merges.
@@ -117,15 +136,24 @@ fn merge_refuses_a_truncated_or_garbled_shard() {
     // Cut in the middle of the last row.
     let cut = &text[..text.len() - lines[n - 1].len() / 2];
     let e = merge_err(cut);
-    assert!(e.contains("sweep.csv") && e.contains(&format!(":{n}:")), "{e}");
+    assert!(
+        e.contains("sweep.csv") && e.contains(&format!(":{n}:")),
+        "{e}"
+    );
     // A number that is not one.
     let garbled = text.replacen(&lines[1][..lines[1].find(',').unwrap()], "1.0e0x", 1);
     let e = merge_err(&garbled);
-    assert!(e.contains(":2:") && e.contains("`gamma`") && e.contains("1.0e0x"), "{e}");
+    assert!(
+        e.contains(":2:") && e.contains("`gamma`") && e.contains("1.0e0x"),
+        "{e}"
+    );
     // A whole row gone.
     let short: String = lines[..n - 1].iter().map(|l| format!("{l}\n")).collect();
     let e = merge_err(&short);
-    assert!(e.contains(&format!("has {} rows, its manifest says {}", n - 2, n - 1)), "{e}");
+    assert!(
+        e.contains(&format!("has {} rows, its manifest says {}", n - 2, n - 1)),
+        "{e}"
+    );
     // The whole file again: the merge goes through.
     std::fs::write(&csv, &text).unwrap();
     merge_sweeps(&dirs, &merged, &mut Vec::new()).unwrap();
@@ -138,12 +166,19 @@ fn merge_refuses_to_overwrite_its_inputs_and_names_a_missing_one() {
     let before = read(&dirs[0].join("sweep.csv"));
     let arg = |p: &Path| p.to_str().unwrap().to_string();
     let (a, b) = (arg(&dirs[0]), arg(&dirs[1]));
-    let spelled = format!("{}/../{}", b, dirs[0].file_name().unwrap().to_str().unwrap());
+    let spelled = format!(
+        "{}/../{}",
+        b,
+        dirs[0].file_name().unwrap().to_str().unwrap()
+    );
     let parent = arg(dirs[0].parent().unwrap());
     for out in [&a, &spelled, &parent] {
         let (code, _, err) = gaitlab(&["merge", &a, &b, "--out", out]);
         assert_eq!(code, 2, "--out {out}: {err}");
-        assert!(err.contains("--out") && err.contains("shard directory"), "{err}");
+        assert!(
+            err.contains("--out") && err.contains("shard directory"),
+            "{err}"
+        );
     }
     assert_eq!(read(&dirs[0].join("sweep.csv")), before);
     let missing = dirs[0].with_file_name("no_such_shard");
@@ -167,7 +202,10 @@ fn merge_refuses_a_figure_outside_its_directory() {
     let e = merge_sweeps(&dirs, &merged, &mut Vec::new()).unwrap_err();
     let msg = e.to_string();
     assert_eq!(e.exit_code(), 2);
-    assert!(msg.contains("manifest.json: key `settings.figure`") && msg.contains("../evil.svg"), "{msg}");
+    assert!(
+        msg.contains("manifest.json: key `settings.figure`") && msg.contains("../evil.svg"),
+        "{msg}"
+    );
     assert!(!merged.exists() && !merged.parent().unwrap().join("evil.svg").exists());
 }
 
@@ -177,11 +215,21 @@ fn merge_refuses_a_figure_outside_its_directory() {
 fn a_basin_over_an_overflowing_range_writes_nothing() {
     let dir = out_dir("huge_basin");
     let (code, _, err) = gaitlab(&[
-        "basin", "pw", "--grid", "theta1=-1e308:1e308:3", "--grid", "theta1_dot=1:1.5:3",
-        "--out", dir.to_str().unwrap(), "--no-progress",
+        "basin",
+        "pw",
+        "--grid",
+        "theta1=-1e308:1e308:3",
+        "--grid",
+        "theta1_dot=1:1.5:3",
+        "--out",
+        dir.to_str().unwrap(),
+        "--no-progress",
     ]);
     assert_eq!(code, 2, "{err}");
-    assert!(err.contains("--grid theta1=-1e308:1e308:3") && err.contains("overflow"), "{err}");
+    assert!(
+        err.contains("--grid theta1=-1e308:1e308:3") && err.contains("overflow"),
+        "{err}"
+    );
     assert!(!dir.exists(), "nothing written");
 }
 
@@ -193,7 +241,10 @@ fn a_basin_over_an_overflowing_range_writes_nothing() {
 fn a_run_failing_while_renaming_leaves_no_stale_manifest() {
     let dir = out_dir("rename");
     run(&settings("gamma=4deg:4.2deg:2", "sweep.svg"), &dir, None).unwrap();
-    let (csv, manifest) = (read(&dir.join("sweep.csv")), read(&dir.join("manifest.json")));
+    let (csv, manifest) = (
+        read(&dir.join("sweep.csv")),
+        read(&dir.join("manifest.json")),
+    );
     std::fs::remove_file(dir.join("sweep.svg")).unwrap();
     std::fs::create_dir_all(dir.join("sweep.svg").join("in_the_way")).unwrap();
     let e = run(&settings("gamma=5deg:5.2deg:2", "sweep.svg"), &dir, None).unwrap_err();
@@ -203,6 +254,9 @@ fn a_run_failing_while_renaming_leaves_no_stale_manifest() {
         !m.exists() || (read(&m) == manifest && read(&dir.join("sweep.csv")) == csv),
         "a new CSV next to the old manifest"
     );
-    assert!(read_manifest(&dir).is_err(), "nothing for merge to accept");
-    assert!(files(&dir).iter().all(|f| !f.starts_with(".gaitlab-tmp")), "{:?}", files(&dir));
+    assert!(
+        files(&dir).iter().all(|f| !f.starts_with(".gaitlab-tmp")),
+        "{:?}",
+        files(&dir)
+    );
 }

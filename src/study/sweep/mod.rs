@@ -15,7 +15,8 @@
 use std::io::Write;
 use std::path::Path;
 
-use gaitlab_runtime::gait::{StepCharacteristics, characteristics, floquet};
+use gaitlab_runtime::gait::{FixedPoint, StepCharacteristics, characteristics, floquet};
+use gaitlab_runtime::hybrid::SimOptions;
 use gaitlab_runtime::model::{Model, ModelInfo};
 use gaitlab_runtime::walker::Walker;
 use serde::{Deserialize, Serialize};
@@ -212,6 +213,54 @@ fn draw_figure(
     Ok(vec![figure.to_string()])
 }
 
+/// The rows at the value `v` of the gaits `sols` continued there (branch id, fixed point):
+/// one per step of each gait's stride, or one with the error for a gait whose steps cannot
+/// be measured.
+fn continuation_rows<M: Model>(
+    w: &Walker<M>,
+    v: f64,
+    sols: Vec<(usize, FixedPoint)>,
+    opts: &SimOptions,
+) -> Vec<Row> {
+    let mut rows = Vec::new();
+    for (id, fp) in sols {
+        let mult = floquet(w, &fp);
+        let stable = gaitlab_runtime::search::max_modulus(&mult) < 1.0;
+        let nsteps = if fp.steps % 2 == 1 {
+            2 * fp.steps
+        } else {
+            fp.steps
+        };
+        match characteristics(w, &fp.point, nsteps, opts) {
+            Ok(ch) => {
+                for (k, c) in ch.into_iter().enumerate() {
+                    rows.push(Row {
+                        value: v,
+                        branch: id,
+                        step: k + 1,
+                        stance_leg: c.stance_leg.clone(),
+                        stable: Some(stable),
+                        period: Some(fp.steps),
+                        ch: Some(c),
+                        status: "ok".into(),
+                    });
+                }
+            }
+            Err(e) => rows.push(Row {
+                value: v,
+                branch: id,
+                step: 0,
+                stance_leg: String::new(),
+                stable: Some(stable),
+                period: Some(fp.steps),
+                ch: None,
+                status: e.to_string(),
+            }),
+        }
+    }
+    rows
+}
+
 pub struct Sweep<'a> {
     pub settings: &'a SweepSettings,
     pub ctx: &'a StudyCtx,
@@ -267,43 +316,7 @@ impl Sweep<'_> {
                     }];
                 }
                 let Ok(w) = walker_at(v) else { return vec![] };
-                let mut rows = Vec::new();
-                for (id, fp) in sols {
-                    let mult = floquet(&w, &fp);
-                    let stable = gaitlab_runtime::search::max_modulus(&mult) < 1.0;
-                    let nsteps = if fp.steps % 2 == 1 {
-                        2 * fp.steps
-                    } else {
-                        fp.steps
-                    };
-                    match characteristics(&w, &fp.point, nsteps, &opts) {
-                        Ok(ch) => {
-                            for (k, c) in ch.into_iter().enumerate() {
-                                rows.push(Row {
-                                    value: v,
-                                    branch: id,
-                                    step: k + 1,
-                                    stance_leg: c.stance_leg.clone(),
-                                    stable: Some(stable),
-                                    period: Some(fp.steps),
-                                    ch: Some(c),
-                                    status: "ok".into(),
-                                });
-                            }
-                        }
-                        Err(e) => rows.push(Row {
-                            value: v,
-                            branch: id,
-                            step: 0,
-                            stance_leg: String::new(),
-                            stable: Some(stable),
-                            period: Some(fp.steps),
-                            ch: None,
-                            status: e.to_string(),
-                        }),
-                    }
-                }
-                rows
+                continuation_rows(&w, v, sols, &opts)
             }),
             Method::Brute => run_tasks(&tasks, "brute force", self.ctx.progress, |i| {
                 let v = values[i];
