@@ -1,6 +1,8 @@
 //! Joining the outputs of `--shard K/N` runs: the manifests and CSVs of the shards of one
 //! study are checked (same command, spec, settings, parameters and seed; contiguous, complete,
-//! covering every task, one header) and their rows concatenated in task order.
+//! covering every task, one header; every row whole, each field of its column's kind, as many
+//! rows as the manifest records) and their rows concatenated in task order. Nothing is written
+//! until every shard has passed; `--out` may not be nor contain a shard directory.
 
 use std::path::{Path, PathBuf};
 

@@ -260,3 +260,41 @@ fn a_run_failing_while_renaming_leaves_no_stale_manifest() {
         files(&dir)
     );
 }
+
+/// `phase --figure ../x.svg` is refused before anything is written; `grf` with a plot it
+/// cannot draw writes neither file (both are renamed into place only once both are written).
+#[test]
+fn phase_and_grf_write_nothing_when_an_output_is_refused() {
+    let dir = out_dir("phase");
+    let (code, _, err) = gaitlab(&[
+        "phase",
+        "pw",
+        "--figure",
+        "../phase_escaped.svg",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("--figure") && err.contains("../phase_escaped.svg"),
+        "{err}"
+    );
+    assert!(!dir.exists() && !dir.with_file_name("phase_escaped.svg").exists());
+    let grf = out_dir("grf");
+    std::fs::create_dir_all(&grf).unwrap();
+    let csv = grf.join("grf.csv");
+    let (code, _, err) = gaitlab(&[
+        "grf",
+        "slip",
+        "--csv",
+        csv.to_str().unwrap(),
+        "--plot",
+        grf.join("grf.txt").to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("grf.txt") && !err.contains(".gaitlab-tmp"),
+        "{err}"
+    );
+    assert!(files(&grf).is_empty(), "{:?}", files(&grf));
+}
