@@ -236,9 +236,7 @@ pub fn walk_options(
     seed: u64,
     attempts: usize,
 ) -> Result<WalkOptions, AppError> {
-    if !(tol > 0.0 && tol < 1.0) {
-        return Err(AppError::Tolerance(tol));
-    }
+    crate::validate::tolerance(tol)?;
     if attempts == 0 || attempts > MAX_SEARCH_COUNT {
         return Err(AppError::OutOfRange {
             flag: "--attempts",

@@ -53,7 +53,7 @@ impl Walk<'_> {
                 format!(
                     "{} = {}{}",
                     p.name,
-                    v,
+                    crate::error::num(*v),
                     if p.unit == "1" || p.unit.is_empty() {
                         String::new()
                     } else {
@@ -213,6 +213,10 @@ struct Sampler<'a> {
     y: Vec<f64>,
     q: Vec<f64>,
     qd: Vec<f64>,
+    /// Rows written so far, over all steps; sampling stops at [`crate::validate::MAX_CSV_ROWS`]
+    /// (or when `next + dt` no longer advances) and sets `over`.
+    rows_written: usize,
+    over: bool,
 }
 
 impl<M: Model> Observer<M> for Sampler<'_> {
@@ -223,6 +227,13 @@ impl<M: Model> Observer<M> for Sampler<'_> {
         self.q.resize(n, 0.0);
         self.qd.resize(n, 0.0);
         while self.next <= dense.t1() + 1e-12 {
+            if self.rows_written >= crate::validate::MAX_CSV_ROWS
+                || self.next + self.dt == self.next
+            {
+                self.over = true;
+                return;
+            }
+            self.rows_written += 1;
             let t = self.next.max(dense.t0());
             dense.eval(t, &mut self.y);
             seg.full_state(&self.y, &mut self.q, &mut self.qd);
@@ -270,12 +281,20 @@ impl Simulate<'_> {
         let mut st: HybridState = section_state(&walker, &start, info.guess_q);
         let mut sim = Simulator::new(&walker, self.opts.clone());
         let out = self.out;
-        if !(self.dt > 0.0) {
+        if !(self.dt > 0.0 && self.dt.is_finite()) {
             return Err(AppError::NotPositive {
                 flag: "--dt",
                 got: None,
             });
         }
+        if self.csv.is_some() && self.dt < crate::validate::MIN_DT {
+            return Err(AppError::TooFine {
+                flag: "--dt",
+                value: self.dt,
+                min: crate::validate::MIN_DT,
+            });
+        }
+        crate::validate::count("--steps", self.steps, 0, crate::validate::MAX_STEPS)?;
         let mut file = match self.csv {
             Some(path) => {
                 let f = std::fs::File::create(path).map_err(|source| AppError::Create {
@@ -312,6 +331,7 @@ impl Simulate<'_> {
         }
         let gait = info.gait.unwrap();
         let mut t_prev = 0.0;
+        let mut rows_written = 0;
         for _ in 0..self.steps {
             let leg = st.legs.stance_leg();
             let result = match file.as_mut() {
@@ -324,10 +344,23 @@ impl Simulate<'_> {
                         y: vec![],
                         q: vec![],
                         qd: vec![],
+                        rows_written,
+                        over: false,
                     };
                     // Continue the sampling grid across steps.
                     s.next = (st.t / self.dt).ceil() * self.dt;
                     let r = sim.step(&mut st, &mut s);
+                    rows_written = s.rows_written;
+                    if s.over {
+                        if let Some(path) = self.csv {
+                            let _ = std::fs::remove_file(path);
+                        }
+                        return Err(AppError::TooManyRows {
+                            dt: self.dt,
+                            steps: self.steps,
+                            max: crate::validate::MAX_CSV_ROWS,
+                        });
+                    }
                     if let Some(source) = s.err {
                         return Err(AppError::Stream {
                             path: self.csv.unwrap_or(Path::new("")).into(),

@@ -103,10 +103,10 @@ pub enum AppError {
         max: usize,
     },
     /// `--tol` outside (0, 1).
-    #[error("--tol {0}: the integration tolerance must be in (0, 1), e.g. 1e-10")]
+    #[error("--tol {}: the integration tolerance must be in (0, 1), e.g. 1e-10", num(*.0))]
     Tolerance(f64),
     /// A value that must be positive (`--dt`; `--fps` and `--tol` say what they got).
-    #[error("{flag} must be positive{}", got.map(|v| format!(", got {v}")).unwrap_or_default())]
+    #[error("{flag} must be positive{}", got.map(|v| format!(", got {}", num(v))).unwrap_or_default())]
     NotPositive {
         flag: &'static str,
         got: Option<f64>,
@@ -114,6 +114,48 @@ pub enum AppError {
     /// A count that must be at least 1 (`--steps`, `--periods`, `` `--max-steps` ``).
     #[error("{flag} must be at least 1")]
     Zero { flag: &'static str },
+    /// A grid or range with more cells (values) than accepted (docs/limits.md).
+    #[error("{what}: {count} {unit}; at most {max} are accepted (docs/limits.md)")]
+    TooLarge {
+        what: String,
+        count: u128,
+        unit: &'static str,
+        max: usize,
+    },
+    /// A value flag above its bound (`--fps`).
+    #[error("{flag} {}: at most {} is accepted", num(*value), num(*max))]
+    Exceeds {
+        flag: &'static str,
+        value: f64,
+        max: f64,
+    },
+    /// A value flag below its bound (`simulate --dt`).
+    #[error("{flag} {}: at least {} is accepted", num(*value), num(*min))]
+    TooFine {
+        flag: &'static str,
+        value: f64,
+        min: f64,
+    },
+    /// A time series sampled so finely that it would have more rows than accepted.
+    #[error(
+        "--dt {}: the time series of {steps} steps has more than {max} rows at this interval; give a larger --dt or fewer --steps (nothing was kept)",
+        num(*dt)
+    )]
+    TooManyRows { dt: f64, steps: usize, max: usize },
+    /// An animation with more frames than accepted.
+    #[error(
+        "the animation would have {frames} frames (--steps {steps} at --fps {}); at most {max} are drawn: lower --fps or --steps",
+        num(*fps)
+    )]
+    TooManyFrames {
+        frames: usize,
+        steps: usize,
+        fps: f64,
+        max: usize,
+    },
+    /// A file larger than accepted (a study file).
+    #[error("{}: the file is larger than {max} bytes, the largest accepted", path.display())]
+    FileTooLarge { path: PathBuf, max: u64 },
     /// A choice flag with a value that is none of its choices.
     #[error("unknown {flag} `{value}` (expected {expected})")]
     UnknownChoice {
@@ -217,7 +259,7 @@ pub enum AppError {
         key: &'static str,
         reason: String,
     },
-    #[error("{}: key `tol`: {tol} is not a tolerance (expected a value in (0, 0.01))", file.display())]
+    #[error("{}: key `tol`: {} is not a tolerance (expected a value in (0, 0.01))", file.display(), num(*tol))]
     StudyTolerance { file: PathBuf, tol: f64 },
     #[error(
         "{}: keys `steps`/`keep`: keep {keep} of {steps} steps (need 1 <= keep <= steps)",
@@ -232,6 +274,17 @@ pub enum AppError {
     /// An argument of a language binding (the Python package) of the wrong type.
     #[error("internal: argument `{key}` must be {expected}")]
     Argument { key: String, expected: &'static str },
+}
+
+/// A number for a message: as Rust prints it (`0.5`, `-1`, `80`) when that is short, in
+/// scientific notation (`1e300`, `1e-20`) when its magnitude is below 1e-4 or at least 1e6.
+pub fn num(x: f64) -> String {
+    let a = x.abs();
+    if x.is_finite() && a != 0.0 && !(1e-4..1e6).contains(&a) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
 }
 
 /// Why a study axis `START:STOP:COUNT` cannot be drawn.

@@ -10,6 +10,7 @@ pub mod error;
 pub mod model_ops;
 pub mod study;
 pub mod units;
+pub mod validate;
 
 pub mod models {
     //! The bundled walker models, one module per spec.

@@ -7,7 +7,9 @@
 //! model. The trait names nothing of the CLI's argument parsing, so that it can later move
 //! into the runtime next to [`Model`], and each model into its own compile unit.
 
+use gaitlab_runtime::error::ParamError;
 use gaitlab_runtime::model::{Model, ModelInfo};
+use gaitlab_runtime::walker::Walker;
 
 use crate::app::AppError;
 use crate::bench::Bench;
@@ -22,6 +24,9 @@ use crate::study::sweep::Sweep;
 pub trait ModelOps: Sync {
     /// The model's static information (names, units, defaults, modes).
     fn info(&self) -> &'static ModelInfo;
+    /// Whether these parameters are valid for the model (finite, the spec's `[[checks]]`,
+    /// positive masses: [`gaitlab_runtime::walker::Walker::new`]).
+    fn check_params(&self, params: &[f64]) -> Result<(), ParamError>;
     /// `gaitlab walk`: finds the gaits and prints their report.
     fn walk(&self, req: Walk<'_>) -> Result<(), AppError>;
     /// `gaitlab simulate`: steps from a state on the section, printing (and writing) the run.
@@ -45,6 +50,9 @@ pub trait ModelOps: Sync {
 impl<M: Model> ModelOps for M {
     fn info(&self) -> &'static ModelInfo {
         Model::info(self)
+    }
+    fn check_params(&self, params: &[f64]) -> Result<(), ParamError> {
+        Walker::new(self.clone(), params.to_vec()).map(|_| ())
     }
     fn walk(&self, req: Walk<'_>) -> Result<(), AppError> {
         req.run(self.clone())

@@ -16,7 +16,7 @@ pub struct AnimateArgs {
     #[arg(long, default_value_t = 4)]
     steps: usize,
     /// Frames per second (real time).
-    #[arg(long, default_value_t = 25.0)]
+    #[arg(long, default_value_t = 25.0, allow_negative_numbers = true)]
     fps: f64,
     /// Output file (.svg: animated SVG; .gif).
     #[arg(long, default_value = "walk.svg")]

@@ -19,7 +19,7 @@ pub struct SimulateArgs {
     #[arg(long)]
     csv: Option<PathBuf>,
     /// Sampling interval of the CSV time series [s].
-    #[arg(long, default_value_t = 0.01)]
+    #[arg(long, default_value_t = 0.01, allow_negative_numbers = true)]
     dt: f64,
     /// Print only the final state.
     #[arg(long)]

@@ -129,12 +129,21 @@ impl Poses<'_> {
                 got: Some(s.fps),
             });
         }
+        crate::validate::at_most("--steps", s.steps, crate::validate::MAX_ANIMATION_STEPS)?;
+        if s.fps > crate::validate::MAX_FPS {
+            return Err(AppError::Exceeds {
+                flag: "--fps",
+                value: s.fps,
+                max: crate::validate::MAX_FPS,
+            });
+        }
         let params = app::parameters(info, &s.sets)?;
         let walker = Walker::new(m, params.clone())?;
         let opts = walk_options(s.tol)?;
         let gait = app::find_gait(&walker, &opts)?;
         let g = info.gait.unwrap();
         let geo = Geometry::new(&walker)?;
+        check_frames(&gait, s)?;
         let mut tracer = Tracer::new(1.0 / s.fps, false, g.section);
         gaitlab_runtime::gait::simulate_steps_observed(
             &walker,
@@ -195,6 +204,28 @@ impl Poses<'_> {
             run,
         })
     }
+}
+
+/// Refuses an animation of more than [`crate::validate::MAX_FRAMES`] frames, estimated
+/// before any is traced: frames ≈ steps × (mean step time of the gait) × fps.
+fn check_frames(gait: &app::Gait, s: &AnimateSettings) -> Result<(), AppError> {
+    let step_time =
+        gait.steps.iter().map(|c| c.step_time).sum::<f64>() / gait.steps.len().max(1) as f64;
+    let frames = (s.steps as f64 * step_time * s.fps).ceil();
+    let max = crate::validate::MAX_FRAMES;
+    if frames.is_finite() && frames <= max as f64 {
+        return Ok(());
+    }
+    Err(AppError::TooManyFrames {
+        frames: if frames.is_finite() {
+            frames as usize
+        } else {
+            usize::MAX
+        },
+        steps: s.steps,
+        fps: s.fps,
+        max,
+    })
 }
 
 /// The walker's poses at the frame times `k / fps` over `steps` steps of its periodic gait.

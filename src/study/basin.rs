@@ -436,6 +436,7 @@ pub fn basin(
     ctx: &StudyCtx,
     out: &mut dyn Write,
 ) -> Result<(), AppError> {
+    crate::validate::basin(settings)?;
     bundled_model(name)?.basin(Basin { settings, ctx, out })
 }
 

@@ -395,6 +395,7 @@ pub fn domain(
     ctx: &StudyCtx,
     out: &mut dyn Write,
 ) -> Result<(), AppError> {
+    crate::validate::domain(name, settings)?;
     bundled_model(name)?.domain(Domain { settings, ctx, out })
 }
 

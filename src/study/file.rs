@@ -49,7 +49,7 @@ struct StudyFile {
     keep: Option<usize>,
     grid: Option<Spanned<Vec<Spanned<String>>>>,
     max_steps: Option<usize>,
-    tol: Option<f64>,
+    tol: Option<Spanned<f64>>,
 }
 
 /// A study file, checked and ready to run.
@@ -90,10 +90,7 @@ fn at(
 /// Reads and checks a study file.
 pub fn load(path: &Path) -> Result<Study, AppError> {
     let file = path;
-    let text = std::fs::read_to_string(path).map_err(|source| AppError::Read {
-        path: path.into(),
-        source,
-    })?;
+    let text = read_bounded(path)?;
     let raw: StudyFile = toml::from_str(&text).map_err(|e| {
         let gaitlab_codegen::Location { line, column } = e
             .span()
@@ -114,12 +111,20 @@ pub fn load(path: &Path) -> Result<Study, AppError> {
         app::parameters(info, std::slice::from_ref(s.get_ref()))
             .map_err(|e| at(file, &text, s.span(), "set", e))?;
     }
-    let tol = raw.tol.unwrap_or(app::DEFAULT_TOL);
+    let tol = raw.tol.as_ref().map_or(app::DEFAULT_TOL, |t| *t.get_ref());
     if !(tol > 0.0 && tol < 1e-2) {
-        return Err(AppError::StudyTolerance {
+        let e = AppError::StudyTolerance {
             file: path.into(),
             tol,
-        });
+        };
+        let span = raw.tol.as_ref().map_or(0..0, |t| t.span());
+        // The message without its `FILE: key `tol`: ` prefix, located at the value.
+        let reason = e.to_string();
+        let reason = reason
+            .split_once("key `tol`: ")
+            .map_or(reason.as_str(), |r| r.1)
+            .to_string();
+        return Err(at(file, &text, span, "tol", reason));
     }
     let varies: Vec<Spanned<String>> = match &raw.vary {
         None => Vec::new(),
@@ -226,11 +231,13 @@ pub fn load(path: &Path) -> Result<Study, AppError> {
             let steps = raw.steps.unwrap_or(super::sweep::DEFAULT_STEPS);
             let keep = raw.keep.unwrap_or(super::sweep::DEFAULT_KEEP);
             if keep == 0 || keep > steps {
-                return Err(AppError::StudyKeep {
-                    file: path.into(),
-                    keep,
-                    steps,
-                });
+                return Err(at(
+                    file,
+                    &text,
+                    raw.command.span(),
+                    "keep",
+                    format!("keep {keep} of {steps} steps (need 1 <= keep <= steps)"),
+                ));
             }
             Kind::Sweep(super::sweep::SweepSettings {
                 vary: parse_vary(&varies[0])?,
@@ -313,6 +320,33 @@ pub fn load(path: &Path) -> Result<Study, AppError> {
             ));
         }
     };
+    // The checks every command makes (counts, grid sizes, `set` valid at one point of the
+    // study), located at the key they concern.
+    let (key, span) = match &kind {
+        Kind::Basin(_) => ("grid", raw.grid.as_ref().map(|g| g.span())),
+        _ => ("vary", raw.vary.as_ref().map(|v| v.span())),
+    };
+    let set_span = raw.set.first().map(|s| s.span());
+    let checked = match &kind {
+        Kind::Sweep(s) => crate::validate::sweep(spec, s),
+        Kind::Domain(s) => crate::validate::domain(spec, s),
+        Kind::Basin(s) => crate::validate::basin(s),
+    };
+    checked.map_err(|e| {
+        let (key, span) = match &e {
+            AppError::Params(_) | AppError::Gait(_) => ("set", set_span),
+            AppError::OutOfRange {
+                flag: "--steps", ..
+            } => ("steps", None),
+            AppError::OutOfRange { flag: "--keep", .. } => ("keep", None),
+            AppError::OutOfRange {
+                flag: "--max-steps",
+                ..
+            } => ("max_steps", None),
+            _ => (key, span),
+        };
+        at(file, &text, span.unwrap_or(raw.command.span()), key, e)
+    })?;
     Ok(Study {
         figure: raw.figure,
         title: raw.title,
@@ -320,6 +354,28 @@ pub fn load(path: &Path) -> Result<Study, AppError> {
         kind,
         text,
     })
+}
+
+/// The text of a study file of at most [`crate::validate::MAX_STUDY_FILE_BYTES`] bytes (an
+/// endless file, `/dev/zero`, is refused after reading one byte more).
+fn read_bounded(path: &Path) -> Result<String, AppError> {
+    use std::io::Read;
+    let max = crate::validate::MAX_STUDY_FILE_BYTES;
+    let read = |source| AppError::Read {
+        path: path.into(),
+        source,
+    };
+    let f = std::fs::File::open(path).map_err(read)?;
+    let mut bytes = Vec::new();
+    f.take(max + 1).read_to_end(&mut bytes).map_err(read)?;
+    if bytes.len() as u64 > max {
+        return Err(AppError::FileTooLarge {
+            path: path.into(),
+            max,
+        });
+    }
+    String::from_utf8(bytes)
+        .map_err(|e| read(std::io::Error::new(std::io::ErrorKind::InvalidData, e)))
 }
 
 /// Runs a loaded study into `ctx.out`.

@@ -91,14 +91,25 @@ impl Vary {
         crate::app::param_targets(info, &self.name).unwrap_or_default()
     }
 
-    /// The values, evenly spaced, both ends included.
+    /// The values, evenly spaced, both ends included ([`Vary::value`]).
     pub fn values(&self) -> Vec<f64> {
-        if self.count == 1 {
-            return vec![self.start];
+        (0..self.count).map(|i| self.value(i)).collect()
+    }
+
+    /// The `i`-th value: `start + (stop − start)·i/(count − 1)`; when `stop − start`
+    /// overflows (`-1e308:1e308`), `start·(1 − t) + stop·t` with `t = i/(count − 1)`, which
+    /// stays finite for finite ends.
+    pub fn value(&self, i: usize) -> f64 {
+        if self.count <= 1 {
+            return self.start;
         }
-        (0..self.count)
-            .map(|i| self.start + (self.stop - self.start) * i as f64 / (self.count - 1) as f64)
-            .collect()
+        let span = self.stop - self.start;
+        if span.is_finite() {
+            self.start + span * i as f64 / (self.count - 1) as f64
+        } else {
+            let t = i as f64 / (self.count - 1) as f64;
+            self.start * (1.0 - t) + self.stop * t
+        }
     }
 }
 

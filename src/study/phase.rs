@@ -91,6 +91,7 @@ impl Phase<'_> {
         if s.periods == 0 {
             return Err(AppError::Zero { flag: "--periods" });
         }
+        crate::validate::at_most("--periods", s.periods, crate::validate::MAX_PERIODS)?;
         if self.ctx.shard.is_some_and(|sh| sh.n > 1) {
             return Err(AppError::PhaseSharded);
         }

@@ -131,11 +131,5 @@ pub(crate) fn stride(period: usize) -> usize {
 }
 
 pub(crate) fn walk_options(tol: f64) -> Result<WalkOptions, AppError> {
-    if !(tol.is_finite() && tol > 0.0) {
-        return Err(AppError::NotPositive {
-            flag: "--tol",
-            got: Some(tol),
-        });
-    }
-    Ok(WalkOptions::default().with_tol(tol))
+    Ok(WalkOptions::default().with_tol(crate::validate::tolerance(tol)?))
 }

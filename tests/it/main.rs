@@ -6,8 +6,10 @@ mod common;
 
 mod cli;
 mod energy;
+mod fuzz;
 mod gaits;
 mod impact;
+mod limits;
 mod mechanics;
 mod search;
 mod springs;

@@ -165,6 +165,24 @@ pub fn csv_header(param: &str, info: &ModelInfo) -> String {
     h.join(",")
 }
 
+/// The start of the status of a value where the parameters are invalid.
+pub const INVALID: &str = "invalid parameters";
+
+/// The one row of a value where the parameters are invalid (the spec's checks, masses):
+/// status `invalid parameters: <why>`.
+fn invalid_row(v: f64, e: &AppError) -> Vec<Row> {
+    vec![Row {
+        value: v,
+        branch: 0,
+        step: 0,
+        stance_leg: String::new(),
+        stable: None,
+        period: None,
+        ch: None,
+        status: format!("{INVALID}: {e}"),
+    }]
+}
+
 pub struct Sweep<'a> {
     pub settings: &'a SweepSettings,
     pub ctx: &'a StudyCtx,
@@ -205,6 +223,10 @@ impl Sweep<'_> {
         let rows: Vec<Option<Vec<Row>>> = match s.method {
             Method::Continuation => run_tasks(&tasks, "continuation", self.ctx.progress, |i| {
                 let v = values[i];
+                let w = match walker_at(v) {
+                    Ok(w) => w,
+                    Err(e) => return invalid_row(v, &e),
+                };
                 let sols = cont.get(i).cloned().unwrap_or_default();
                 if sols.is_empty() {
                     return vec![Row {
@@ -218,7 +240,6 @@ impl Sweep<'_> {
                         status: "no gait on the continued branches".into(),
                     }];
                 }
-                let Ok(w) = walker_at(v) else { return vec![] };
                 let mut rows = Vec::new();
                 for (id, fp) in sols {
                     let mult = floquet(&w, &fp);
@@ -259,7 +280,10 @@ impl Sweep<'_> {
             }),
             Method::Brute => run_tasks(&tasks, "brute force", self.ctx.progress, |i| {
                 let v = values[i];
-                let Ok(w) = walker_at(v) else { return vec![] };
+                let w = match walker_at(v) {
+                    Ok(w) => w,
+                    Err(e) => return invalid_row(v, &e),
+                };
                 brute_value(
                     &w,
                     v,
@@ -276,6 +300,11 @@ impl Sweep<'_> {
         csv.push('\n');
         let keys = step_keys(info);
         let mut n_rows = 0;
+        let invalid = rows
+            .iter()
+            .flatten()
+            .filter(|r| r.len() == 1 && r[0].status.starts_with(INVALID))
+            .count();
         for r in rows.iter().flatten().flatten() {
             csv.push_str(&row_fields(r, &keys).join(","));
             csv.push('\n');
@@ -311,11 +340,16 @@ impl Sweep<'_> {
         write_manifest(&self.ctx.out, &manifest)?;
         let _ = writeln!(
             self.out,
-            "sweep of {} over {} ({} of {} values{}): {} rows in {:.2} s -> {}",
+            "sweep of {} over {} ({} of {} values{}{}): {} rows in {:.2} s -> {}",
             info.name,
             s.vary.name,
             range.len(),
             total,
+            if invalid > 0 {
+                format!(", {invalid} with invalid parameters (rows `{INVALID}`)")
+            } else {
+                String::new()
+            },
             if complete { "" } else { ", interrupted" },
             n_rows,
             run.seconds(),
@@ -340,6 +374,7 @@ pub fn sweep(
     ctx: &StudyCtx,
     out: &mut dyn Write,
 ) -> Result<(), AppError> {
+    crate::validate::sweep(name, settings)?;
     bundled_model(name)?.sweep(Sweep { settings, ctx, out })
 }
 
