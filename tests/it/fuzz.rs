@@ -318,10 +318,50 @@ fn argv(cmd: usize, spec: usize, flags: &[(usize, usize)], out: &Path) -> Vec<St
         ("--shard", &["1/2", "3/2", "0/0"]),
         ("--figure", &["x.txt", "f.svg"]),
     ];
+    // Mostly the flags of the subcommand (indices into FLAGS), sometimes any flag; the
+    // required ranges are added when none was drawn.
+    let own: &[usize] = match cmd % 9 {
+        0 | 5 => &[0, 1],
+        1 => &[0, 1, 5, 6],
+        2 => &[0, 1, 2, 4, 5, 10, 11],
+        3 => &[0, 1, 2, 2, 4, 10, 11],
+        4 => &[0, 1, 3, 3, 4, 9, 10, 11],
+        6 => &[0, 1, 5, 7],
+        _ => &[],
+    };
+    let mut varies = 0;
+    let mut grids = 0;
     for &(f, v) in flags {
-        let (flag, values) = FLAGS[f % FLAGS.len()];
+        let f = if own.is_empty() || v % 8 == 0 {
+            f % FLAGS.len()
+        } else {
+            own[f % own.len()]
+        };
+        let (flag, values) = FLAGS[f];
+        varies += usize::from(flag == "--vary");
+        grids += usize::from(flag == "--grid");
         a.push(flag.into());
         a.push(values[v % values.len()].into());
+    }
+    let needed: &[&str] = match cmd % 9 {
+        2 if varies == 0 => &["--vary", "gamma=1deg:3deg:3"],
+        3 if varies == 0 => &["--vary", "mu_B=3:4:2", "--vary", "gamma=1deg:2deg:2"],
+        3 if varies == 1 => &["--vary", "beta_B=0.5:0.6:2"],
+        4 if grids == 0 => &[
+            "--grid",
+            "theta1=-0.3:-0.2:2",
+            "--grid",
+            "theta1_dot=1:1.2:2",
+        ],
+        4 if grids == 1 => &["--grid", "theta2=0.5:0.6:2"],
+        1 => &["--steps", "2", "--csv", "sim.csv"],
+        _ => &[],
+    };
+    a.extend(needed.iter().map(|x| x.to_string()));
+    if cmd % 9 == 1 {
+        // The CSV goes to the case's directory.
+        let n = a.len();
+        a[n - 1] = format!("{out}.csv");
     }
     a
 }

@@ -346,7 +346,7 @@ impl Sweep<'_> {
             range.len(),
             total,
             if invalid > 0 {
-                format!(", {invalid} with invalid parameters (rows `{INVALID}`)")
+                format!(", {invalid} with {INVALID}")
             } else {
                 String::new()
             },
