@@ -294,6 +294,10 @@ pub enum AxisProblem {
     ZeroCount,
     #[error("START and STOP must be finite")]
     NotFinite,
+    #[error(
+        "START and STOP are too far apart to be drawn: STOP − START (in degrees for an angle) overflows"
+    )]
+    TooWide,
     #[error("START and STOP are equal; use COUNT 1 for a single value")]
     Equal,
 }

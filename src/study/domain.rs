@@ -210,6 +210,12 @@ pub(super) fn check_axis(what: &str, start: f64, stop: f64, count: usize) -> Res
         AxisProblem::NotFinite
     } else if count > 1 && start == stop {
         AxisProblem::Equal
+    } else if ![start, stop, stop - start]
+        .iter()
+        .all(|x| x.to_degrees().is_finite())
+    {
+        // The heat map's cells are (stop − start)/count wide, shown in degrees for angles.
+        AxisProblem::TooWide
     } else {
         return Ok(());
     };

@@ -185,6 +185,35 @@ fn ranges_over_the_whole_double_range_stay_finite() {
     ]);
     assert!(code == 0 || code == 2, "{err}");
     assert!(!err.contains("panicked"), "{err}");
+    // A heat map over such a range never finished drawing: refused before anything runs.
+    let out = out_dir("huge-grid");
+    for c in [
+        vec![
+            "domain",
+            "pw",
+            "--vary",
+            "mu_B=-1e308:1e308:3",
+            "--vary",
+            "gamma=1deg:2deg:2",
+            "--out",
+            &out,
+        ],
+        vec![
+            "basin",
+            "pw",
+            "--grid",
+            "theta1=-1e307:1e307:3",
+            "--grid",
+            "theta1_dot=1:1.2:2",
+            "--out",
+            &out,
+        ],
+    ] {
+        let (code, _, err) = gaitlab(&c);
+        assert_eq!(code, 2, "{c:?}: {err}");
+        assert!(err.contains("too far apart to be drawn"), "{c:?}: {err}");
+        assert!(!std::path::Path::new(&out).exists(), "{c:?} wrote {out}");
+    }
 }
 
 /// Every size a user gives is bounded before it is allocated or run: exit 2 naming the flag,
