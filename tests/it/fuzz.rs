@@ -13,7 +13,7 @@
 //! 0, 2 or 3 with a one-line `gaitlab: error:` (or clap's `error:`) message; every rejected spec
 //! or study file must name the file and a line inside it.
 //!
-//! `GAITLAB_IT_FUZZ_CASES` sets the number of cases of each part (default 24, a few seconds);
+//! `GAITLAB_IT_FUZZ_CASES` sets the number of cases of each part (default 100, a few seconds);
 //! `GAITLAB_IT_FUZZ_SEED` the seed (default 1, so that CI is reproducible).
 
 use std::cell::Cell;
@@ -34,7 +34,7 @@ fn cases() -> u32 {
     std::env::var("GAITLAB_IT_FUZZ_CASES")
         .ok()
         .and_then(|s| s.parse().ok())
-        .unwrap_or(24)
+        .unwrap_or(100)
 }
 
 fn runner() -> TestRunner {
