@@ -131,7 +131,7 @@ fn mutate(text: &str, op: u8, at: usize, pick: usize) -> String {
                 out.push_str(if ws.is_empty() { " " } else { ws });
             }
             _ => {
-                let big = if pick % 2 == 0 {
+                let big = if pick.is_multiple_of(2) {
                     format!("\"{}\"", vec!["1"; 3000].join("+"))
                 } else {
                     format!("\"{}x{}\"", "(".repeat(300), ")".repeat(300))
