@@ -55,7 +55,7 @@ impl Walk<'_> {
                 format!(
                     "{} = {}{}",
                     p.name,
-                    v,
+                    crate::error::num(*v),
                     if p.unit == "1" || p.unit.is_empty() {
                         String::new()
                     } else {
@@ -322,6 +322,10 @@ struct Sampler<'a> {
     y: Vec<f64>,
     q: Vec<f64>,
     qd: Vec<f64>,
+    /// Rows written so far, over all steps; sampling stops at [`crate::validate::MAX_CSV_ROWS`]
+    /// (or when `next + dt` no longer advances) and sets `over`.
+    rows_written: usize,
+    over: bool,
 }
 
 impl<M: Model> Observer<M> for Sampler<'_> {
@@ -332,6 +336,13 @@ impl<M: Model> Observer<M> for Sampler<'_> {
         self.q.resize(n, 0.0);
         self.qd.resize(n, 0.0);
         while self.next <= dense.t1() + 1e-12 {
+            if self.rows_written >= crate::validate::MAX_CSV_ROWS
+                || self.next + self.dt == self.next
+            {
+                self.over = true;
+                return;
+            }
+            self.rows_written += 1;
             let t = self.next.max(dense.t0());
             dense.eval(t, &mut self.y);
             seg.full_state(&self.y, &mut self.q, &mut self.qd);
@@ -379,12 +390,20 @@ impl Simulate<'_> {
         let mut st: HybridState = section_state(&walker, &start, info.guess_q);
         let mut sim = Simulator::new(&walker, self.opts.clone());
         let out = self.out;
-        if !(self.dt > 0.0) {
+        if !(self.dt > 0.0 && self.dt.is_finite()) {
             return Err(AppError::NotPositive {
                 flag: "--dt",
                 got: None,
             });
         }
+        if self.csv.is_some() && self.dt < crate::validate::MIN_DT {
+            return Err(AppError::TooFine {
+                flag: "--dt",
+                value: self.dt,
+                min: crate::validate::MIN_DT,
+            });
+        }
+        crate::validate::count("--steps", self.steps, 0, crate::validate::MAX_STEPS)?;
         let mut file = self.csv.map(|path| open_csv(path, info)).transpose()?;
         if !self.quiet {
             let _ = writeln!(
@@ -395,6 +414,7 @@ impl Simulate<'_> {
         }
         let gait = info.gait.unwrap();
         let mut t_prev = 0.0;
+        let mut rows_written = 0;
         for _ in 0..self.steps {
             let leg = st.legs.stance_leg();
             let result = match file.as_mut() {
@@ -407,10 +427,21 @@ impl Simulate<'_> {
                         y: vec![],
                         q: vec![],
                         qd: vec![],
+                        rows_written,
+                        over: false,
                     };
                     // Continue the sampling grid across steps.
                     s.next = (st.t / self.dt).ceil() * self.dt;
                     let r = sim.step(&mut st, &mut s);
+                    rows_written = s.rows_written;
+                    if s.over {
+                        // The partial file is only a temporary one: dropping `file` removes it.
+                        return Err(AppError::TooManyRows {
+                            dt: self.dt,
+                            steps: self.steps,
+                            max: crate::validate::MAX_CSV_ROWS,
+                        });
+                    }
                     if let Some(source) = s.err {
                         return Err(AppError::Stream {
                             path: self.csv.unwrap_or(Path::new("")).into(),

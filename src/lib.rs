@@ -11,6 +11,7 @@ pub mod model_ops;
 pub mod settings;
 pub mod study;
 pub mod units;
+pub mod validate;
 
 pub mod models {
     //! The bundled walker models, one module per spec.

@@ -205,6 +205,12 @@ pub(super) fn check_axis(what: &str, start: f64, stop: f64, count: usize) -> Res
         AxisProblem::Span
     } else if count > 1 && start == stop {
         AxisProblem::Equal
+    } else if ![start, stop, stop - start]
+        .iter()
+        .all(|x| x.to_degrees().is_finite())
+    {
+        // The heat map's cells are (stop − start)/count wide, shown in degrees for angles.
+        AxisProblem::TooWide
     } else {
         return Ok(());
     };
@@ -389,6 +395,7 @@ pub fn domain(
     ctx: &StudyCtx,
     out: &mut dyn Write,
 ) -> Result<(), AppError> {
+    crate::validate::domain(name, settings)?;
     bundled_model(name)?.domain(Domain { settings, ctx, out })
 }
 

@@ -56,7 +56,7 @@ struct StudyFile {
     keep: Option<usize>,
     grid: Option<Spanned<Vec<Spanned<String>>>>,
     max_steps: Option<usize>,
-    tol: Option<f64>,
+    tol: Option<Spanned<f64>>,
 }
 
 /// A study file, checked and ready to run.
@@ -143,10 +143,7 @@ struct Common {
 
 /// Reads and checks a study file.
 pub fn load(path: &Path) -> Result<Study, AppError> {
-    let text = std::fs::read_to_string(path).map_err(|source| AppError::Read {
-        path: path.into(),
-        source,
-    })?;
+    let text = read_bounded(path)?;
     let src = Source {
         file: path,
         text: &text,
@@ -167,6 +164,7 @@ pub fn load(path: &Path) -> Result<Study, AppError> {
             ));
         }
     };
+    validate(&src, &raw, common.spec, &kind)?;
     Ok(Study {
         figure: raw.figure,
         title: raw.title,
@@ -201,12 +199,20 @@ fn common(src: &Source<'_>, raw: &StudyFile) -> Result<Common, AppError> {
         app::parameters(info, std::slice::from_ref(s.get_ref()))
             .map_err(|e| src.at(s.span(), "set", e))?;
     }
-    let tol = raw.tol.unwrap_or(DEFAULTS.tol);
+    let tol = raw.tol.as_ref().map_or(DEFAULTS.tol, |t| *t.get_ref());
     if !(tol > 0.0 && tol < 1e-2) {
-        return Err(AppError::StudyTolerance {
+        let e = AppError::StudyTolerance {
             file: src.file.into(),
             tol,
-        });
+        };
+        let span = raw.tol.as_ref().map_or(0..0, |t| t.span());
+        // The message without its `FILE: key `tol`: ` prefix, located at the value.
+        let reason = e.to_string();
+        let reason = reason
+            .split_once("key `tol`: ")
+            .map_or(reason.as_str(), |r| r.1)
+            .to_string();
+        return Err(src.at(span, "tol", reason));
     }
     Ok(Common {
         spec,
@@ -292,11 +298,11 @@ fn sweep(
     let steps = raw.steps.unwrap_or(DEFAULTS.steps);
     let keep = raw.keep.unwrap_or(DEFAULTS.keep);
     if keep == 0 || keep > steps {
-        return Err(AppError::StudyKeep {
-            file: src.file.into(),
-            keep,
-            steps,
-        });
+        return Err(src.at(
+            raw.command.span(),
+            "keep",
+            format!("keep {keep} of {steps} steps (need 1 <= keep <= steps)"),
+        ));
     }
     Ok(SweepSettings {
         vary: parse_vary(src, c.info, &varies[0])?,
@@ -366,6 +372,63 @@ fn basin(
         tol: c.tol,
         figure: super::basin::DEFAULT_FIGURE.into(),
     })
+}
+
+/// The checks every command makes (counts, grid sizes, `set` valid at one point of the
+/// study, see [`crate::validate`]), located at the key they concern.
+fn validate(
+    src: &Source<'_>,
+    raw: &StudyFile,
+    spec: &'static str,
+    kind: &Kind,
+) -> Result<(), AppError> {
+    let (key, span) = match kind {
+        Kind::Basin(_) => ("grid", raw.grid.as_ref().map(|g| g.span())),
+        _ => ("vary", raw.vary.as_ref().map(|v| v.span())),
+    };
+    let set_span = raw.set.first().map(|s| s.span());
+    let checked = match kind {
+        Kind::Sweep(s) => crate::validate::sweep(spec, s),
+        Kind::Domain(s) => crate::validate::domain(spec, s),
+        Kind::Basin(s) => crate::validate::basin(s),
+    };
+    checked.map_err(|e| {
+        let (key, span) = match &e {
+            AppError::Params(_) | AppError::Gait(_) => ("set", set_span),
+            AppError::OutOfRange {
+                flag: "--steps", ..
+            } => ("steps", None),
+            AppError::OutOfRange { flag: "--keep", .. } => ("keep", None),
+            AppError::OutOfRange {
+                flag: "--max-steps",
+                ..
+            } => ("max_steps", None),
+            _ => (key, span),
+        };
+        src.at(span.unwrap_or(raw.command.span()), key, e)
+    })
+}
+
+/// The text of a study file of at most [`crate::validate::MAX_STUDY_FILE_BYTES`] bytes (an
+/// endless file, `/dev/zero`, is refused after reading one byte more).
+fn read_bounded(path: &Path) -> Result<String, AppError> {
+    use std::io::Read;
+    let max = crate::validate::MAX_STUDY_FILE_BYTES;
+    let read = |source| AppError::Read {
+        path: path.into(),
+        source,
+    };
+    let f = std::fs::File::open(path).map_err(read)?;
+    let mut bytes = Vec::new();
+    f.take(max + 1).read_to_end(&mut bytes).map_err(read)?;
+    if bytes.len() as u64 > max {
+        return Err(AppError::FileTooLarge {
+            path: path.into(),
+            max,
+        });
+    }
+    String::from_utf8(bytes)
+        .map_err(|e| read(std::io::Error::new(std::io::ErrorKind::InvalidData, e)))
 }
 
 /// Runs a loaded study into `ctx.out`; once the study has written its outputs, the study

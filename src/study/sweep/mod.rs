@@ -183,6 +183,24 @@ fn columns<'a>(param: &'a str, info: &ModelInfo) -> Vec<&'a str> {
     h
 }
 
+/// The start of the status of a value where the parameters are invalid.
+pub const INVALID: &str = "invalid parameters";
+
+/// The one row of a value where the parameters are invalid (the spec's checks, masses):
+/// status `invalid parameters: <why>`.
+fn invalid_row(v: f64, e: &AppError) -> Vec<Row> {
+    vec![Row {
+        value: v,
+        branch: 0,
+        step: 0,
+        stance_leg: String::new(),
+        stable: None,
+        period: None,
+        ch: None,
+        status: format!("{INVALID}: {e}"),
+    }]
+}
+
 /// The CSV header of a sweep over `param` of the model `info` (without a line break).
 pub fn csv_header(param: &str, info: &ModelInfo) -> String {
     columns(param, info).join(",")
@@ -305,6 +323,10 @@ impl Sweep<'_> {
         let rows: Vec<Option<Vec<Row>>> = match s.method {
             Method::Continuation => run_tasks(&tasks, "continuation", self.ctx.progress, |i| {
                 let v = values[i];
+                let w = match walker_at(v) {
+                    Ok(w) => w,
+                    Err(e) => return invalid_row(v, &e),
+                };
                 let sols = cont.get(i).cloned().unwrap_or_default();
                 if sols.is_empty() {
                     return vec![Row {
@@ -318,12 +340,14 @@ impl Sweep<'_> {
                         status: "no gait on the continued branches".into(),
                     }];
                 }
-                let Ok(w) = walker_at(v) else { return vec![] };
                 continuation_rows(&w, v, sols, &opts)
             }),
             Method::Brute => run_tasks(&tasks, "brute force", self.ctx.progress, |i| {
                 let v = values[i];
-                let Ok(w) = walker_at(v) else { return vec![] };
+                let w = match walker_at(v) {
+                    Ok(w) => w,
+                    Err(e) => return invalid_row(v, &e),
+                };
                 brute_value(
                     &w,
                     v,
@@ -336,6 +360,11 @@ impl Sweep<'_> {
             }),
         };
         let complete = rows.iter().all(|r| r.is_some());
+        let invalid = rows
+            .iter()
+            .flatten()
+            .filter(|r| r.len() == 1 && r[0].status.starts_with(INVALID))
+            .count();
         let rows: Vec<&Row> = rows.iter().flatten().flatten().collect();
         let n_rows = rows.len();
         let csv = sweep_csv(&s.vary.name, info, &rows);
@@ -366,11 +395,16 @@ impl Sweep<'_> {
         )?;
         let _ = writeln!(
             self.out,
-            "sweep of {} over {} ({} of {} values{}): {} rows in {:.2} s -> {}",
+            "sweep of {} over {} ({} of {} values{}{}): {} rows in {:.2} s -> {}",
             info.name,
             s.vary.name,
             range.len(),
             total,
+            if invalid > 0 {
+                format!(", {invalid} with {INVALID}")
+            } else {
+                String::new()
+            },
             if complete { "" } else { ", interrupted" },
             n_rows,
             run.seconds(),
@@ -436,6 +470,7 @@ pub fn sweep(
     ctx: &StudyCtx,
     out: &mut dyn Write,
 ) -> Result<(), AppError> {
+    crate::validate::sweep(name, settings)?;
     bundled_model(name)?.sweep(Sweep { settings, ctx, out })
 }
 
