@@ -301,16 +301,8 @@ pub enum AppError {
     Argument { key: String, expected: &'static str },
 }
 
-/// A number for a message: as Rust prints it (`0.5`, `-1`, `80`) when that is short, in
-/// scientific notation (`1e300`, `1e-20`) when its magnitude is below 1e-4 or at least 1e6.
-pub fn num(x: f64) -> String {
-    let a = x.abs();
-    if x.is_finite() && a != 0.0 && !(1e-4..1e6).contains(&a) {
-        format!("{x:e}")
-    } else {
-        format!("{x}")
-    }
-}
+/// A number for a message (see [`gaitlab_runtime::error::num`]).
+pub use gaitlab_runtime::error::num;
 
 /// Why a study axis `START:STOP:COUNT` cannot be drawn.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]

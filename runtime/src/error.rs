@@ -8,6 +8,17 @@ use thiserror::Error;
 
 use crate::ode::IntegrateError;
 
+/// A number for a message: as Rust prints it (`0.5`, `-1`, `80`) when that is short, in
+/// scientific notation (`1e300`, `1e-20`) when its magnitude is below 1e-4 or at least 1e6.
+pub fn num(x: f64) -> String {
+    let a = x.abs();
+    if x.is_finite() && a != 0.0 && !(1e-4..1e6).contains(&a) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
+}
+
 /// Invalid parameter values.
 #[derive(Clone, Debug, Error, PartialEq)]
 pub enum ParamError {

@@ -183,7 +183,8 @@ fn ranges_over_the_whole_double_range_stay_finite() {
         "--out",
         &out_dir("huge-range"),
     ]);
-    assert!(code == 0 || code == 2, "{err}");
+    // Exit 3 when no value of the grid has a gait (mu_B = -1e308 and 0 are invalid).
+    assert!(matches!(code, 0 | 2 | 3), "{err}");
     assert!(!err.contains("panicked"), "{err}");
     // A heat map over such a range never finished drawing: refused before anything runs.
     let out = out_dir("huge-grid");
