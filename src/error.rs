@@ -246,6 +246,11 @@ pub enum AppError {
     /// An argument of a language binding (the Python package) of the wrong type.
     #[error("internal: argument `{key}` must be {expected}")]
     Argument { key: String, expected: &'static str },
+
+    /// A study its host cancelled ([`crate::study::Control::cancel`]: the Python package on
+    /// KeyboardInterrupt); it stopped before writing its outputs.
+    #[error("the study was cancelled before it finished; its outputs were not written")]
+    Cancelled,
 }
 
 /// Why a study axis `START:STOP:COUNT` cannot be drawn.
@@ -265,6 +270,8 @@ impl AppError {
         match self {
             AppError::Gait(GaitError::Params(_)) => 2,
             AppError::Gait(_) => 3,
+            // As a process stopped by SIGINT (the command's own Ctrl-C exit code).
+            AppError::Cancelled => 130,
             _ => 2,
         }
     }

@@ -19,8 +19,9 @@ in the spec's units, strings may carry a unit suffix exactly like ``--set`` (``"
 ``k_B``) sets both legs. Bad input raises :class:`SpecError` or :class:`ParameterError`
 (both ``ValueError``) with the command's message; no gait raises :class:`NoGaitError`.
 
-Computations release the GIL and run on all cores (``threads=`` to limit studies); Ctrl-C
-raises ``KeyboardInterrupt`` at once.
+Computations release the GIL and run on all cores (``threads=`` to limit studies); studies
+show their progress as tasks done out of all (tqdm when installed); Ctrl-C raises
+``KeyboardInterrupt`` at once and cancels the running study.
 """
 
 from __future__ import annotations
@@ -171,42 +172,82 @@ def _spec_text(spec: Any) -> str:
 
 
 class _Progress:
-    """An elapsed-time line on ``sys.stderr`` for long runs where no terminal progress bar can
-    be drawn (notebooks, redirected output). In a terminal the library draws its own bar."""
+    """The progress of a running job: ``"label: done/total"`` from the tasks its study has
+    done (``_native.progress``). A ``tqdm`` bar when tqdm is importable (``tqdm.auto``: a
+    widget in notebooks), else a line on ``sys.stderr`` rewritten in place; nothing when
+    disabled. Before a study's tasks start (a sweep's continuation, a basin's gait) and for
+    jobs without tasks, the line shows the elapsed time once a second has passed."""
 
-    def __init__(self, label: str, enabled: bool) -> None:
+    def __init__(self, label: str, enabled: bool, job: int) -> None:
         self.label = label
-        self.enabled = enabled and not _isatty(_sys.stderr)
+        self.enabled = enabled
+        self.job = job
         self.started = _time.monotonic()
         self.shown = False
-        self.last = -1
+        self.last: tuple[int, int, int] | None = None
+        self.counts = (0, 0)
+        self.bar: Any = None
+        self.tqdm = _tqdm() if enabled else None
 
     def tick(self) -> None:
         if not self.enabled:
             return
+        self.counts = tuple(_native.progress(self.job))
+        done, total = self.counts
         t = _time.monotonic() - self.started
-        # Once a second for the first minute, then every 10 s (a log file keeps every line).
+        if total == 0 and t < 1.0:
+            return
+        if self.tqdm is not None:
+            self._tqdm_update(done, total)
+            return
+        # Once a second for the first minute, then every 10 s (a log file keeps every line);
+        # at once when the last task is done.
         s = int(t) if t < 60 else int(t) // 10 * 10
-        if t >= 1.0 and s != self.last:
-            self.last = s
-            _sys.stderr.write(f"\r{self.label}: running, {s} s")
+        key = (s, done if done == total else -1, total)
+        if key != self.last:
+            self.last = key
+            _sys.stderr.write(f"\r{self._text(t)}")
             _sys.stderr.flush()
             self.shown = True
 
+    def _text(self, t: float, state: str | None = None) -> str:
+        done, total = self.counts
+        what = f"{done}/{total}" if total else "running"
+        return f"{self.label}: {what}, {state + ' in ' if state else ''}{t:.0f} s"
+
+    def _tqdm_update(self, done: int, total: int) -> None:
+        if self.bar is None:
+            self.bar = self.tqdm(total=total or None, desc=self.label, unit="task", leave=True)
+        if total and self.bar.total != total:
+            self.bar.total = total
+            self.bar.refresh()
+        if done > self.bar.n:
+            self.bar.update(done - self.bar.n)
+
     def done(self, ok: bool) -> None:
-        if self.shown:
+        if not self.enabled:
+            return
+        done, total = self.counts
+        if ok and total:
+            # The job has ended (and is gone from the native side): all its tasks are done.
+            self.counts = (total, total)
+        if self.bar is not None:
+            if self.bar.n < self.counts[0]:
+                self.bar.update(self.counts[0] - self.bar.n)
+            self.bar.close()
+        elif self.shown:
             t = _time.monotonic() - self.started
-            _sys.stderr.write(
-                f"\r{self.label}: {'done' if ok else 'stopped'} in {t:.1f} s\n"
-            )
+            _sys.stderr.write(f"\r{self._text(t, 'done' if ok else 'stopped')}\n")
             _sys.stderr.flush()
 
 
-def _isatty(stream: Any) -> bool:
+def _tqdm() -> Any:
+    """``tqdm.auto.tqdm`` when tqdm is installed, else ``None``."""
     try:
-        return bool(stream.isatty())
+        from tqdm.auto import tqdm
     except Exception:
-        return False
+        return None
+    return tqdm
 
 
 def _run(
@@ -221,11 +262,14 @@ def _run(
     short slices without the GIL, so that other Python threads run and Ctrl-C raises
     ``KeyboardInterrupt`` at once.
 
-    An interrupted computation runs to its end in the background (the library cannot be told
-    to stop from Python yet), without touching Python, and then removes ``cleanup_dir``.
+    On an interrupt the job is cancelled (``_native.abandon``): a study starts no further
+    task and returns without writing its outputs, so its thread ends within about one task;
+    it then removes ``cleanup_dir``. Work without tasks (a walk, a simulation, ``grf``, a
+    basin's search for its gait) runs to its end first, in the background, without touching
+    Python.
     """
     job = _native.start(name, _json.dumps(args))
-    bar = _Progress(label, progress)
+    bar = _Progress(label, progress, job)
     try:
         while True:
             r = _native.wait(job, 0.1)
@@ -388,7 +432,9 @@ def _study(
     d = _OutDir(out)
     abandoned = False
     try:
-        args = {**args, "out": str(d.path), "progress": bool(progress)}
+        # The library's own terminal bar stays off: `_Progress` shows the same counts here, in
+        # a terminal or a notebook alike.
+        args = {**args, "out": str(d.path), "progress": False}
         summary = _run(
             fn, args, label=label, progress=progress,
             cleanup_dir=d.path if d.temporary else None,
@@ -594,7 +640,8 @@ def sweep(
         seed: seed of every random choice. shard: ``(k, n)`` runs the k-th (1-based) of n
             slices; :func:`merge` joins them. threads: worker threads (default all cores).
         out: output directory to keep (CSV, figure, manifest); default a temporary one.
-        progress: show progress (a bar in a terminal, an elapsed-time line elsewhere).
+        progress: show ``"gaitlab sweep: done/total"`` values (a tqdm bar when tqdm is
+            installed, else a line on stderr); ``False``: nothing.
         **parameters: fixed parameter overrides, as for :func:`walk`.
 
     Returns:

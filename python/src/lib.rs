@@ -17,10 +17,10 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::{Path, PathBuf};
 
 use gaitlab::app::{self, AppError, WalkOptions};
-use gaitlab::study::{self, Shard, StudyCtx};
+use gaitlab::study::{self, Control, Shard, StudyCtx};
 use gaitlab_runtime::error::{GaitError, SimError};
 use std::collections::HashMap;
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 use std::sync::mpsc::{Receiver, RecvTimeoutError, channel};
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
@@ -62,6 +62,7 @@ impl From<AppError> for Failure {
             AppError::Gait(g @ GaitError::NoGaitSection(_)) => {
                 ("NoGaitError", "no_gait_section", Some(g.to_string()))
             }
+            AppError::Cancelled => ("GaitlabError", "cancelled", None),
             e if e.is_io() => ("GaitlabIOError", "io", None),
             // Variants added later: classified by the exit code the CLI would use.
             #[allow(unreachable_patterns)]
@@ -204,7 +205,7 @@ fn study_ctx(out: &str, seed: u64, shard: Option<&str>, progress: bool) -> Resul
 /// JSON list of the bundled models: name, title, spec file, parameters (name, default, unit,
 /// doc, leg), legs, coordinates, the state components a basin grid can use, and whether the
 /// model has double support (so `grf` applies).
-fn models_json(_: &Args) -> Result<String, AppError> {
+fn models_json(_: &Args, _: &Control) -> Result<String, AppError> {
     let mut list = Vec::new();
     for name in app::bundled() {
         let info = app::info(name).ok_or_else(|| AppError::UnknownModel(name.to_string()))?;
@@ -243,7 +244,7 @@ fn models_json(_: &Args) -> Result<String, AppError> {
 
 /// Resolves a spec argument (`pw`, `specs/pw.toml`) and parameter overrides: JSON
 /// `{"model": name, "parameters": {name: value, ...}}`.
-fn resolve(a: &Args) -> Result<String, AppError> {
+fn resolve(a: &Args, _: &Control) -> Result<String, AppError> {
     let name = app::resolve_spec(&a.str("spec")?)?;
     let info = app::info(name).expect("resolved model");
     let p = app::parameters(info, &a.strs("sets")?)?;
@@ -251,7 +252,7 @@ fn resolve(a: &Args) -> Result<String, AppError> {
 }
 
 /// `gaitlab walk SPEC --set ... --json`: the JSON text the CLI prints.
-fn walk_json(a: &Args) -> Result<String, AppError> {
+fn walk_json(a: &Args, _: &Control) -> Result<String, AppError> {
     let name = app::resolve_spec(&a.str("spec")?)?;
     let search = a.opt_str("search")?.unwrap_or_else(|| "all".into());
     let opts = walk_options(a.f64("tol")?, &search, a.u64("seed")?, a.usize("attempts")?)?;
@@ -261,7 +262,7 @@ fn walk_json(a: &Args) -> Result<String, AppError> {
 }
 
 /// `gaitlab simulate SPEC --steps N --dt DT --csv CSV --quiet`: returns what it prints.
-fn simulate(a: &Args) -> Result<String, AppError> {
+fn simulate(a: &Args, _: &Control) -> Result<String, AppError> {
     let name = app::resolve_spec(&a.str("spec")?)?;
     let opts = walk_options(a.f64("tol")?, "guess", 0, 0)?;
     let csv = a.str("csv")?;
@@ -281,7 +282,7 @@ fn simulate(a: &Args) -> Result<String, AppError> {
 }
 
 /// `gaitlab grf SPEC --csv CSV [--plot PLOT]`: returns what it prints.
-fn grf(a: &Args) -> Result<String, AppError> {
+fn grf(a: &Args, _: &Control) -> Result<String, AppError> {
     let name = app::resolve_spec(&a.str("spec")?)?;
     let opts = walk_options(a.f64("tol")?, "all", 1, 1)?;
     let (csv, plot) = (a.str("csv")?, a.opt_str("plot")?);
@@ -310,7 +311,7 @@ fn study_of(a: &Args) -> Result<(StudyCtx, Option<usize>), AppError> {
 
 /// `gaitlab sweep`: writes sweep.csv, the figure and manifest.json into `out`; returns what
 /// the CLI prints.
-fn sweep(a: &Args) -> Result<String, AppError> {
+fn sweep(a: &Args, control: &Control) -> Result<String, AppError> {
     let name = app::resolve_spec(&a.str("spec")?)?;
     let info = app::info(name).expect("resolved model");
     let method = study::sweep::Method::parse(&a.str("method")?)?;
@@ -325,12 +326,14 @@ fn sweep(a: &Args) -> Result<String, AppError> {
     };
     let (ctx, threads) = study_of(a)?;
     let mut w = Vec::new();
-    in_pool(threads, || study::sweep::sweep(name, &settings, &ctx, &mut w))?;
+    in_pool(threads, || {
+        study::sweep::sweep_with(name, &settings, &ctx, control, &mut w)
+    })?;
     Ok(utf8(w))
 }
 
 /// `gaitlab domain`: writes domain.csv, the figure(s) and manifest.json into `out`.
-fn domain(a: &Args) -> Result<String, AppError> {
+fn domain(a: &Args, control: &Control) -> Result<String, AppError> {
     let name = app::resolve_spec(&a.str("spec")?)?;
     let info = app::info(name).expect("resolved model");
     let settings = study::domain::DomainSettings {
@@ -345,12 +348,14 @@ fn domain(a: &Args) -> Result<String, AppError> {
     };
     let (ctx, threads) = study_of(a)?;
     let mut w = Vec::new();
-    in_pool(threads, || study::domain::domain(name, &settings, &ctx, &mut w))?;
+    in_pool(threads, || {
+        study::domain::domain_with(name, &settings, &ctx, control, &mut w)
+    })?;
     Ok(utf8(w))
 }
 
 /// `gaitlab basin`: writes basin.csv, the figure and manifest.json into `out`.
-fn basin(a: &Args) -> Result<String, AppError> {
+fn basin(a: &Args, control: &Control) -> Result<String, AppError> {
     let name = app::resolve_spec(&a.str("spec")?)?;
     let info = app::info(name).expect("resolved model");
     let grid = a.strs("grid")?;
@@ -367,12 +372,14 @@ fn basin(a: &Args) -> Result<String, AppError> {
     };
     let (ctx, threads) = study_of(a)?;
     let mut w = Vec::new();
-    in_pool(threads, || study::basin::basin(name, &settings, &ctx, &mut w))?;
+    in_pool(threads, || {
+        study::basin::basin_with(name, &settings, &ctx, control, &mut w)
+    })?;
     Ok(utf8(w))
 }
 
 /// `gaitlab merge DIRS --out OUT`.
-fn merge(a: &Args) -> Result<String, AppError> {
+fn merge(a: &Args, _: &Control) -> Result<String, AppError> {
     let dirs: Vec<PathBuf> = a.strs("dirs")?.iter().map(Into::into).collect();
     let out = a.str("out")?;
     let mut w = Vec::new();
@@ -382,19 +389,22 @@ fn merge(a: &Args) -> Result<String, AppError> {
 
 /// Whether the library's study interrupt flag is set (never from Python: see
 /// `keep_python_sigint`).
-fn interrupted(_: &Args) -> Result<String, AppError> {
+fn interrupted(_: &Args, _: &Control) -> Result<String, AppError> {
     Ok(study::interrupted().to_string())
 }
 
 /// The studies install a Ctrl-C handler (the `ctrlc` crate) the first time one runs, which
 /// would replace Python's SIGINT handler for the rest of the session (and make a second
 /// Ctrl-C exit the interpreter). Tell the library never to install it: Ctrl-C always raises
-/// KeyboardInterrupt in Python, which abandons the running job (`_run` in gaitlab/__init__.py).
+/// KeyboardInterrupt in Python, which abandons and cancels the running job (`_run` in
+/// gaitlab/__init__.py, `abandon` here).
 fn keep_python_sigint() {
     study::leave_interrupts_to_host();
 }
 
-type Native = fn(&Args) -> Result<String, AppError>;
+/// A native function: its arguments and the [`Control`] of its run (studies count their tasks
+/// in it and stop when it is cancelled; the other functions ignore it).
+type Native = fn(&Args, &Control) -> Result<String, AppError>;
 
 /// The native functions: name, docstring, implementation. Each is called as `f(json_args)`
 /// (in the calling thread, without the GIL) or started in a thread of its own with `start`.
@@ -439,20 +449,64 @@ fn add_function(
 
 // Jobs: a computation in a Rust thread of its own, which never touches Python. The Python
 // thread that started it waits for it in short, GIL-free slices (`wait`), so Ctrl-C raises
-// KeyboardInterrupt at once; an abandoned job finishes without Python (nothing of it runs
-// during interpreter shutdown) and then removes its temporary directory.
+// KeyboardInterrupt at once; `abandon` then cancels the job (its study starts no further task,
+// so the thread ends within about one task and writes no outputs) and the thread removes the
+// job's temporary directory when it ends.
 
 struct Job {
     rx: Receiver<Result<String, Failure>>,
     /// Set by `abandon`: a directory to remove once the computation has finished.
     cleanup: Arc<Mutex<Option<PathBuf>>>,
+    /// The run's cancel flag and task counts (shared with the job's thread).
+    control: Control,
 }
 
 static JOBS: Mutex<Option<HashMap<u64, Job>>> = Mutex::new(None);
 static NEXT_JOB: AtomicU64 = AtomicU64::new(1);
+/// Job threads that have not ended yet (abandoned ones included).
+static RUNNING: AtomicUsize = AtomicUsize::new(0);
 
 fn jobs() -> std::sync::MutexGuard<'static, Option<HashMap<u64, Job>>> {
     JOBS.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// Counts a job thread in [`RUNNING`] while it lives (dropped last, after the cleanup).
+struct Running;
+
+impl Running {
+    fn enter() -> Running {
+        RUNNING.fetch_add(1, Ordering::SeqCst);
+        Running
+    }
+}
+
+impl Drop for Running {
+    fn drop(&mut self) {
+        RUNNING.fetch_sub(1, Ordering::SeqCst);
+    }
+}
+
+/// The body of a job's thread: runs `f`, sends its result (or its panic as a failure), then
+/// removes the directory `abandon` left to it, if any.
+fn run_job(
+    f: Native,
+    a: Args,
+    control: Control,
+    tx: std::sync::mpsc::Sender<Result<String, Failure>>,
+    cleanup: Arc<Mutex<Option<PathBuf>>>,
+    running: Running,
+) {
+    let r = match catch_unwind(AssertUnwindSafe(|| f(&a, &control))) {
+        Ok(Ok(v)) => Ok(v),
+        Ok(Err(e)) => Err(Failure::from(e)),
+        Err(p) => Err(Failure::panic(p)),
+    };
+    let _ = tx.send(r);
+    // Only `abandon` sets a directory; whichever of it and this thread comes second removes it.
+    if let Some(d) = cleanup.lock().unwrap_or_else(|e| e.into_inner()).take() {
+        let _ = std::fs::remove_dir_all(d);
+    }
+    drop(running);
 }
 
 /// `start(name, args_json) -> int`: starts native function `name` in a thread of its own.
@@ -467,26 +521,15 @@ fn start(args: &Bound<'_, PyTuple>) -> PyResult<Py<PyAny>> {
     let a = parse_args(&text)?;
     let (tx, rx) = channel();
     let cleanup: Arc<Mutex<Option<PathBuf>>> = Arc::default();
-    let cleanup2 = cleanup.clone();
+    let control = Control::default();
+    let (cleanup2, control2, running) = (cleanup.clone(), control.clone(), Running::enter());
     std::thread::Builder::new()
         .name(format!("gaitlab-{name}"))
         .stack_size(64 << 20)
-        .spawn(move || {
-            let r = match catch_unwind(AssertUnwindSafe(|| f(&a))) {
-                Ok(Ok(v)) => Ok(v),
-                Ok(Err(e)) => Err(Failure::from(e)),
-                Err(p) => Err(Failure::panic(p)),
-            };
-            let _ = tx.send(r);
-            // Only `abandon` sets a directory; whichever of it and this thread comes second
-            // removes it.
-            if let Some(d) = cleanup2.lock().unwrap_or_else(|e| e.into_inner()).take() {
-                let _ = std::fs::remove_dir_all(d);
-            }
-        })
+        .spawn(move || run_job(f, a, control2, tx, cleanup2, running))
         .map_err(|e| PyRuntimeError::new_err(format!("cannot start a thread: {e}")))?;
     let id = NEXT_JOB.fetch_add(1, Ordering::Relaxed);
-    jobs().get_or_insert_with(HashMap::new).insert(id, Job { rx, cleanup });
+    jobs().get_or_insert_with(HashMap::new).insert(id, Job { rx, cleanup, control });
     Ok(id.into_pyobject(py)?.into_any().unbind())
 }
 
@@ -521,13 +564,37 @@ fn wait(args: &Bound<'_, PyTuple>) -> PyResult<Py<PyAny>> {
     }
 }
 
-/// `abandon(id, cleanup_dir=None)`: forgets a running job (it runs to its end: the library
-/// cannot be cancelled from here yet) and removes `cleanup_dir` when it is done.
+/// `progress(id) -> (done, total)`: the tasks the job's study has done and has in all;
+/// `(0, 0)` before its tasks start (and for jobs that are not studies).
+fn progress(args: &Bound<'_, PyTuple>) -> PyResult<Py<PyAny>> {
+    let py = args.py();
+    let (id,): (u64,) = args.extract()?;
+    let counts = jobs()
+        .as_ref()
+        .and_then(|m| m.get(&id))
+        .map(|j| j.control.progress())
+        .ok_or_else(|| PyTypeError::new_err(format!("no job {id}")))?;
+    Ok(counts.into_pyobject(py)?.into_any().unbind())
+}
+
+/// `running_jobs() -> int`: job threads that have not ended yet, abandoned ones included.
+fn running_jobs(args: &Bound<'_, PyTuple>) -> PyResult<Py<PyAny>> {
+    let py = args.py();
+    if !args.is_empty() {
+        return Err(PyTypeError::new_err("running_jobs() takes no arguments"));
+    }
+    Ok(RUNNING.load(Ordering::SeqCst).into_pyobject(py)?.into_any().unbind())
+}
+
+/// `abandon(id, cleanup_dir=None)`: forgets a running job and cancels it (a study starts no
+/// further task, returns without writing its outputs, and its thread ends), and removes
+/// `cleanup_dir` once the thread is done with it.
 fn abandon(args: &Bound<'_, PyTuple>) -> PyResult<Py<PyAny>> {
     let py = args.py();
     let (id, dir): (u64, Option<String>) = args.extract()?;
     let job = jobs().as_mut().and_then(|m| m.remove(&id));
     if let Some(job) = job {
+        job.control.cancel();
         *job.cleanup.lock().unwrap_or_else(|e| e.into_inner()) = dir.map(PathBuf::from);
         // Dropping the receiver tells the thread its result is not wanted; if it already
         // finished, remove the directory here.
@@ -547,13 +614,15 @@ fn init(m: &Bound<'_, PyModule>) -> PyResult<()> {
         add_function(m, name, doc, move |args| {
             let py = args.py();
             let a = parse_args(&one_string(args, "one JSON argument")?)?;
-            let s = compute(py, move || f(&a))?;
+            let s = compute(py, move || f(&a, &Control::default()))?;
             Ok(s.into_pyobject(py)?.into_any().unbind())
         })?;
     }
     add_function(m, c"start", c"start(name, args_json) -> int: runs a native function in a thread of its own.", start)?;
     add_function(m, c"wait", c"wait(job, timeout_s) -> str | None: the job's result (None while it runs).", wait)?;
-    add_function(m, c"abandon", c"abandon(job, cleanup_dir=None): forget a job; remove the directory when it ends.", abandon)?;
+    add_function(m, c"abandon", c"abandon(job, cleanup_dir=None): cancel and forget a job; remove the directory when it ends.", abandon)?;
+    add_function(m, c"progress", c"progress(job) -> (done, total): the tasks done and in all of the job's study.", progress)?;
+    add_function(m, c"running_jobs", c"running_jobs() -> int: job threads not ended yet (abandoned ones included).", running_jobs)?;
     Ok(())
 }
 

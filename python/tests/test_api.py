@@ -347,7 +347,7 @@ def test_ctrl_c_raises_keyboard_interrupt_at_once():
     t0 = time.perf_counter()
     th.start()
     with pytest.raises(KeyboardInterrupt):
-        # Several seconds of work on one thread (it finishes in the background).
+        # Several seconds of work on one thread (cancelled by the interrupt).
         gaitlab.sweep("pw", "gamma=4deg:5.6deg:110", method="brute", steps=300, R=0,
                       threads=1, progress=False)
     dt = time.perf_counter() - t0
@@ -355,6 +355,131 @@ def test_ctrl_c_raises_keyboard_interrupt_at_once():
     assert dt < 2.0, f"KeyboardInterrupt after {dt:.2f} s"
     assert gaitlab._native.interrupted("{}") == "false"
     assert gaitlab.walk("simplest")["stable"]
+
+
+def _wait_for_no_running_job(limit_s: float) -> float:
+    """Polls ``running_jobs()`` until no gaitlab thread runs; returns the seconds it took
+    (``limit_s`` and more if some still runs then)."""
+    t0 = time.perf_counter()
+    while gaitlab._native.running_jobs() > 0 and time.perf_counter() - t0 < limit_s:
+        time.sleep(0.02)
+    return time.perf_counter() - t0
+
+
+# A brute-force sweep of 2000 values on one thread: minutes of work (110 values take several
+# seconds, see test_ctrl_c_raises_keyboard_interrupt_at_once), so a job that ends within a few
+# seconds of its cancel was stopped, not finished.
+LONG_SWEEP = dict(method="brute", steps=300, R=0, threads=1, progress=False)
+LONG_VARY = "gamma=4deg:5.6deg:2000"
+
+
+def test_ctrl_c_cancels_the_study_and_writes_nothing(tmp_path):
+    """KeyboardInterrupt cancels the running study: its thread ends within about one task
+    (well before the minutes the whole sweep needs) and leaves no CSV or manifest in `out`
+    that could pass for a finished run."""
+    import os
+    import signal
+
+    assert _wait_for_no_running_job(30) < 30, "a job of an earlier test still runs"
+    out = tmp_path / "cancelled"
+
+    def interrupt():
+        # During the continuation over the grid (sequential, before the tasks) or the tasks.
+        time.sleep(1.5)
+        os.kill(os.getpid(), signal.SIGINT)
+
+    th = threading.Thread(target=interrupt)
+    th.start()
+    with pytest.raises(KeyboardInterrupt):
+        gaitlab.sweep("pw", LONG_VARY, out=out, **LONG_SWEEP)
+    th.join()
+    waited = _wait_for_no_running_job(10)
+    assert waited < 10, f"the cancelled sweep still runs after {waited:.1f} s"
+    assert not (out / "manifest.json").exists()
+    assert not (out / "sweep.csv").exists()
+    assert not (out / "sweep.svg").exists()
+    assert gaitlab.walk("simplest")["stable"]
+
+
+def test_abandon_cancels_and_removes_the_temporary_directory(tmp_path):
+    """`abandon` (what KeyboardInterrupt calls) cancels a job once its tasks run; the thread
+    ends soon after and removes the directory it was given."""
+    import json
+
+    assert _wait_for_no_running_job(30) < 30, "a job of an earlier test still runs"
+    d = tmp_path / "job"
+    # A domain of 2000 cells on one thread (minutes of work); its tasks start at once.
+    args = {
+        "spec": "pw", "sets": [], "tol": 1e-10, "vary": ["mu_B=3:5:50", "gamma=0.01:0.03:40"],
+        "seed": 1, "shard": None, "threads": 1, "figure": "domain.svg", "out": str(d),
+        "progress": False,
+    }
+    job = gaitlab._native.start("domain", json.dumps(args))
+    assert gaitlab._native.running_jobs() >= 1
+    done, total = 0, 0
+    t0 = time.perf_counter()
+    while done < 2 and time.perf_counter() - t0 < 120:
+        assert gaitlab._native.wait(job, 0.05) is None, "the long domain ended by itself"
+        done, total = gaitlab._native.progress(job)
+    # The tasks are the grid cells.
+    assert total == 2000 and 2 <= done < total, (done, total)
+    gaitlab._native.abandon(job, str(d))
+    waited = _wait_for_no_running_job(10)
+    assert waited < 10, f"the abandoned domain still runs after {waited:.1f} s"
+    assert not d.exists()
+    with pytest.raises(TypeError, match="no job"):
+        gaitlab._native.progress(job)
+
+
+class _FakeTqdm:
+    """Records what `_Progress` tells a tqdm bar."""
+
+    bars: list["_FakeTqdm"] = []
+
+    def __init__(self, total=None, desc="", unit="", leave=True):
+        self.total, self.desc, self.n = total, desc, 0
+        self.totals: list[int | None] = [total]
+        self.closed = False
+        _FakeTqdm.bars.append(self)
+
+    def update(self, k):
+        assert k > 0
+        self.n += k
+        assert self.total is None or self.n <= self.total
+
+    def refresh(self):
+        self.totals.append(self.total)
+
+    def close(self):
+        self.closed = True
+
+
+def test_progress_counts_the_grid_values_in_tqdm(monkeypatch):
+    """With tqdm, a study's bar counts its tasks: the grid values, a shard's slice of them."""
+    _FakeTqdm.bars = []
+    monkeypatch.setattr(gaitlab, "_tqdm", lambda: _FakeTqdm)
+    # 48 values, 16 of them in shard 2/3: about a second on one thread.
+    gaitlab.sweep("pw", "gamma=4deg:5.6deg:48", method="brute", steps=300, R=0, threads=1,
+                  shard=(2, 3))
+    assert len(_FakeTqdm.bars) == 1
+    bar = _FakeTqdm.bars[0]
+    assert bar.desc == "gaitlab sweep" and bar.closed
+    assert [t for t in bar.totals if t is not None] and {
+        t for t in bar.totals if t is not None
+    } == {16}, bar.totals
+    assert bar.n == 16
+
+
+def test_progress_line_without_tqdm(monkeypatch, capfd):
+    """Without tqdm the progress is a line on stderr: `label: done/total`."""
+    monkeypatch.setattr(gaitlab, "_tqdm", lambda: None)
+    gaitlab.domain("pw", ["mu_B=3:5:4", "gamma=0.01:0.03:3"], threads=1)
+    out, err = capfd.readouterr()
+    assert out == ""
+    lines = err.replace("\r", "\n").split("\n")
+    assert any(l.startswith("gaitlab domain: 12/12, done in ") for l in lines), err
+    counts = [l.split(": ")[1].split(",")[0] for l in lines if l.startswith("gaitlab domain: ")]
+    assert all(c == "running" or c.endswith("/12") for c in counts), counts
 
 
 def test_help_and_docstrings():

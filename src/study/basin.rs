@@ -38,7 +38,7 @@ use serde::{Deserialize, Serialize};
 
 use super::domain::{check_axis, check_figure_name, increasing, sanitize, unravel};
 use super::merge::{Merged, ShardKind, merge_shards, model_of};
-use super::{Manifest, Run, StudyCtx, Vary, create_dir, run_tasks, write_manifest};
+use super::{Control, Manifest, Run, StudyCtx, Vary, create_dir, run_tasks_with, write_manifest};
 use crate::app::{self, AppError, WalkOptions};
 use crate::model_ops::bundled_model;
 
@@ -317,6 +317,8 @@ fn validate(info: &ModelInfo, s: &BasinSettings) -> Result<[usize; 2], AppError>
 pub struct Basin<'a> {
     pub settings: &'a BasinSettings,
     pub ctx: &'a StudyCtx,
+    /// Cancel flag and progress counts of this run ([`Control`]).
+    pub control: &'a Control,
     pub out: &'a mut dyn Write,
 }
 
@@ -331,6 +333,7 @@ impl Basin<'_> {
         let walker = Walker::new(m.clone(), base.clone())?;
         let wopts = WalkOptions::default().with_tol(s.tol);
         let g = app::find_gait(&walker, &wopts)?;
+        self.control.check()?;
         // One full stride: both legs in stance at least once.
         let n = if g.period % 2 == 1 {
             2 * g.period
@@ -358,7 +361,9 @@ impl Basin<'_> {
             [values[0][idx[0]], values[1][idx[1]]]
         };
         let tasks: Vec<usize> = range.clone().collect();
-        let outcomes = run_tasks(&tasks, "basin", self.ctx.progress, |i| slice.cell(at(i)));
+        let outcomes = run_tasks_with(&tasks, "basin", self.ctx.progress, self.control, |i| {
+            slice.cell(at(i))
+        })?;
         let complete = outcomes.iter().all(|o| o.is_some());
         let mut csv = csv_header(&s.axes[0].coord, &s.axes[1].coord);
         csv.push('\n');
@@ -436,7 +441,24 @@ pub fn basin(
     ctx: &StudyCtx,
     out: &mut dyn Write,
 ) -> Result<(), AppError> {
-    bundled_model(name)?.basin(Basin { settings, ctx, out })
+    basin_with(name, settings, ctx, &Control::default(), out)
+}
+
+/// [`basin`] under a [`Control`]: the caller can follow its progress and cancel it (then it
+/// returns [`AppError::Cancelled`] and writes no outputs).
+pub fn basin_with(
+    name: &str,
+    settings: &BasinSettings,
+    ctx: &StudyCtx,
+    control: &Control,
+    out: &mut dyn Write,
+) -> Result<(), AppError> {
+    bundled_model(name)?.basin(Basin {
+        settings,
+        ctx,
+        control,
+        out,
+    })
 }
 
 /// How many cells of a basin CSV have each outcome (`converges`, `falls`, `wanders`,

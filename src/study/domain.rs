@@ -32,7 +32,7 @@ use gaitlab_runtime::walker::Walker;
 use serde::{Deserialize, Serialize};
 
 use super::merge::{Merged, ShardKind, merge_shards, model_of};
-use super::{Manifest, Run, StudyCtx, Vary, create_dir, run_tasks, write_manifest};
+use super::{Control, Manifest, Run, StudyCtx, Vary, create_dir, run_tasks_with, write_manifest};
 use crate::app::{self, AppError, WalkOptions};
 use crate::error::AxisProblem;
 use crate::model_ops::bundled_model;
@@ -293,6 +293,8 @@ fn domain_cell_inner<M: Model>(m: &M, p: Vec<f64>, opts: &WalkOptions) -> Cell {
 pub struct Domain<'a> {
     pub settings: &'a DomainSettings,
     pub ctx: &'a StudyCtx,
+    /// Cancel flag and progress counts of this run ([`Control`]).
+    pub control: &'a Control,
     pub out: &'a mut dyn Write,
 }
 
@@ -319,7 +321,7 @@ impl Domain<'_> {
                 .collect()
         };
         let tasks: Vec<usize> = range.clone().collect();
-        let cells = run_tasks(&tasks, "domain", self.ctx.progress, |i| {
+        let cells = run_tasks_with(&tasks, "domain", self.ctx.progress, self.control, |i| {
             let mut p = base.clone();
             for (d, v) in values_at(i).into_iter().enumerate() {
                 for &k in &pis[d] {
@@ -327,7 +329,7 @@ impl Domain<'_> {
                 }
             }
             domain_cell(&m, p, &wopts)
-        });
+        })?;
         let complete = cells.iter().all(|c| c.is_some());
         let names: Vec<&str> = s.vary.iter().map(|v| v.name.as_str()).collect();
         let mut csv = csv_header(&names);
@@ -395,7 +397,24 @@ pub fn domain(
     ctx: &StudyCtx,
     out: &mut dyn Write,
 ) -> Result<(), AppError> {
-    bundled_model(name)?.domain(Domain { settings, ctx, out })
+    domain_with(name, settings, ctx, &Control::default(), out)
+}
+
+/// [`domain`] under a [`Control`]: the caller can follow its progress and cancel it (then it
+/// returns [`AppError::Cancelled`] and writes no outputs).
+pub fn domain_with(
+    name: &str,
+    settings: &DomainSettings,
+    ctx: &StudyCtx,
+    control: &Control,
+    out: &mut dyn Write,
+) -> Result<(), AppError> {
+    bundled_model(name)?.domain(Domain {
+        settings,
+        ctx,
+        control,
+        out,
+    })
 }
 
 /// The class of a CSV row, for the figure.

@@ -19,8 +19,8 @@ mod trace;
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::{Mutex, OnceLock};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex, OnceLock};
 use std::time::Instant;
 
 use rayon::prelude::*;
@@ -209,14 +209,99 @@ pub fn interrupted() -> bool {
     INTERRUPTED.load(Ordering::SeqCst)
 }
 
+/// How the host of a study run follows and stops it (the Python package: `abandon` on
+/// KeyboardInterrupt, `progress(job)`): a cancel flag, checked before every task like the
+/// command's Ctrl-C flag, and the counts of the tasks done and to do. Clones share the flag and
+/// the counts; the default is a run nobody cancels.
+///
+/// Unlike the command's Ctrl-C (which keeps what is done and writes it, with `complete:
+/// false`), a cancelled run writes nothing more: [`run_tasks_with`] returns
+/// [`AppError::Cancelled`] and the study returns that error before writing its CSV, figures or
+/// manifest.
+#[derive(Clone, Debug, Default)]
+pub struct Control {
+    cancel: Arc<AtomicBool>,
+    done: Arc<AtomicUsize>,
+    total: Arc<AtomicUsize>,
+}
+
+impl Control {
+    /// Asks the run to stop: no task starts after this; the running ones finish.
+    pub fn cancel(&self) {
+        self.cancel.store(true, Ordering::SeqCst);
+    }
+
+    /// Whether [`Control::cancel`] was called.
+    pub fn is_cancelled(&self) -> bool {
+        self.cancel.load(Ordering::SeqCst)
+    }
+
+    /// `Err(AppError::Cancelled)` once the run is cancelled.
+    pub fn check(&self) -> Result<(), AppError> {
+        if self.is_cancelled() {
+            Err(AppError::Cancelled)
+        } else {
+            Ok(())
+        }
+    }
+
+    /// (tasks done, tasks in the run): (0, 0) until the run's tasks start.
+    pub fn progress(&self) -> (usize, usize) {
+        (
+            self.done.load(Ordering::SeqCst),
+            self.total.load(Ordering::SeqCst),
+        )
+    }
+
+    fn start(&self, total: usize) {
+        self.done.store(0, Ordering::SeqCst);
+        self.total.store(total, Ordering::SeqCst);
+    }
+
+    fn task_done(&self) {
+        self.done.fetch_add(1, Ordering::SeqCst);
+    }
+}
+
 /// Runs `f(i)` for every task index in `tasks` in parallel (rayon), with a progress bar, and
 /// returns the results in task order; tasks not started because of an interrupt are `None`.
+/// ([`run_tasks_with`] for a run its host can follow and cancel.)
 pub fn run_tasks<T: Send>(
     tasks: &[usize],
     label: &str,
     progress: bool,
     f: impl Fn(usize) -> T + Sync + Send,
 ) -> Vec<Option<T>> {
+    run_counted(tasks, label, progress, &Control::default(), f)
+}
+
+/// [`run_tasks`] under a [`Control`]: counts the tasks done in it, and starts no task once it
+/// is cancelled or the command's Ctrl-C flag is set ([`interrupted`]). Returns
+/// `Err(AppError::Cancelled)` when `control` was cancelled (the results are dropped: the
+/// caller writes nothing), else the results in task order, `None` for the tasks an interrupt
+/// skipped.
+pub fn run_tasks_with<T: Send>(
+    tasks: &[usize],
+    label: &str,
+    progress: bool,
+    control: &Control,
+    f: impl Fn(usize) -> T + Sync + Send,
+) -> Result<Vec<Option<T>>, AppError> {
+    let out = run_counted(tasks, label, progress, control, f);
+    control.check()?;
+    Ok(out)
+}
+
+/// The tasks in parallel, counted in `control`, the bar drawn when `progress` and stderr is a
+/// terminal; a task that would start after an interrupt or a cancel is `None`.
+fn run_counted<T: Send>(
+    tasks: &[usize],
+    label: &str,
+    progress: bool,
+    control: &Control,
+    f: impl Fn(usize) -> T + Sync + Send,
+) -> Vec<Option<T>> {
+    control.start(tasks.len());
     let bar = if progress && std::io::stderr().is_terminal() {
         let b = indicatif::ProgressBar::new(tasks.len() as u64);
         b.set_style(
@@ -232,10 +317,11 @@ pub fn run_tasks<T: Send>(
     let out: Vec<Option<T>> = tasks
         .par_iter()
         .map(|&i| {
-            if interrupted() {
+            if interrupted() || control.is_cancelled() {
                 return None;
             }
             let r = f(i);
+            control.task_done();
             if let Some(b) = &bar {
                 b.inc(1);
             }
@@ -363,3 +449,69 @@ pub fn task_seed(seed: u64, task: usize) -> u64 {
 
 /// Serialises writes of progress messages from worker threads.
 pub static LOG: Mutex<()> = Mutex::new(());
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// One worker thread, so that the tasks run in index order.
+    fn one_thread<T: Send>(f: impl FnOnce() -> T + Send) -> T {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .expect("a pool of one thread")
+            .install(f)
+    }
+
+    #[test]
+    fn tasks_after_a_cancel_do_not_run() {
+        let control = Control::default();
+        let tasks: Vec<usize> = (0..10).collect();
+        let out = one_thread(|| {
+            run_counted(&tasks, "test", false, &control, |i| {
+                if i == 3 {
+                    control.cancel();
+                }
+                i * i
+            })
+        });
+        let expected: Vec<Option<usize>> = (0..10).map(|i| (i <= 3).then_some(i * i)).collect();
+        assert_eq!(out, expected);
+        assert_eq!(control.progress(), (4, 10));
+        assert!(control.is_cancelled());
+    }
+
+    #[test]
+    fn a_cancelled_run_returns_the_cancelled_error() {
+        let control = Control::default();
+        let tasks: Vec<usize> = (0..6).collect();
+        let r = one_thread(|| {
+            run_tasks_with(&tasks, "test", false, &control, |i| {
+                if i == 1 {
+                    control.cancel();
+                }
+                i
+            })
+        });
+        assert!(matches!(r, Err(AppError::Cancelled)), "{r:?}");
+        assert_eq!(control.progress(), (2, 6));
+        assert_eq!(AppError::Cancelled.exit_code(), 130);
+    }
+
+    #[test]
+    fn an_uncancelled_run_counts_every_task() {
+        let control = Control::default();
+        assert_eq!(control.progress(), (0, 0));
+        let tasks: Vec<usize> = (5..12).collect();
+        let r = run_tasks_with(&tasks, "test", false, &control, |i| i + 1).expect("not cancelled");
+        let expected: Vec<Option<usize>> = (6..13).map(Some).collect();
+        assert_eq!(r, expected);
+        assert_eq!(control.progress(), (7, 7));
+        assert!(control.check().is_ok());
+        // A clone shares the flag and the counts.
+        let other = control.clone();
+        other.cancel();
+        assert!(matches!(control.check(), Err(AppError::Cancelled)));
+        assert_eq!(other.progress(), (7, 7));
+    }
+}

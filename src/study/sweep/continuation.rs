@@ -21,7 +21,27 @@ pub fn continuation<M: Model>(
     opts: &WalkOptions,
     switch_branches: bool,
 ) -> Result<Continued, AppError> {
+    continuation_until(model, base, pis, values, opts, switch_branches, &|| false)
+}
+
+/// [`continuation`], given up early once `stop()` is true (a cancelled study): from then on
+/// no walker is built, so the continuation fails at its next grid value with an error saying
+/// it was stopped (the caller then reports the cancellation, see [`crate::study::Control`]).
+pub fn continuation_until<M: Model>(
+    model: &M,
+    base: &[f64],
+    pis: &[usize],
+    values: &[f64],
+    opts: &WalkOptions,
+    switch_branches: bool,
+    stop: &(dyn Fn() -> bool + Sync),
+) -> Result<Continued, AppError> {
     let walker_at = |v: f64| -> Result<Walker<M>, GaitError> {
+        if stop() {
+            return Err(GaitError::NotFound {
+                reasons: vec!["the continuation was stopped (the study was cancelled)".into()],
+            });
+        }
         let mut p = base.to_vec();
         for &i in pis {
             p[i] = v;

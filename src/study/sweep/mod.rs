@@ -22,7 +22,7 @@ use serde::{Deserialize, Serialize};
 
 use super::arclength::{self, Continued};
 use super::merge::{Merged, ShardKind, merge_shards, model_of};
-use super::{Manifest, Run, StudyCtx, Vary, create_dir, run_tasks, task_seed, write_manifest};
+use super::{Control, Manifest, Run, StudyCtx, Vary, create_dir, run_tasks_with, task_seed, write_manifest};
 use crate::app::{self, AppError, WalkOptions};
 use crate::model_ops::bundled_model;
 
@@ -31,7 +31,7 @@ mod continuation;
 mod figure;
 
 use brute::brute_value;
-pub use continuation::continuation;
+pub use continuation::{continuation, continuation_until};
 pub use figure::figure_from_csv;
 
 /// How a sweep finds the gait at each value.
@@ -168,6 +168,8 @@ pub fn csv_header(param: &str, info: &ModelInfo) -> String {
 pub struct Sweep<'a> {
     pub settings: &'a SweepSettings,
     pub ctx: &'a StudyCtx,
+    /// Cancel flag and progress counts of this run ([`Control`]).
+    pub control: &'a Control,
     pub out: &'a mut dyn Write,
 }
 
@@ -199,11 +201,13 @@ impl Sweep<'_> {
             Continued::default()
         } else {
             let switch = s.method == Method::Continuation;
-            continuation(&m, &base, &pis, &values, &wopts, switch).unwrap_or_default()
+            let stop = || self.control.is_cancelled();
+            continuation_until(&m, &base, &pis, &values, &wopts, switch, &stop).unwrap_or_default()
         };
+        self.control.check()?;
         let tasks: Vec<usize> = range.clone().collect();
         let rows: Vec<Option<Vec<Row>>> = match s.method {
-            Method::Continuation => run_tasks(&tasks, "continuation", self.ctx.progress, |i| {
+            Method::Continuation => run_tasks_with(&tasks, "continuation", self.ctx.progress, self.control, |i| {
                 let v = values[i];
                 let sols = cont.get(i).cloned().unwrap_or_default();
                 if sols.is_empty() {
@@ -256,8 +260,8 @@ impl Sweep<'_> {
                     }
                 }
                 rows
-            }),
-            Method::Brute => run_tasks(&tasks, "brute force", self.ctx.progress, |i| {
+            })?,
+            Method::Brute => run_tasks_with(&tasks, "brute force", self.ctx.progress, self.control, |i| {
                 let v = values[i];
                 let Ok(w) = walker_at(v) else { return vec![] };
                 brute_value(
@@ -269,7 +273,7 @@ impl Sweep<'_> {
                     task_seed(self.ctx.seed, i),
                     &opts,
                 )
-            }),
+            })?,
         };
         let complete = rows.iter().all(|r| r.is_some());
         let mut csv = csv_header(&s.vary.name, info);
@@ -340,7 +344,24 @@ pub fn sweep(
     ctx: &StudyCtx,
     out: &mut dyn Write,
 ) -> Result<(), AppError> {
-    bundled_model(name)?.sweep(Sweep { settings, ctx, out })
+    sweep_with(name, settings, ctx, &Control::default(), out)
+}
+
+/// [`sweep`] under a [`Control`]: the caller can follow its progress and cancel it (then it
+/// returns [`AppError::Cancelled`] and writes no outputs).
+pub fn sweep_with(
+    name: &str,
+    settings: &SweepSettings,
+    ctx: &StudyCtx,
+    control: &Control,
+    out: &mut dyn Write,
+) -> Result<(), AppError> {
+    bundled_model(name)?.sweep(Sweep {
+        settings,
+        ctx,
+        control,
+        out,
+    })
 }
 
 /// Merges sweep shards (the directories of `--shard K/N` runs) into `out`.
