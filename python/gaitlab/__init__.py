@@ -184,6 +184,7 @@ class _Progress:
         self.job = job
         self.started = _time.monotonic()
         self.shown = False
+        self.width = 0
         self.last: tuple[int, int, int] | None = None
         self.counts = (0, 0)
         self.bar: Any = None
@@ -206,9 +207,14 @@ class _Progress:
         key = (s, done if done == total else -1, total)
         if key != self.last:
             self.last = key
-            _sys.stderr.write(f"\r{self._text(t)}")
-            _sys.stderr.flush()
+            self._write(self._text(t))
             self.shown = True
+
+    def _write(self, text: str, end: str = "") -> None:
+        """Rewrites the line: padded to the length of the previous one, which it covers."""
+        _sys.stderr.write(f"\r{text.ljust(self.width)}{end}")
+        _sys.stderr.flush()
+        self.width = len(text)
 
     def _text(self, t: float, state: str | None = None) -> str:
         done, total = self.counts
@@ -237,8 +243,7 @@ class _Progress:
             self.bar.close()
         elif self.shown:
             t = _time.monotonic() - self.started
-            _sys.stderr.write(f"\r{self._text(t, 'done' if ok else 'stopped')}\n")
-            _sys.stderr.flush()
+            self._write(self._text(t, "done" if ok else "stopped"), end="\n")
 
 
 def _tqdm() -> Any:

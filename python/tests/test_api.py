@@ -393,8 +393,8 @@ def test_ctrl_c_cancels_the_study_and_writes_nothing(tmp_path):
     with pytest.raises(KeyboardInterrupt):
         gaitlab.sweep("pw", LONG_VARY, out=out, **LONG_SWEEP)
     th.join()
-    waited = _wait_for_no_running_job(10)
-    assert waited < 10, f"the cancelled sweep still runs after {waited:.1f} s"
+    waited = _wait_for_no_running_job(5)
+    assert waited < 5, f"the cancelled sweep still runs after {waited:.1f} s"
     assert not (out / "manifest.json").exists()
     assert not (out / "sweep.csv").exists()
     assert not (out / "sweep.svg").exists()
@@ -408,7 +408,8 @@ def test_abandon_cancels_and_removes_the_temporary_directory(tmp_path):
 
     assert _wait_for_no_running_job(30) < 30, "a job of an earlier test still runs"
     d = tmp_path / "job"
-    # A domain of 2000 cells on one thread (minutes of work); its tasks start at once.
+    # A domain of 2000 cells on one thread (20 cells take 0.2-0.5 s, so 20-50 s of work); its
+    # tasks start at once.
     args = {
         "spec": "pw", "sets": [], "tol": 1e-10, "vary": ["mu_B=3:5:50", "gamma=0.01:0.03:40"],
         "seed": 1, "shard": None, "threads": 1, "figure": "domain.svg", "out": str(d),
@@ -424,8 +425,8 @@ def test_abandon_cancels_and_removes_the_temporary_directory(tmp_path):
     # The tasks are the grid cells.
     assert total == 2000 and 2 <= done < total, (done, total)
     gaitlab._native.abandon(job, str(d))
-    waited = _wait_for_no_running_job(10)
-    assert waited < 10, f"the abandoned domain still runs after {waited:.1f} s"
+    waited = _wait_for_no_running_job(5)
+    assert waited < 5, f"the abandoned domain still runs after {waited:.1f} s"
     assert not d.exists()
     with pytest.raises(TypeError, match="no job"):
         gaitlab._native.progress(job)
@@ -473,13 +474,14 @@ def test_progress_counts_the_grid_values_in_tqdm(monkeypatch):
 def test_progress_line_without_tqdm(monkeypatch, capfd):
     """Without tqdm the progress is a line on stderr: `label: done/total`."""
     monkeypatch.setattr(gaitlab, "_tqdm", lambda: None)
-    gaitlab.domain("pw", ["mu_B=3:5:4", "gamma=0.01:0.03:3"], threads=1)
+    # 96 cells: a few tenths of a second, several ticks of the progress line.
+    gaitlab.domain("pw", ["mu_B=3:5:12", "gamma=0.01:0.03:8"], threads=1)
     out, err = capfd.readouterr()
     assert out == ""
     lines = err.replace("\r", "\n").split("\n")
-    assert any(l.startswith("gaitlab domain: 12/12, done in ") for l in lines), err
+    assert any(l.startswith("gaitlab domain: 96/96, done in ") for l in lines), err
     counts = [l.split(": ")[1].split(",")[0] for l in lines if l.startswith("gaitlab domain: ")]
-    assert all(c == "running" or c.endswith("/12") for c in counts), counts
+    assert all(c == "running" or c.endswith("/96") for c in counts), counts
 
 
 def test_help_and_docstrings():

@@ -22,7 +22,9 @@ use serde::{Deserialize, Serialize};
 
 use super::arclength::{self, Continued};
 use super::merge::{Merged, ShardKind, merge_shards, model_of};
-use super::{Control, Manifest, Run, StudyCtx, Vary, create_dir, run_tasks_with, task_seed, write_manifest};
+use super::{
+    Control, Manifest, Run, StudyCtx, Vary, create_dir, run_tasks_with, task_seed, write_manifest,
+};
 use crate::app::{self, AppError, WalkOptions};
 use crate::model_ops::bundled_model;
 
@@ -206,8 +208,9 @@ impl Sweep<'_> {
         };
         self.control.check()?;
         let tasks: Vec<usize> = range.clone().collect();
+        let (bar, control) = (self.ctx.progress, self.control);
         let rows: Vec<Option<Vec<Row>>> = match s.method {
-            Method::Continuation => run_tasks_with(&tasks, "continuation", self.ctx.progress, self.control, |i| {
+            Method::Continuation => run_tasks_with(&tasks, "continuation", bar, control, |i| {
                 let v = values[i];
                 let sols = cont.get(i).cloned().unwrap_or_default();
                 if sols.is_empty() {
@@ -261,7 +264,7 @@ impl Sweep<'_> {
                 }
                 rows
             })?,
-            Method::Brute => run_tasks_with(&tasks, "brute force", self.ctx.progress, self.control, |i| {
+            Method::Brute => run_tasks_with(&tasks, "brute force", bar, control, |i| {
                 let v = values[i];
                 let Ok(w) = walker_at(v) else { return vec![] };
                 brute_value(
