@@ -40,7 +40,7 @@ use super::domain::{check_axis, increasing, unravel};
 use super::merge::{Column, ShardKind, merge_shards, model_of, write_merged};
 use super::output::{Figures, Origin, Output, StudyCsv, check_figure};
 use super::table::{CsvText, Table, num, sanitize};
-use super::{Manifest, Run, StudyCtx, Vary, run_tasks};
+use super::{Control, Manifest, Run, StudyCtx, Vary, run_tasks_with};
 use crate::app::{self, AppError, WalkOptions};
 use crate::model_ops::bundled_model;
 use crate::settings::DEFAULTS;
@@ -334,6 +334,8 @@ fn validate(info: &ModelInfo, s: &BasinSettings) -> Result<[usize; 2], AppError>
 pub struct Basin<'a> {
     pub settings: &'a BasinSettings,
     pub ctx: &'a StudyCtx,
+    /// Cancel flag and progress counts of this run ([`Control`]).
+    pub control: &'a Control,
     pub out: &'a mut dyn Write,
 }
 
@@ -348,6 +350,7 @@ impl Basin<'_> {
         let walker = Walker::new(m.clone(), base.clone())?;
         let wopts = WalkOptions::default().with_tol(s.tol);
         let g = app::find_gait(&walker, &wopts)?;
+        self.control.check()?;
         // One full stride: both legs in stance at least once.
         let n = if g.period % 2 == 1 {
             2 * g.period
@@ -375,7 +378,9 @@ impl Basin<'_> {
             [values[0][idx[0]], values[1][idx[1]]]
         };
         let tasks: Vec<usize> = range.clone().collect();
-        let outcomes = run_tasks(&tasks, "basin", self.ctx.progress, |i| slice.cell(at(i)));
+        let outcomes = run_tasks_with(&tasks, "basin", self.ctx.progress, self.control, |i| {
+            slice.cell(at(i))
+        })?;
         let complete = outcomes.iter().all(|o| o.is_some());
         let mut csv = CsvText::new(columns(&s.axes[0].coord, &s.axes[1].coord));
         for (&i, o) in tasks.iter().zip(&outcomes) {
@@ -455,8 +460,25 @@ pub fn basin(
     ctx: &StudyCtx,
     out: &mut dyn Write,
 ) -> Result<(), AppError> {
+    basin_with(name, settings, ctx, &Control::default(), out)
+}
+
+/// [`basin`] under a [`Control`]: the caller can follow its progress and cancel it (then it
+/// returns [`AppError::Cancelled`] and writes no outputs).
+pub fn basin_with(
+    name: &str,
+    settings: &BasinSettings,
+    ctx: &StudyCtx,
+    control: &Control,
+    out: &mut dyn Write,
+) -> Result<(), AppError> {
     crate::validate::basin(settings)?;
-    bundled_model(name)?.basin(Basin { settings, ctx, out })
+    bundled_model(name)?.basin(Basin {
+        settings,
+        ctx,
+        control,
+        out,
+    })
 }
 
 /// How many cells of a basin CSV have each outcome (`converges`, `falls`, `wanders`,

@@ -34,7 +34,7 @@ use serde::{Deserialize, Serialize};
 use super::merge::{Column, ShardKind, merge_shards, model_of, write_merged};
 use super::output::{Figures, Origin, Output, StudyCsv, check_figure};
 use super::table::{CsvText, Table, num, opt, opt_num, sanitize};
-use super::{Manifest, Run, StudyCtx, Vary, run_tasks};
+use super::{Control, Manifest, Run, StudyCtx, Vary, run_tasks_with};
 use crate::app::{self, AppError, WalkOptions};
 use crate::error::AxisProblem;
 use crate::model_ops::bundled_model;
@@ -295,6 +295,8 @@ fn domain_cell_inner<M: Model>(m: &M, p: Vec<f64>, opts: &WalkOptions) -> Cell {
 pub struct Domain<'a> {
     pub settings: &'a DomainSettings,
     pub ctx: &'a StudyCtx,
+    /// Cancel flag and progress counts of this run ([`Control`]).
+    pub control: &'a Control,
     pub out: &'a mut dyn Write,
 }
 
@@ -321,7 +323,7 @@ impl Domain<'_> {
                 .collect()
         };
         let tasks: Vec<usize> = range.clone().collect();
-        let cells = run_tasks(&tasks, "domain", self.ctx.progress, |i| {
+        let cells = run_tasks_with(&tasks, "domain", self.ctx.progress, self.control, |i| {
             let mut p = base.clone();
             for (d, v) in values_at(i).into_iter().enumerate() {
                 for &k in &pis[d] {
@@ -329,7 +331,7 @@ impl Domain<'_> {
                 }
             }
             domain_cell(&m, p, &wopts)
-        });
+        })?;
         let complete = cells.iter().all(|c| c.is_some());
         let names: Vec<&str> = s.vary.iter().map(|v| v.name.as_str()).collect();
         let mut csv = CsvText::new(columns(&names));
@@ -395,8 +397,25 @@ pub fn domain(
     ctx: &StudyCtx,
     out: &mut dyn Write,
 ) -> Result<(), AppError> {
+    domain_with(name, settings, ctx, &Control::default(), out)
+}
+
+/// [`domain`] under a [`Control`]: the caller can follow its progress and cancel it (then it
+/// returns [`AppError::Cancelled`] and writes no outputs).
+pub fn domain_with(
+    name: &str,
+    settings: &DomainSettings,
+    ctx: &StudyCtx,
+    control: &Control,
+    out: &mut dyn Write,
+) -> Result<(), AppError> {
     crate::validate::domain(name, settings)?;
-    bundled_model(name)?.domain(Domain { settings, ctx, out })
+    bundled_model(name)?.domain(Domain {
+        settings,
+        ctx,
+        control,
+        out,
+    })
 }
 
 /// The class of a CSV row, for the figure.

@@ -25,7 +25,7 @@ use super::arclength::{self, Continued};
 use super::merge::{Column, ShardKind, merge_shards, model_of, write_merged};
 use super::output::{Figures, Origin, Output, StudyCsv, check_figure};
 use super::table::{CsvText, num, opt, opt_num, sanitize};
-use super::{Manifest, Run, StudyCtx, Vary, run_tasks, task_seed};
+use super::{Control, Manifest, Run, StudyCtx, Vary, run_tasks_with, task_seed};
 use crate::app::{self, AppError, WalkOptions};
 use crate::model_ops::bundled_model;
 use crate::settings::DEFAULTS;
@@ -35,7 +35,7 @@ mod continuation;
 mod figure;
 
 use brute::brute_value;
-pub use continuation::continuation;
+pub use continuation::{continuation, continuation_until};
 pub use figure::figure_from_csv;
 
 /// How a sweep finds the gait at each value.
@@ -282,6 +282,8 @@ fn continuation_rows<M: Model>(
 pub struct Sweep<'a> {
     pub settings: &'a SweepSettings,
     pub ctx: &'a StudyCtx,
+    /// Cancel flag and progress counts of this run ([`Control`]).
+    pub control: &'a Control,
     pub out: &'a mut dyn Write,
 }
 
@@ -314,14 +316,17 @@ impl Sweep<'_> {
             (Continued::default(), None)
         } else {
             let switch = s.method == Method::Continuation;
-            match continuation(&m, &base, &pis, &values, &wopts, switch) {
+            let stop = || self.control.is_cancelled();
+            match continuation_until(&m, &base, &pis, &values, &wopts, switch, &stop) {
                 Ok(c) => (c, None),
                 Err(e) => (Continued::default(), Some(e)),
             }
         };
+        self.control.check()?;
         let tasks: Vec<usize> = range.clone().collect();
+        let (bar, control) = (self.ctx.progress, self.control);
         let rows: Vec<Option<Vec<Row>>> = match s.method {
-            Method::Continuation => run_tasks(&tasks, "continuation", self.ctx.progress, |i| {
+            Method::Continuation => run_tasks_with(&tasks, "continuation", bar, control, |i| {
                 let v = values[i];
                 let w = match walker_at(v) {
                     Ok(w) => w,
@@ -341,8 +346,8 @@ impl Sweep<'_> {
                     }];
                 }
                 continuation_rows(&w, v, sols, &opts)
-            }),
-            Method::Brute => run_tasks(&tasks, "brute force", self.ctx.progress, |i| {
+            })?,
+            Method::Brute => run_tasks_with(&tasks, "brute force", bar, control, |i| {
                 let v = values[i];
                 let w = match walker_at(v) {
                     Ok(w) => w,
@@ -357,7 +362,7 @@ impl Sweep<'_> {
                     task_seed(self.ctx.seed, i),
                     &opts,
                 )
-            }),
+            })?,
         };
         let complete = rows.iter().all(|r| r.is_some());
         let invalid = rows
@@ -470,8 +475,25 @@ pub fn sweep(
     ctx: &StudyCtx,
     out: &mut dyn Write,
 ) -> Result<(), AppError> {
+    sweep_with(name, settings, ctx, &Control::default(), out)
+}
+
+/// [`sweep`] under a [`Control`]: the caller can follow its progress and cancel it (then it
+/// returns [`AppError::Cancelled`] and writes no outputs).
+pub fn sweep_with(
+    name: &str,
+    settings: &SweepSettings,
+    ctx: &StudyCtx,
+    control: &Control,
+    out: &mut dyn Write,
+) -> Result<(), AppError> {
     crate::validate::sweep(name, settings)?;
-    bundled_model(name)?.sweep(Sweep { settings, ctx, out })
+    bundled_model(name)?.sweep(Sweep {
+        settings,
+        ctx,
+        control,
+        out,
+    })
 }
 
 /// Merges sweep shards (the directories of `--shard K/N` runs) into `out`.
