@@ -6,6 +6,7 @@
 pub mod app;
 pub mod bench;
 pub mod commands;
+pub mod equations_doc;
 pub mod error;
 pub mod model_ops;
 pub mod study;

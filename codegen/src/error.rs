@@ -58,6 +58,17 @@ pub enum CodegenError {
     },
     #[error("{spec}: generated Rust does not parse ({message}); this is a bug in gaitlab-codegen")]
     Emit { spec: String, message: String },
+    /// A simplified expression of the equations document failed its built-in check (numerical
+    /// comparison with the derived expression at pseudo-random points, and a symbolic one): a
+    /// bug of the simplifier, which fails the build rather than reach a model.
+    #[cfg(feature = "symbolic")]
+    #[error("{spec}: simplifying {what} failed its check ({source}); this is a bug in gaitlab-codegen")]
+    Simplify {
+        spec: String,
+        what: String,
+        #[source]
+        source: crate::simplify::SimplifyError,
+    },
 }
 
 /// Maps byte offsets of a source text to line/column. Columns count characters (not bytes),

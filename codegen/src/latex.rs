@@ -19,7 +19,12 @@ fn base_name(b: &str) -> String {
 }
 
 /// `theta1` → `\theta_{1}`, `m_H` → `m_{H}`, `theta1_dot` → `\dot{\theta}_{1}`.
+/// A name containing `{` is LaTeX already (a generated name such as `c_{12}`; no spec name can
+/// contain a brace) and is returned as it is.
 pub fn symbol(name: &str) -> String {
+    if name.contains('{') {
+        return name.to_string();
+    }
     if let Some(stem) = name.strip_suffix("_dot") {
         let inner = symbol(stem);
         // Put the dot on the base, keep the subscript outside.

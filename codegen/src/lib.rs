@@ -21,6 +21,8 @@ pub mod doc;
 #[cfg(feature = "symbolic")]
 pub mod emit;
 #[cfg(feature = "symbolic")]
+pub mod impact;
+#[cfg(feature = "symbolic")]
 pub mod simplify;
 #[cfg(feature = "symbolic")]
 pub mod symbolic;
@@ -54,7 +56,7 @@ pub fn generate(path: &std::path::Path, source_name: &str) -> Result<Generated, 
     let br = symbolic::Bridge::new(&model);
     let eq = derive::derive(&model, &br);
     let rust = emit::emit(&model, &eq, &br, source_name)?.rust;
-    let doc = doc::document(&model, &eq, &br, source_name);
+    let doc = doc::document(&model, &eq, &br, source_name)?;
     Ok(Generated {
         name: model.name.clone(),
         rust,

@@ -5,6 +5,7 @@ use std::io::Write;
 use std::path::PathBuf;
 
 use gaitlab::app::{self, AppError};
+use gaitlab::equations_doc::{self, DocFormat};
 
 /// `gaitlab list`: the bundled models, one a line.
 pub fn list(out: &mut dyn Write) -> Result<(), AppError> {
@@ -18,10 +19,18 @@ pub fn list(out: &mut dyn Write) -> Result<(), AppError> {
 #[derive(clap::Args)]
 pub struct EquationsArgs {
     spec: String,
+    /// Output format: the Markdown document with LaTeX math, a LaTeX fragment for a paper, or
+    /// plain Unicode text for a terminal.
+    #[arg(long, value_enum, default_value = "markdown")]
+    format: DocFormat,
+    /// Print a LaTeX fragment (the same as `--format latex`).
+    #[arg(long, conflicts_with = "format")]
+    latex: bool,
 }
 
 impl EquationsArgs {
-    /// Prints the equations document of the spec (the document in models/).
+    /// Prints the equations document of the spec (the document in models/) in the chosen
+    /// format.
     pub fn run(self, out: &mut dyn Write) -> Result<(), AppError> {
         let name = app::resolve_spec(&self.spec)?;
         let doc = gaitlab::models::SOURCES
@@ -29,7 +38,12 @@ impl EquationsArgs {
             .find(|s| s.0 == name)
             .expect("a bundled model")
             .2;
-        let _ = out.write_all(doc.as_bytes());
+        let format = if self.latex {
+            DocFormat::Latex
+        } else {
+            self.format
+        };
+        let _ = out.write_all(equations_doc::convert(doc, format).as_bytes());
         Ok(())
     }
 }

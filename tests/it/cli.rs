@@ -248,6 +248,20 @@ fn equations_and_check() {
     let (code, out, _) = gaitlab(&["equations", "pw"]);
     assert_eq!(code, 0);
     assert!(out.contains("## Mass matrix") && out.contains("Christoffel"));
+    // The simplified entry of issue 11: M_θ2θ2 = m₂ (L − a₂)².
+    let (code, tex, err) = gaitlab(&["equations", "pw", "--latex"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(tex.contains("\\subsection*{Mass matrix"), "{tex}");
+    assert!(!tex.contains("$$") && !tex.contains("## "), "LaTeX, not Markdown");
+    let (code, same, _) = gaitlab(&["equations", "pw", "--format", "latex"]);
+    assert_eq!((code, same), (0, tex));
+    let (code, text, err) = gaitlab(&["equations", "pw", "--format", "text"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(text.contains("M_(θ₂,θ₂) = m₂ (L - a₂)²"), "{text}");
+    assert!(!text.contains('\\') && !text.contains('$'), "plain text");
+    let (code, _, err) = gaitlab(&["equations", "pw", "--format", "pdf"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("--format"), "{err}");
     let (code, out, _) = gaitlab(&["check", "specs/simplest.toml"]);
     assert_eq!(code, 0);
     assert!(out.contains("ok"));

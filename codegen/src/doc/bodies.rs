@@ -5,11 +5,10 @@ use std::fmt::Write;
 use crate::latex::latex;
 
 use super::Sections;
-use super::markdown::tex;
 
 /// Every body: mass, inertia and position $(X, Y)$ in the slope frame.
 pub(super) fn bodies(d: &mut String, s: &Sections) {
-    let (m, br) = (s.m, s.br);
+    let (m, br, r) = (s.m, s.br, &s.r);
     let _ = writeln!(
         d,
         "\n## Bodies (positions in the slope frame, $x$ downhill along the slope)\n"
@@ -25,7 +24,8 @@ pub(super) fn bodies(d: &mut String, s: &Sections) {
                 .map(|i| format!(", inertia ${}$", latex(i)))
                 .unwrap_or_default()
         );
-        let _ = writeln!(d, "  $$X = {}$$", tex(br, &br.atom(&b.x)));
-        let _ = writeln!(d, "  $$Y = {}$$", tex(br, &br.atom(&b.y)));
+        let what = |axis: &str| format!("body {} {axis}", b.name);
+        let _ = writeln!(d, "  $$X = {}$$", r.tex(&what("X"), &br.atom(&b.x)));
+        let _ = writeln!(d, "  $$Y = {}$$", r.tex(&what("Y"), &br.atom(&b.y)));
     }
 }

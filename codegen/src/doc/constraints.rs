@@ -3,11 +3,10 @@
 use std::fmt::Write;
 
 use super::Sections;
-use super::markdown::tex;
 
 /// Every constraint's rows, their Jacobian and velocity-product term (thesis 5.20–5.24).
 pub(super) fn constraints(d: &mut String, s: &Sections) {
-    let (m, eq, br, q) = (s.m, s.eq, s.br, &s.q);
+    let (m, eq, q, rd) = (s.m, s.eq, &s.q, &s.r);
     if !m.constraints.is_empty() {
         let _ = writeln!(d, "## Holonomic constraints\n");
         let _ = writeln!(
@@ -21,7 +20,8 @@ pub(super) fn constraints(d: &mut String, s: &Sections) {
                 let _ = writeln!(d, "{}\n", c.doc);
             }
             for (r, v) in ce.value.iter().enumerate() {
-                let _ = writeln!(d, "$$g_{{{}}} = {}$$", r + 1, tex(br, v));
+                let what = format!("constraint {} row {}", c.name, r + 1);
+                let _ = writeln!(d, "$$g_{{{}}} = {}$$", r + 1, rd.tex(&what, v));
                 for (k, j) in ce.jac[r].iter().enumerate() {
                     if !j.is_zero() {
                         let _ = writeln!(
@@ -29,7 +29,7 @@ pub(super) fn constraints(d: &mut String, s: &Sections) {
                             "$$\\partial g_{{{}}}/\\partial {} = {}$$",
                             r + 1,
                             q[k],
-                            tex(br, j)
+                            rd.tex(&format!("{what} ∂/∂{}", m.coords[k].name), j)
                         );
                     }
                 }
@@ -37,7 +37,7 @@ pub(super) fn constraints(d: &mut String, s: &Sections) {
                     d,
                     "$$(\\dot G \\dot q)_{{{}}} = {}$$",
                     r + 1,
-                    tex(br, &ce.bias[r])
+                    rd.tex(&format!("{what} Ġq̇"), &ce.bias[r])
                 );
             }
             d.push('\n');

@@ -4,24 +4,24 @@
 use std::fmt::Write;
 
 use super::Sections;
-use super::markdown::tex;
 
 /// $K$ and $V$ (thesis 3.15, 3.6), $M(q)$ (thesis 3.17), $N(q, \dot q)$ in Christoffel form
 /// and $V'(q)$ (thesis 3.21), zero entries omitted.
 pub(super) fn equations(d: &mut String, s: &Sections) {
-    let (eq, br, q) = (s.eq, s.br, &s.q);
+    let (eq, q, r) = (s.eq, &s.q, &s.r);
+    let name = |i: usize| s.m.coords[i].name.as_str();
     let n = s.m.nq();
     let _ = writeln!(d, "\n## Energies\n");
     let _ = writeln!(
         d,
         "Kinetic energy $K = \\tfrac12 \\dot q^T M(q) \\dot q$ (thesis 3.15):\n"
     );
-    let _ = writeln!(d, "$$K = {}$$\n", tex(br, &eq.kinetic));
+    let _ = writeln!(d, "$$K = {}$$\n", r.tex("K", &eq.kinetic));
     let _ = writeln!(
         d,
         "Potential energy (gravity along the true vertical on a slope $\\gamma$, plus the declared potentials; thesis 3.6):\n"
     );
-    let _ = writeln!(d, "$$V = {}$$\n", tex(br, &eq.potential));
+    let _ = writeln!(d, "$$V = {}$$\n", r.tex("V", &eq.potential));
 
     let _ = writeln!(d, "## Mass matrix $M(q)$ (thesis 3.17)\n");
     let _ = writeln!(
@@ -36,7 +36,7 @@ pub(super) fn equations(d: &mut String, s: &Sections) {
                     "$$M_{{{},{}}} = {}$$",
                     q[i],
                     q[j],
-                    tex(br, &eq.mass[i][j])
+                    r.tex(&format!("M[{},{}]", name(i), name(j)), &eq.mass[i][j])
                 );
             }
         }
@@ -59,7 +59,7 @@ pub(super) fn equations(d: &mut String, s: &Sections) {
                     "$$N_{{{},{}}} = {}$$",
                     q[i],
                     q[j],
-                    tex(br, &eq.coriolis[i][j])
+                    r.tex(&format!("N[{},{}]", name(i), name(j)), &eq.coriolis[i][j])
                 );
             }
         }
@@ -71,7 +71,7 @@ pub(super) fn equations(d: &mut String, s: &Sections) {
     );
     for i in 0..n {
         if !eq.grad_v[i].is_zero() {
-            let _ = writeln!(d, "$$V'_{{{}}} = {}$$", q[i], tex(br, &eq.grad_v[i]));
+            let _ = writeln!(d, "$$V'_{{{}}} = {}$$", q[i], r.tex(&format!("V'[{}]", name(i)), &eq.grad_v[i]));
         }
     }
 }

@@ -3,6 +3,7 @@
 //! One file per spec section (docs/spec.md §4) writes that section's part of the document;
 //! [`document`] calls them in the document's order. `markdown` holds the shared helpers.
 
+use crate::CodegenError;
 use crate::derive::Equations;
 use crate::latex::symbol;
 use crate::resolve::Model;
@@ -20,6 +21,7 @@ mod model;
 mod modes;
 mod parameters;
 mod points;
+mod render;
 mod resets;
 mod scalars;
 
@@ -31,16 +33,25 @@ struct Sections<'a> {
     source_name: &'a str,
     /// The LaTeX symbol of every coordinate.
     q: Vec<String>,
+    /// Simplifies, checks and renders every expression.
+    r: render::Renderer<'a>,
 }
 
-/// Renders the equations document.
-pub fn document(m: &Model, eq: &Equations, br: &Bridge, source_name: &str) -> String {
+/// Renders the equations document, every expression simplified and checked
+/// ([`render`]); a failed check is [`CodegenError::Simplify`].
+pub fn document(
+    m: &Model,
+    eq: &Equations,
+    br: &Bridge,
+    source_name: &str,
+) -> Result<String, CodegenError> {
     let s = Sections {
         m,
         eq,
         br,
         source_name,
         q: m.coords.iter().map(|c| symbol(&c.name)).collect(),
+        r: render::Renderer::new(m, br),
     };
     let mut d = String::new();
     model::header(&mut d, &s);
@@ -56,5 +67,12 @@ pub fn document(m: &Model, eq: &Equations, br: &Bridge, source_name: &str) -> St
     points::points(&mut d, &s);
     scalars::scalars(&mut d, &s);
     checks::checks(&mut d, &s);
-    d
+    if let Some((what, source)) = s.r.errors.into_inner().into_iter().next() {
+        return Err(CodegenError::Simplify {
+            spec: source_name.to_string(),
+            what,
+            source,
+        });
+    }
+    Ok(d)
 }

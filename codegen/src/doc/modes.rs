@@ -5,12 +5,11 @@ use std::fmt::Write;
 use crate::resolve::{Action, Direction};
 
 use super::Sections;
-use super::markdown::tex;
 
 /// Every mode: free and locked coordinates, constraints, $h_f$ (thesis 3.18, 5.23–5.24) and
 /// its guards.
 pub(super) fn modes(d: &mut String, s: &Sections) {
-    let (m, eq, br, q) = (s.m, s.eq, s.br, &s.q);
+    let (m, eq, br, q, r) = (s.m, s.eq, s.br, &s.q, &s.r);
     let _ = writeln!(d, "\n## Modes\n");
     let _ = writeln!(
         d,
@@ -46,7 +45,7 @@ pub(super) fn modes(d: &mut String, s: &Sections) {
             }
         );
         for (k, &i) in me.free.iter().enumerate() {
-            let _ = writeln!(d, "$$h_{{{}}} = {}$$", q[i], tex(br, &me.h[k]));
+            let _ = writeln!(d, "$$h_{{{}}} = {}$$", q[i], r.tex(&format!("mode {} h[{}]", md.name, m.coords[i].name), &me.h[k]));
         }
         let _ = writeln!(d, "\nGuards:\n");
         for g in &md.guards {
@@ -68,13 +67,16 @@ pub(super) fn modes(d: &mut String, s: &Sections) {
             let conds: Vec<String> = g
                 .conditions
                 .iter()
-                .map(|c| format!("${} > 0$", tex(br, &br.atom(c))))
+                .map(|c| {
+                    let what = format!("guard {} condition", g.name);
+                    format!("${} > 0$", r.tex(&what, &br.atom(c)))
+                })
                 .collect();
             let _ = writeln!(
                 d,
                 "- `{}`: ${}$ crosses zero ({dir}){}; {what}",
                 g.name,
-                tex(br, &br.atom(&g.function)),
+                r.tex(&format!("guard {}", g.name), &br.atom(&g.function)),
                 if conds.is_empty() {
                     String::new()
                 } else {

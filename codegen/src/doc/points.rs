@@ -3,11 +3,10 @@
 use std::fmt::Write;
 
 use super::Sections;
-use super::markdown::tex;
 
 /// The `## Outputs` heading and every point's position $(X, Y)$.
 pub(super) fn points(d: &mut String, s: &Sections) {
-    let (m, eq, br) = (s.m, s.eq, s.br);
+    let (m, eq, r) = (s.m, s.eq, &s.r);
     let _ = writeln!(d, "## Outputs\n");
     for (pi, p) in m.points.iter().enumerate() {
         let pe = &eq.points[pi];
@@ -20,8 +19,8 @@ pub(super) fn points(d: &mut String, s: &Sections) {
             } else {
                 format!(" ({})", p.doc)
             },
-            tex(br, &pe.value[0]),
-            tex(br, &pe.value[1])
+            r.tex(&format!("point {} X", p.name), &pe.value[0]),
+            r.tex(&format!("point {} Y", p.name), &pe.value[1])
         );
     }
 }

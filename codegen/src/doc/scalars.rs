@@ -3,12 +3,11 @@
 use std::fmt::Write;
 
 use super::Sections;
-use crate::latex::latex;
 
 /// Every scalar output: unit, doc and expression.
 pub(super) fn scalars(d: &mut String, s: &Sections) {
-    let m = s.m;
-    for s in &m.scalars {
+    let (m, eq, r) = (s.m, s.eq, &s.r);
+    for (k, s) in m.scalars.iter().enumerate() {
         let _ = writeln!(
             d,
             "- scalar **{}** [{}]{}: ${}$",
@@ -19,7 +18,7 @@ pub(super) fn scalars(d: &mut String, s: &Sections) {
             } else {
                 format!(" ({})", s.doc)
             },
-            latex(&s.expr)
+            r.tex(&format!("scalar {}", s.name), &eq.scalars[k])
         );
     }
 }

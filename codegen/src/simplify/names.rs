@@ -35,18 +35,22 @@ pub fn name_harmonics(
     for e in exprs {
         collect_harmonics(e.as_view(), &mut found);
     }
-    let mut named: Vec<NamedHarmonic> = found
+    let mut named: Vec<(String, Atom)> = found
         .into_iter()
-        .map(|(h, definition)| {
-            let name = harmonic_name(&h, label);
-            NamedHarmonic {
-                symbol: symbol!(format!("gaitlab_names::{name}")),
-                name,
-                definition,
-            }
+        .map(|(h, definition)| (harmonic_name(&h, label), definition))
+        .collect();
+    named.sort_by(|a, b| a.0.cmp(&b.0));
+    // The symbol is numbered, not named after the harmonic: a name such as `c_1-2` or
+    // `s_2(1)` is not a valid symbol name.
+    let named: Vec<NamedHarmonic> = named
+        .into_iter()
+        .enumerate()
+        .map(|(i, (name, definition))| NamedHarmonic {
+            symbol: symbol!(format!("gaitlab_names::h{i}")),
+            name,
+            definition,
         })
         .collect();
-    named.sort_by(|a, b| a.name.cmp(&b.name));
     let renamed = exprs
         .iter()
         .map(|e| {
