@@ -81,7 +81,11 @@ fn derive_all(specs: &[PathBuf], names: &[String], out: &Path) -> PathBuf {
                 write_if_changed(&rs, &g.rust);
                 write_if_changed(&md, &g.doc);
                 std::fs::write(&key_path, &key).unwrap();
-                let _ = writeln!(timings, "{name}: derived in {:.2} s", g.seconds);
+                let _ = writeln!(
+                    timings,
+                    "{name}: derived in {:.2} s (of which the document {:.2} s)",
+                    g.seconds, g.doc_seconds
+                );
             }
             Err(e) => failed.push(e.to_string()),
         }

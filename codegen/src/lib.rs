@@ -43,8 +43,10 @@ pub struct Generated {
     pub rust: String,
     /// The Markdown equations document.
     pub doc: String,
-    /// Seconds spent in the symbolic derivation and emission.
+    /// Seconds spent in the symbolic derivation and emission (the document included).
     pub seconds: f64,
+    /// Of those, seconds spent on the document (simplifying and checking its expressions).
+    pub doc_seconds: f64,
 }
 
 /// Loads, validates and derives a spec. `source_name` is how generated files refer to the spec
@@ -56,11 +58,13 @@ pub fn generate(path: &std::path::Path, source_name: &str) -> Result<Generated, 
     let br = symbolic::Bridge::new(&model);
     let eq = derive::derive(&model, &br);
     let rust = emit::emit(&model, &eq, &br, source_name)?.rust;
+    let doc_start = std::time::Instant::now();
     let doc = doc::document(&model, &eq, &br, source_name)?;
     Ok(Generated {
         name: model.name.clone(),
         rust,
         doc,
         seconds: start.elapsed().as_secs_f64(),
+        doc_seconds: doc_start.elapsed().as_secs_f64(),
     })
 }

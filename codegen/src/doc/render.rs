@@ -33,6 +33,9 @@ pub(super) struct Renderer<'a> {
     labels: HashMap<Symbol, String>,
     /// Failed checks: (what was printed, the error).
     pub(super) errors: RefCell<Vec<(String, SimplifyError)>>,
+    /// Checked compact forms already computed (a body's position is also a point's, M's
+    /// entries recur in the impact matrices).
+    cache: RefCell<HashMap<Atom, Atom>>,
 }
 
 impl<'a> Renderer<'a> {
@@ -46,14 +49,21 @@ impl<'a> Renderer<'a> {
             simplifier: Simplifier::new(m, br),
             labels,
             errors: RefCell::new(Vec::new()),
+            cache: RefCell::new(HashMap::new()),
         }
     }
 
     /// The checked compact form of `a`; on a failed check the error is recorded under `what`
     /// and `a` itself is returned (the document is then discarded).
     pub(super) fn simplified(&self, what: &str, a: &Atom) -> Atom {
+        if let Some(s) = self.cache.borrow().get(a) {
+            return s.clone();
+        }
         match self.simplifier.simplify(a) {
-            Ok(s) => s,
+            Ok(s) => {
+                self.cache.borrow_mut().insert(a.clone(), s.clone());
+                s
+            }
             Err(e) => {
                 self.errors.borrow_mut().push((what.to_string(), e));
                 a.clone()

@@ -4,6 +4,7 @@ use std::fmt::Write;
 
 use super::Sections;
 use crate::impact::impact_matrices;
+use crate::latex::symbol;
 use crate::resolve::ImpactLaw;
 
 /// Every reset: its impact law (thesis 3.28–3.29), contact, leg swap and assignments.
@@ -65,7 +66,7 @@ fn impact(d: &mut String, s: &Sections, ri: usize) {
     for im in all {
         let vel = |set: &[usize], sign: &str| {
             set.iter()
-                .map(|&i| format!("\\dot{{{}}}^{{{sign}}}", q[i]))
+                .map(|&i| format!("{}^{{{sign}}}", symbol(&m.vel_name(i))))
                 .collect::<Vec<_>>()
                 .join(",\\ ")
         };
