@@ -77,7 +77,9 @@ fn blocks(md: &str) -> Vec<Block<'_>> {
 fn heading(t: &str) -> Option<Block<'_>> {
     let level = t.chars().take_while(|&c| c == '#').count();
     if (1..=3).contains(&level) {
-        t[level..].strip_prefix(' ').map(|h| Block::Heading(level, h))
+        t[level..]
+            .strip_prefix(' ')
+            .map(|h| Block::Heading(level, h))
     } else {
         None
     }
@@ -88,7 +90,11 @@ fn math_pieces(s: &str) -> Vec<(bool, String)> {
     let mut out = Vec::new();
     let mut rest = s;
     while let Some(i) = rest.find('$') {
-        let delim = if rest[i..].starts_with("$$") { "$$" } else { "$" };
+        let delim = if rest[i..].starts_with("$$") {
+            "$$"
+        } else {
+            "$"
+        };
         let after = &rest[i + delim.len()..];
         let Some(j) = after.find(delim) else { break };
         out.push((false, rest[..i].to_string()));
@@ -352,7 +358,11 @@ impl MathText<'_> {
             "left" | "right" => {
                 let c = self.peek().unwrap_or(' ');
                 self.i += 1;
-                if c == '.' { String::new() } else { c.to_string() }
+                if c == '.' {
+                    String::new()
+                } else {
+                    c.to_string()
+                }
             }
             "frac" | "tfrac" | "dfrac" => {
                 let a = self.argument();
@@ -527,12 +537,18 @@ mod tests {
             math_text("-\\cos\\left(\\theta_{1} + \\theta_{2}\\right)"),
             "-cos(θ₁ + θ₂)"
         );
-        assert_eq!(math_text("\\frac{M}{\\left(1 + \\beta\\right)}"), "M/((1 + β))");
+        assert_eq!(
+            math_text("\\frac{M}{\\left(1 + \\beta\\right)}"),
+            "M/((1 + β))"
+        );
         assert_eq!(math_text("\\frac{1}{2} m"), "½ m");
         assert_eq!(math_text("\\tfrac12 \\dot q^T M"), "½ q̇ᵀ M");
         assert_eq!(math_text("\\sqrt{k}"), "√k");
         assert_eq!(math_text("m_{H}"), "m_H");
-        assert_eq!(math_text("c_{1-2} \\quad\\text{where } c_{1-2} = x"), "c₁₋₂ where c₁₋₂ = x");
+        assert_eq!(
+            math_text("c_{1-2} \\quad\\text{where } c_{1-2} = x"),
+            "c₁₋₂ where c₁₋₂ = x"
+        );
     }
 
     #[test]
@@ -541,7 +557,10 @@ mod tests {
         let tex = to_latex(md);
         assert!(tex.contains("\\section*{T — x}"), "{tex}");
         assert!(tex.contains("\\texttt{L} & 1 \\\\"), "{tex}");
-        assert!(tex.contains("\\item \\textbf{hip} (mass $m_{H}$): $X = x$"), "{tex}");
+        assert!(
+            tex.contains("\\item \\textbf{hip} (mass $m_{H}$): $X = x$"),
+            "{tex}"
+        );
         assert!(tex.contains("\\[ M_{x,x} = m \\]"), "{tex}");
         let text = to_text(md);
         assert!(text.starts_with("T — x\n====="), "{text}");

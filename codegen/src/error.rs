@@ -62,7 +62,9 @@ pub enum CodegenError {
     /// comparison with the derived expression at pseudo-random points, and a symbolic one): a
     /// bug of the simplifier, which fails the build rather than reach a model.
     #[cfg(feature = "symbolic")]
-    #[error("{spec}: simplifying {what} failed its check ({source}); this is a bug in gaitlab-codegen")]
+    #[error(
+        "{spec}: simplifying {what} failed its check ({source}); this is a bug in gaitlab-codegen"
+    )]
     Simplify {
         spec: String,
         what: String,

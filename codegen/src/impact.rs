@@ -77,14 +77,23 @@ pub fn impact_matrices(
             else {
                 continue;
             };
-            if gr != r || out.iter().any(|x: &ImpactMatrices| x.before == before && x.after == next) {
+            if gr != r
+                || out
+                    .iter()
+                    .any(|x: &ImpactMatrices| x.before == before && x.after == next)
+            {
                 continue;
             }
             let free_before = md.free(n);
             let free_after = m.modes[next].free(n);
             let q_plus = free_after
                 .iter()
-                .map(|&i| free_after.iter().map(|&j| mass_after[i][j].clone()).collect())
+                .map(|&i| {
+                    free_after
+                        .iter()
+                        .map(|&j| mass_after[i][j].clone())
+                        .collect()
+                })
                 .collect();
             let q_minus = free_after
                 .iter()
@@ -92,9 +101,8 @@ pub fn impact_matrices(
                     free_before
                         .iter()
                         .map(|&p| {
-                            (0..n).fold(Atom::num(0), |s, k| {
-                                s + &mass_after[i][k] * &jac[k * n + p]
-                            })
+                            (0..n)
+                                .fold(Atom::num(0), |s, k| s + &mass_after[i][k] * &jac[k * n + p])
                         })
                         .collect()
                 })

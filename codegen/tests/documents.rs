@@ -98,8 +98,14 @@ mod pw_impact {
         // By hand (derivation in docs/models.md, "PW impact matrices"): d₁ = L − a₁, φ = θ₁ + θ₂.
         let hand = |s: &str| br.atom(&expr::parse(s).unwrap());
         let cases = [
-            (&im.q_minus[0][1], "-m_2*(L - a_2)*(a_2 - R_2 + R_2*cos(theta1 + theta2))"),
-            (&im.q_minus[1][0], "-m_1*(L - a_1)*(a_1 - R_1 + R_1*cos(theta1))"),
+            (
+                &im.q_minus[0][1],
+                "-m_2*(L - a_2)*(a_2 - R_2 + R_2*cos(theta1 + theta2))",
+            ),
+            (
+                &im.q_minus[1][0],
+                "-m_1*(L - a_1)*(a_1 - R_1 + R_1*cos(theta1))",
+            ),
             (&im.q_minus[1][1], "0"),
             (&im.q_plus[1][1], "m_1*(L - a_1)^2"),
             (
@@ -118,6 +124,9 @@ mod pw_impact {
         for (k, (derived, h)) in cases.into_iter().enumerate() {
             assert!(equivalent(derived, &hand(h)), "hand entry {k}: `{h}`");
         }
-        assert!(equivalent(&im.q_plus[0][1], &im.q_plus[1][0]), "Q+ is symmetric");
+        assert!(
+            equivalent(&im.q_plus[0][1], &im.q_plus[1][0]),
+            "Q+ is symmetric"
+        );
     }
 }

@@ -252,7 +252,10 @@ fn equations_and_check() {
     let (code, tex, err) = gaitlab(&["equations", "pw", "--latex"]);
     assert_eq!(code, 0, "{err}");
     assert!(tex.contains("\\subsection*{Mass matrix"), "{tex}");
-    assert!(!tex.contains("$$") && !tex.contains("## "), "LaTeX, not Markdown");
+    assert!(
+        !tex.contains("$$") && !tex.contains("## "),
+        "LaTeX, not Markdown"
+    );
     let (code, same, _) = gaitlab(&["equations", "pw", "--format", "latex"]);
     assert_eq!((code, same), (0, tex));
     let (code, text, err) = gaitlab(&["equations", "pw", "--format", "text"]);

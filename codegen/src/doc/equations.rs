@@ -71,7 +71,12 @@ pub(super) fn equations(d: &mut String, s: &Sections) {
     );
     for i in 0..n {
         if !eq.grad_v[i].is_zero() {
-            let _ = writeln!(d, "$$V'_{{{}}} = {}$$", q[i], r.tex(&format!("V'[{}]", name(i)), &eq.grad_v[i]));
+            let _ = writeln!(
+                d,
+                "$$V'_{{{}}} = {}$$",
+                q[i],
+                r.tex(&format!("V'[{}]", name(i)), &eq.grad_v[i])
+            );
         }
     }
 }

@@ -45,7 +45,15 @@ pub(super) fn modes(d: &mut String, s: &Sections) {
             }
         );
         for (k, &i) in me.free.iter().enumerate() {
-            let _ = writeln!(d, "$$h_{{{}}} = {}$$", q[i], r.tex(&format!("mode {} h[{}]", md.name, m.coords[i].name), &me.h[k]));
+            let _ = writeln!(
+                d,
+                "$$h_{{{}}} = {}$$",
+                q[i],
+                r.tex(
+                    &format!("mode {} h[{}]", md.name, m.coords[i].name),
+                    &me.h[k]
+                )
+            );
         }
         let _ = writeln!(d, "\nGuards:\n");
         for g in &md.guards {
