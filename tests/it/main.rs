@@ -6,6 +6,7 @@ mod common;
 
 mod cli;
 mod energy;
+mod equations_doc;
 mod gaits;
 mod impact;
 mod mechanics;
