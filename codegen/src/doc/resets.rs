@@ -4,7 +4,6 @@ use std::fmt::Write;
 
 use super::Sections;
 use crate::impact::impact_matrices;
-use crate::latex::symbol;
 use crate::resolve::ImpactLaw;
 
 /// Every reset: its impact law (thesis 3.28–3.29), contact, leg swap and assignments.
@@ -66,7 +65,7 @@ fn impact(d: &mut String, s: &Sections, ri: usize) {
     for im in all {
         let vel = |set: &[usize], sign: &str| {
             set.iter()
-                .map(|&i| format!("{}^{{{sign}}}", symbol(&m.vel_name(i))))
+                .map(|&i| format!("\\dot{{{}}}^{{{sign}}}", q[i]))
                 .collect::<Vec<_>>()
                 .join(",\\ ")
         };

@@ -69,13 +69,11 @@ fn harmonic_name(h: &Harmonic, label: &dyn Fn(Symbol) -> String) -> String {
         Harmonic::Sin(k) => ("s", k),
     };
     let mut name = format!("{prefix}_");
-    let mut previous = String::new();
     for (i, t) in k.0.iter().enumerate() {
         let l = label(t.symbol);
-        // A `+` between two labels when either is longer than one character (`γ+1`, not `γ1`).
         let sign = if t.k.is_negative() {
             "-"
-        } else if i > 0 && (l.chars().count() > 1 || previous.chars().count() > 1) {
+        } else if i > 0 && l.chars().count() > 1 {
             "+"
         } else {
             ""
@@ -92,7 +90,6 @@ fn harmonic_name(h: &Harmonic, label: &dyn Fn(Symbol) -> String) -> String {
                 magnitude.denom()
             ));
         }
-        previous = l;
     }
     name
 }
