@@ -9,11 +9,12 @@
 /// The output format of `gaitlab equations`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum DocFormat {
-    /// The Markdown document with LaTeX math (models/NAME.md).
+    // (Plain comments, not doc comments: clap would print them as a list of possible values.)
+    // The Markdown document with LaTeX math (models/NAME.md).
     Markdown,
-    /// A LaTeX fragment (sections, tables, `\[ … \]` displays) to `\input` into a paper.
+    // A LaTeX fragment (sections, tables, `\[ … \]` displays) to `\input` into a paper.
     Latex,
-    /// Plain Unicode text for a terminal: θ₁, θ̇₁², cos(θ₁ + θ₂), (a)/(b).
+    // Plain Unicode text for a terminal: θ₁, θ̇₁², cos(θ₁ + θ₂), a/b.
     Text,
 }
 
