@@ -6,6 +6,7 @@ mod common;
 
 mod cli;
 mod energy;
+mod equations_doc;
 mod fuzz;
 mod gaits;
 mod impact;
