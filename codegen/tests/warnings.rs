@@ -60,7 +60,7 @@ fn one(text: &str, key: &str, at: &str) -> Warning {
 }
 
 #[test]
-fn the_bundled_specs_have_no_warnings_but_slips_known_one() {
+fn the_bundled_specs_have_no_warnings() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../specs");
     let mut n = 0;
     for e in std::fs::read_dir(&dir).expect("specs/ is readable") {
@@ -68,14 +68,9 @@ fn the_bundled_specs_have_no_warnings_but_slips_known_one() {
         if p.extension().is_some_and(|x| x == "toml") {
             let m = gaitlab_codegen::load(&p).unwrap_or_else(|e| panic!("{e}"));
             let keys: Vec<&str> = m.warnings.iter().map(|w| w.key.as_str()).collect();
-            // slip's front spring starts at its rest length (`touch_down` sets r2 = 0) and
-            // must compress before `front_lift_off` can fire: meant, but saying so in the
-            // spec (`starts_at_zero = true`) changes its text, and so the spec hash of the
-            // committed models/slip.rs, which only a re-derivation may update.
-            let known: &[&str] = match m.name.as_str() {
-                "slip" => &["modes[1].guards[1].when"],
-                _ => &[],
-            };
+            // slip's `front_lift_off` starts at zero by design and says so
+            // (`starts_at_zero = true`): no bundled spec warns.
+            let known: &[&str] = &[];
             assert_eq!(keys, known, "{}: {:#?}", p.display(), m.warnings);
             n += 1;
         }

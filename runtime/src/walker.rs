@@ -64,7 +64,10 @@ pub struct Walker<M: Model> {
 fn values(info: &ModelInfo, params: &[f64], names: &[&str]) -> String {
     names
         .iter()
-        .filter_map(|n| info.param_index(n).map(|i| format!("{n} = {}", crate::error::num(params[i]))))
+        .filter_map(|n| {
+            info.param_index(n)
+                .map(|i| format!("{n} = {}", crate::error::num(params[i])))
+        })
         .collect::<Vec<_>>()
         .join(", ")
 }

@@ -214,7 +214,8 @@ fn ranges_over_the_whole_double_range_stay_finite() {
         assert_eq!(code, 2, "{c:?}: {err}");
         // An overflowing span (AxisProblem::Span) or one too wide in degrees (TooWide).
         assert!(
-            err.contains("too far apart to be drawn") || err.contains("STOP - START must be finite"),
+            err.contains("too far apart to be drawn")
+                || err.contains("STOP - START must be finite"),
             "{c:?}: {err}"
         );
         assert!(!std::path::Path::new(&out).exists(), "{c:?} wrote {out}");
