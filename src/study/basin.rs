@@ -36,7 +36,7 @@ use gaitlab_runtime::model::{LegAssignment, Model, ModelInfo};
 use gaitlab_runtime::walker::Walker;
 use serde::{Deserialize, Serialize};
 
-use super::domain::{check_axis, increasing, unravel};
+use super::axis::{check_axis, increasing, unravel};
 use super::merge::{Column, ShardKind, merge_shards, model_of, write_merged};
 use super::output::{Figures, Origin, Output, StudyCsv, check_figure};
 use super::table::{CsvText, Table, num, sanitize};

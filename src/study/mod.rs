@@ -8,6 +8,7 @@
 
 pub mod animate;
 pub use gaitlab_runtime::arclength;
+pub mod axis;
 pub mod basin;
 pub mod domain;
 pub mod file;

@@ -23,13 +23,13 @@ pub fn figure_from_csv(csv: &str, param: &str, model: &str, path: &Path) -> Resu
         param,
     ];
     // The varied parameter on the x axis, angles in degrees.
-    let unit = crate::study::domain::param_unit(model, param);
+    let unit = crate::study::axis::param_unit(model, param);
     let x_scale = if unit == "rad" {
         180.0 / std::f64::consts::PI
     } else {
         1.0
     };
-    let (_, x_label) = crate::study::domain::display_axis(param, unit, &[]);
+    let (_, x_label) = crate::study::axis::display_axis(param, unit, &[]);
     let mut panels = Vec::new();
     for (ci, name) in header.iter().enumerate() {
         if skip.contains(name) {
