@@ -22,18 +22,7 @@ pub(super) fn brute_value<M: Model>(
     seed: u64,
     opts: &SimOptions,
 ) -> Vec<Row> {
-    let fail = |msg: String| {
-        vec![Row {
-            value: v,
-            branch: 0,
-            step: 0,
-            stance_leg: String::new(),
-            stable: None,
-            period: None,
-            ch: None,
-            status: msg,
-        }]
-    };
+    let fail = |msg: String| vec![Row::status_only(v, msg)];
     let mut start = match start {
         Some(mut p) => {
             for x in p.x.iter_mut() {

@@ -119,6 +119,22 @@ pub struct Row {
     pub status: String,
 }
 
+impl Row {
+    /// The one row of a value without a gait to describe: `status` says why.
+    pub fn status_only(value: f64, status: String) -> Row {
+        Row {
+            value,
+            branch: 0,
+            step: 0,
+            stance_leg: String::new(),
+            stable: None,
+            period: None,
+            ch: None,
+            status,
+        }
+    }
+}
+
 /// Per-step keys of `gaitlab walk --json` (spring-legged walkers add the GRF keys).
 fn step_keys(info: &ModelInfo) -> Vec<&'static str> {
     let mut k = vec![
@@ -189,16 +205,7 @@ pub const INVALID: &str = "invalid parameters";
 /// The one row of a value where the parameters are invalid (the spec's checks, masses):
 /// status `invalid parameters: <why>`.
 fn invalid_row(v: f64, e: &AppError) -> Vec<Row> {
-    vec![Row {
-        value: v,
-        branch: 0,
-        step: 0,
-        stance_leg: String::new(),
-        stable: None,
-        period: None,
-        ch: None,
-        status: format!("{INVALID}: {e}"),
-    }]
+    vec![Row::status_only(v, format!("{INVALID}: {e}"))]
 }
 
 /// The CSV header of a sweep over `param` of the model `info` (without a line break).
@@ -334,16 +341,10 @@ impl Sweep<'_> {
                 };
                 let sols = cont.get(i).cloned().unwrap_or_default();
                 if sols.is_empty() {
-                    return vec![Row {
-                        value: v,
-                        branch: 0,
-                        step: 0,
-                        stance_leg: String::new(),
-                        stable: None,
-                        period: None,
-                        ch: None,
-                        status: "no gait on the continued branches".into(),
-                    }];
+                    return vec![Row::status_only(
+                        v,
+                        "no gait on the continued branches".into(),
+                    )];
                 }
                 continuation_rows(&w, v, sols, &opts)
             })?,
