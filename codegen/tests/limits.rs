@@ -24,31 +24,9 @@ fn bundled() -> Vec<PathBuf> {
     v
 }
 
-/// Every resolved expression of a model.
+/// Every resolved expression of a model: those the generated code evaluates, and the checks.
 fn expressions(m: &Model) -> Vec<&Expr> {
-    let mut v: Vec<&Expr> = Vec::new();
-    v.extend(m.derived.iter().map(|d| &d.expr));
-    for b in &m.bodies {
-        v.extend([&b.mass, &b.x, &b.y]);
-        v.extend(b.inertia.iter().chain(b.angle.iter()));
-    }
-    if let Some((g, s)) = &m.gravity {
-        v.extend([g, s]);
-    }
-    v.extend(m.potentials.iter().map(|p| &p.expr));
-    v.extend(m.constraints.iter().flat_map(|c| c.equations.iter()));
-    v.extend(m.points.iter().flat_map(|p| [&p.x, &p.y]));
-    v.extend(m.scalars.iter().map(|s| &s.expr));
-    for md in &m.modes {
-        for g in &md.guards {
-            v.push(&g.function);
-            v.extend(g.conditions.iter());
-        }
-    }
-    for r in &m.resets {
-        v.extend(r.set.iter().flatten());
-        v.extend(r.map.iter().flatten());
-    }
+    let mut v = m.evaluated_exprs();
     v.extend(m.checks.iter().map(|c| &c.expr));
     v
 }

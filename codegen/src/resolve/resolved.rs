@@ -223,4 +223,30 @@ impl Model {
     pub fn vel_name(&self, i: usize) -> String {
         format!("{}_dot", self.coords[i].name)
     }
+
+    /// Every expression of the model that the generated code evaluates (not the checks).
+    pub fn evaluated_exprs(&self) -> Vec<&Expr> {
+        let mut v: Vec<&Expr> = self.derived.iter().map(|d| &d.expr).collect();
+        for b in &self.bodies {
+            v.extend([&b.mass, &b.x, &b.y]);
+            v.extend(b.inertia.iter().chain(b.angle.iter()));
+        }
+        if let Some((g, s)) = &self.gravity {
+            v.extend([g, s]);
+        }
+        v.extend(self.potentials.iter().map(|p| &p.expr));
+        v.extend(self.constraints.iter().flat_map(|c| c.equations.iter()));
+        v.extend(self.points.iter().flat_map(|p| [&p.x, &p.y]));
+        v.extend(self.scalars.iter().map(|s| &s.expr));
+        for md in &self.modes {
+            for g in &md.guards {
+                v.push(&g.function);
+                v.extend(g.conditions.iter());
+            }
+        }
+        for r in &self.resets {
+            v.extend(r.set.iter().flatten().chain(r.map.iter().flatten()));
+        }
+        v
+    }
 }

@@ -241,7 +241,7 @@ impl Resolver<'_> {
                 used.insert(s.to_string());
             })
         };
-        for e in model_exprs(m) {
+        for e in m.evaluated_exprs() {
             add(e);
         }
         if let Some(i) = m.gait.as_ref().and_then(|g| g.energy_param) {
@@ -335,32 +335,6 @@ impl Resolver<'_> {
         }
         out
     }
-}
-
-/// Every expression of the model that the generated code evaluates (not the checks).
-fn model_exprs(m: &Model) -> Vec<&Expr> {
-    let mut v: Vec<&Expr> = m.derived.iter().map(|d| &d.expr).collect();
-    for b in &m.bodies {
-        v.extend([&b.mass, &b.x, &b.y]);
-        v.extend(b.inertia.iter().chain(b.angle.iter()));
-    }
-    if let Some((g, s)) = &m.gravity {
-        v.extend([g, s]);
-    }
-    v.extend(m.potentials.iter().map(|p| &p.expr));
-    v.extend(m.constraints.iter().flat_map(|c| c.equations.iter()));
-    v.extend(m.points.iter().flat_map(|p| [&p.x, &p.y]));
-    v.extend(m.scalars.iter().map(|s| &s.expr));
-    for md in &m.modes {
-        for g in &md.guards {
-            v.push(&g.function);
-            v.extend(g.conditions.iter());
-        }
-    }
-    for r in &m.resets {
-        v.extend(r.set.iter().flatten().chain(r.map.iter().flatten()));
-    }
-    v
 }
 
 /// Positions after reset `r` at positions `q`: `set` then `map`, each evaluated from the
