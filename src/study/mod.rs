@@ -277,23 +277,11 @@ impl Control {
     }
 }
 
-/// Runs `f(i)` for every task index in `tasks` in parallel (rayon), with a progress bar, and
-/// returns the results in task order; tasks not started because of an interrupt are `None`.
-/// ([`run_tasks_with`] for a run its host can follow and cancel.)
-pub fn run_tasks<T: Send>(
-    tasks: &[usize],
-    label: &str,
-    progress: bool,
-    f: impl Fn(usize) -> T + Sync + Send,
-) -> Vec<Option<T>> {
-    run_counted(tasks, label, progress, &Control::default(), f)
-}
-
-/// [`run_tasks`] under a [`Control`]: counts the tasks done in it, and starts no task once it
-/// is cancelled or the command's Ctrl-C flag is set ([`interrupted`]). Returns
-/// `Err(AppError::Cancelled)` when `control` was cancelled (the results are dropped: the
-/// caller writes nothing), else the results in task order, `None` for the tasks an interrupt
-/// skipped.
+/// Runs `f(i)` for every task index in `tasks` in parallel (rayon), with a progress bar, under
+/// a [`Control`]: counts the tasks done in it, and starts no task once it is cancelled or the
+/// command's Ctrl-C flag is set ([`interrupted`]). Returns `Err(AppError::Cancelled)` when
+/// `control` was cancelled (the results are dropped: the caller writes nothing), else the
+/// results in task order, `None` for the tasks an interrupt skipped.
 pub fn run_tasks_with<T: Send>(
     tasks: &[usize],
     label: &str,
