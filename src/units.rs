@@ -91,35 +91,3 @@ fn is_exponent(t: &str, i: usize) -> bool {
         .is_some_and(|c| c.is_ascii_digit() || c == '-' || c == '+');
     before && after
 }
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn suffixes_convert() {
-        assert!((parse_value("2deg", "rad").unwrap() - 2f64.to_radians()).abs() < 1e-16);
-        assert_eq!(parse_value("25kN/m", "N/m").unwrap(), 25000.0);
-        assert_eq!(parse_value("30cm", "m").unwrap(), 0.3);
-        assert_eq!(parse_value("1e-3", "m").unwrap(), 1e-3);
-        assert_eq!(parse_value("0.3 m", "m").unwrap(), 0.3);
-        assert_eq!(parse_value("860J", "J").unwrap(), 860.0);
-        assert_eq!(parse_value("-2", "rad").unwrap(), -2.0);
-    }
-
-    #[test]
-    fn wrong_units_are_errors() {
-        assert!(
-            parse_value("2kg", "rad")
-                .unwrap_err()
-                .contains("not a unit of angle")
-        );
-        assert!(parse_value("abc", "m").is_err());
-        assert!(
-            parse_value("2furlongs", "m")
-                .unwrap_err()
-                .contains("unknown unit")
-        );
-        assert!(parse_value("inf", "m").is_err());
-    }
-}

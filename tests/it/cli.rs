@@ -190,6 +190,7 @@ fn a_changed_spec_is_not_silently_used() {
     assert!(err.contains("has changed since gaitlab was built"), "{err}");
     std::fs::write(&path, &text).unwrap();
     let (code, _, err) = gaitlab(&["walk", path.to_str().unwrap(), "--json"]);
+    let _ = std::fs::remove_dir_all(&dir);
     assert_eq!(code, 0, "the unchanged spec is the bundled one: {err}");
 }
 

@@ -25,4 +25,5 @@ mod studies_arclength;
 mod studies_domain_basin;
 mod studies_phase_animate;
 mod studies_sweep;
+mod units_tasks;
 mod walk_report;
