@@ -390,61 +390,85 @@ impl<'w, M: Model> Simulator<'w, M> {
         let Some(hit) = out.event else {
             return Err(step_too_long(w, state.step, self.max_step_time()));
         };
-        // Full pre-event state.
-        rhs.load(&out.y);
-        let q_minus = rhs.work.q.clone();
-        let qd_minus = rhs.work.qd.clone();
-        let guard = &md.guards[hit.index];
-        check_not_fallen(guard, state.step, hit.t)?;
-        let (ke_minus, _) = w.energies(state.legs, &q_minus, &qd_minus);
-        let (next, legs_after) = w
-            .transition(state.mode, hit.index, state.legs, &mut rhs.work)
-            .map_err(|source| SimError::Reset {
-                reset: guard.name.into(),
-                source,
-            })?;
-        let q_plus = rhs.work.q.clone();
-        let qd_plus = rhs.work.qd.clone();
-        let contact_impulse = rhs.work.lambda[..rhs.work.impulse_rows].to_vec();
-        let (ke_plus, _) = w.energies(legs_after, &q_plus, &qd_plus);
-        let rec = EventRecord {
-            t: hit.t,
-            step: state.step,
-            mode: state.mode,
-            guard: hit.index,
-            legs: state.legs,
-            q_minus,
-            qd_minus,
-            q_plus: q_plus.clone(),
-            qd_plus: qd_plus.clone(),
-            next_mode: next,
-            legs_after,
-            ke_minus,
-            ke_plus,
-            contact_impulse,
-        };
-        state.t = hit.t;
-        state.mode = next;
-        state.legs = legs_after;
-        state.q = q_plus;
-        state.qd = qd_plus;
-        state.anchors = self.anchors(next, legs_after, &state.q);
-        Ok(rec)
+        apply_event(w, rhs, state, hit.index, hit.t, &out.y)
     }
 
     /// Values of the constraints of `mode` at `q` (held from now on).
     pub fn anchors(&self, mode: usize, legs: LegAssignment, q: &[f64]) -> Vec<f64> {
-        let info = self.walker.info;
-        let mut v = Vec::new();
-        for &c in info.modes[mode].constraints {
-            let mut buf = vec![0.0; info.constraints[c].rows];
-            self.walker
-                .model
-                .constraint(c, self.walker.bound(legs), q, &mut buf);
-            v.extend(buf);
-        }
-        v
+        mode_anchors(self.walker, mode, legs, q)
     }
+}
+
+/// Values of the constraints of `mode` at `q` (stacked rows).
+pub(crate) fn mode_anchors<M: Model>(
+    walker: &Walker<M>,
+    mode: usize,
+    legs: LegAssignment,
+    q: &[f64],
+) -> Vec<f64> {
+    let info = walker.info;
+    let mut v = Vec::new();
+    for &c in info.modes[mode].constraints {
+        let mut buf = vec![0.0; info.constraints[c].rows];
+        walker.model.constraint(c, walker.bound(legs), q, &mut buf);
+        v.extend(buf);
+    }
+    v
+}
+
+/// The end of a mode's integration at the located, accepted crossing of its guard `index` at
+/// time `t`, free state `y`: a failing guard is the error ([`SimError::Fell`]); otherwise the
+/// transition ([`Walker::transition`]) is applied to `state` and the event recorded (shared
+/// by [`Simulator::run_mode`] and the batch simulator).
+pub(crate) fn apply_event<M: Model>(
+    w: &Walker<M>,
+    rhs: &mut ModeRhs<'_, M, f64>,
+    state: &mut HybridState,
+    index: usize,
+    t: f64,
+    y: &[f64],
+) -> Result<EventRecord, SimError> {
+    let md = &w.info.modes[state.mode];
+    // Full pre-event state.
+    rhs.load(y);
+    let q_minus = rhs.work.q.clone();
+    let qd_minus = rhs.work.qd.clone();
+    let guard = &md.guards[index];
+    check_not_fallen(guard, state.step, t)?;
+    let (ke_minus, _) = w.energies(state.legs, &q_minus, &qd_minus);
+    let (next, legs_after) = w
+        .transition(state.mode, index, state.legs, &mut rhs.work)
+        .map_err(|source| SimError::Reset {
+            reset: guard.name.into(),
+            source,
+        })?;
+    let q_plus = rhs.work.q.clone();
+    let qd_plus = rhs.work.qd.clone();
+    let contact_impulse = rhs.work.lambda[..rhs.work.impulse_rows].to_vec();
+    let (ke_plus, _) = w.energies(legs_after, &q_plus, &qd_plus);
+    let rec = EventRecord {
+        t,
+        step: state.step,
+        mode: state.mode,
+        guard: index,
+        legs: state.legs,
+        q_minus,
+        qd_minus,
+        q_plus: q_plus.clone(),
+        qd_plus: qd_plus.clone(),
+        next_mode: next,
+        legs_after,
+        ke_minus,
+        ke_plus,
+        contact_impulse,
+    };
+    state.t = t;
+    state.mode = next;
+    state.legs = legs_after;
+    state.q = q_plus;
+    state.qd = qd_plus;
+    state.anchors = mode_anchors(w, next, legs_after, &state.q);
+    Ok(rec)
 }
 
 fn add_stats(a: &mut ode::Stats, b: &ode::Stats) {

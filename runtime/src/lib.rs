@@ -4,11 +4,13 @@
 //! runtime integrates it ([`ode`]), runs its hybrid dynamics, and analyses the gaits.
 
 pub mod arclength;
+pub mod batch;
 pub mod continuation;
 pub mod error;
 pub mod gait;
 pub mod grf;
 pub mod hybrid;
+pub mod lanes;
 pub mod linalg;
 pub mod ode;
 pub mod reduced;

@@ -5,6 +5,7 @@
 
 mod common;
 
+mod batch;
 mod classic;
 mod cli;
 mod energy;

@@ -17,10 +17,10 @@
 use super::{IntegrateError, Method, OdeRhs, Scheme, Tol, combine, eval_stage};
 
 /// The DOP853 scheme (zero-sized; see the module docs).
-pub(super) struct Dop853;
+pub(crate) struct Dop853;
 
 /// Nodes c_i (stages 0..=15).
-const C: [f64; 16] = [
+pub(crate) const C: [f64; 16] = [
     0.0,
     0.526001519587677318785587544488e-01,
     0.789002279381515978178381316732e-01,
@@ -41,7 +41,7 @@ const C: [f64; 16] = [
 
 /// Rows of the Runge–Kutta matrix as (column, a_ij); row 12 holds the weights b_j of the
 /// 8th-order solution, rows 13..=15 the dense-output stages.
-const A: [&[(usize, f64)]; 16] = [
+pub(crate) const A: [&[(usize, f64)]; 16] = [
     &[],
     &[(0, 5.26001519587677318785587544488e-2)],
     &[
@@ -156,14 +156,14 @@ const A: [&[(usize, f64)]; 16] = [
 ];
 
 /// Weights of the 3rd-order error estimate: err3 = Σ b_j k_j − (BHH1 k_0 + BHH2 k_8 + BHH3 k_11).
-const BHH: [(usize, f64); 3] = [
+pub(crate) const BHH: [(usize, f64); 3] = [
     (0, 0.244094488188976377952755905512),
     (8, 0.733846688281611857341361741547),
     (11, 0.220588235294117647058823529412e-1),
 ];
 
 /// Weights of the 5th-order error estimate (`ER1, ER6..ER12`).
-const ER: [(usize, f64); 8] = [
+pub(crate) const ER: [(usize, f64); 8] = [
     (0, 0.1312004499419488073250102996e-1),
     (5, -0.1225156446376204440720569753e1),
     (6, -0.4957589496572501915214079952),

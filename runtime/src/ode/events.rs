@@ -13,7 +13,7 @@ use super::{Direction, EventSet, OdeRhs, Scheme};
 
 /// The next crossing candidate of one guard within the current step.
 #[derive(Clone, Copy, Debug, Default)]
-pub(super) struct Cand {
+pub(crate) struct Cand {
     /// Located crossing time.
     t: f64,
     /// Sample index of the bracket's right end (where the scan resumes).
@@ -25,7 +25,7 @@ pub(super) struct Cand {
 
 /// Sign of a guard value: ±1, or 0 for an exact zero (and NaN, which carries no sign).
 #[inline]
-pub(super) fn sign_of(v: f64) -> f64 {
+pub(crate) fn sign_of(v: f64) -> f64 {
     if v > 0.0 {
         1.0
     } else if v < 0.0 {
@@ -71,7 +71,7 @@ fn next_bracket(
 }
 
 /// Whether any guard has an admitted sign change in the current step's samples.
-pub(super) fn any_bracket(
+pub(crate) fn any_bracket(
     g: &[f64],
     ne: usize,
     ns: usize,
@@ -85,7 +85,7 @@ pub(super) fn any_bracket(
 }
 
 /// Carries each guard's sign to the end of the step (no event was accepted in it).
-pub(super) fn update_signs(g: &[f64], ne: usize, ns: usize, sign: &mut [f64]) {
+pub(crate) fn update_signs(g: &[f64], ne: usize, ns: usize, sign: &mut [f64]) {
     for (i, s) in sign.iter_mut().enumerate() {
         if let Some(v) = (1..ns)
             .rev()
@@ -98,7 +98,7 @@ pub(super) fn update_signs(g: &[f64], ne: usize, ns: usize, sign: &mut [f64]) {
 }
 
 /// One accepted step as seen by the event search.
-pub(super) struct StepCtx<'a> {
+pub(crate) struct StepCtx<'a> {
     pub t0: f64,
     pub t1: f64,
     pub h: f64,
@@ -206,7 +206,7 @@ fn state_at<S: Scheme>(t0: f64, h: f64, y0: &[f64], cont: &[f64], t: f64, out: &
 
 /// Finds the earliest accepted crossing of the step: returns the guard index and time, with
 /// the state at that time in `ytmp`.
-pub(super) fn search<S: Scheme, R: OdeRhs, E: EventSet<R>>(
+pub(crate) fn search<S: Scheme, R: OdeRhs, E: EventSet<R>>(
     ctx: &mut StepCtx,
     rhs: &mut R,
     events: &mut E,
@@ -239,7 +239,7 @@ pub(super) fn search<S: Scheme, R: OdeRhs, E: EventSet<R>>(
 /// Brent's root finder on a bracket `a`, `b` (as `(t, f(t))`, with f(a)·f(b) < 0). Stops when
 /// the bracket is at most `tol + 4ε|t|` wide or an exact zero is hit, and returns the end of
 /// the final bracket on the side of `b` (the sign of `f(b)`), or the exact zero.
-pub(super) fn brent<F: FnMut(f64) -> f64>(
+pub(crate) fn brent<F: FnMut(f64) -> f64>(
     mut f: F,
     (mut a, mut fa): (f64, f64),
     (mut b, mut fb): (f64, f64),

@@ -47,11 +47,11 @@
 //! zero, do not warm-start with an `h0` longer than the guard's next excursion: with
 //! `h0 = None` the automatic initial step is short.
 
-mod dop853;
+pub(crate) mod dop853;
 mod dopri5;
-mod events;
+pub(crate) mod events;
 
-use dop853::Dop853;
+pub(crate) use dop853::Dop853;
 use dopri5::Dopri5;
 
 /// The right-hand side of the first-order system `y' = f(t, y)`.
@@ -265,16 +265,16 @@ impl DenseStep<'_> {
 }
 
 /// Tolerances of the error norm.
-struct Tol {
-    atol: f64,
-    rtol: f64,
+pub(crate) struct Tol {
+    pub(crate) atol: f64,
+    pub(crate) rtol: f64,
     /// Number of leading components under error control.
-    nerr: usize,
+    pub(crate) nerr: usize,
 }
 
 /// One embedded Runge–Kutta pair with its continuous extension (implemented by zero-sized
 /// types so that the driver is monomorphized per method).
-trait Scheme {
+pub(crate) trait Scheme {
     const METHOD: Method;
     /// Order used by the initial step guess (`IORD` of `HINIT`).
     const ORDER: i32;
@@ -349,11 +349,11 @@ trait Scheme {
 }
 
 /// Safety factor of the step-size controller.
-const SAFE: f64 = 0.9;
+pub(crate) const SAFE: f64 = 0.9;
 /// Unit roundoff as used by Hairer's codes for the step-too-small test.
 const UROUND: f64 = 2.3e-16;
 /// Consecutive non-finite trial steps after which the integration gives up.
-const MAX_NONFINITE: usize = 50;
+pub(crate) const MAX_NONFINITE: usize = 50;
 
 /// `dst = y + h * Σ a_j k_j` over the nonzero entries `(j, a_j)` of a tableau row.
 #[inline(always)]
@@ -462,7 +462,7 @@ impl Solver {
     }
 
     /// Makes room for a state of dimension `n`, `ne` guards and `ns` samples per step.
-    fn reserve(&mut self, n: usize, ne: usize, ns: usize) {
+    pub(crate) fn reserve(&mut self, n: usize, ne: usize, ns: usize) {
         fn grow<T: Clone + Default>(v: &mut Vec<T>, len: usize) {
             if v.len() < len {
                 v.resize(len, T::default());
@@ -597,7 +597,7 @@ impl Solver {
     }
 
     /// The work buffers cut to a call's dimensions (state `n`, `ne` guards, `ns` samples).
-    fn buffers<S: Scheme>(&mut self, n: usize, ne: usize, ns: usize) -> Buffers<'_> {
+    pub(crate) fn buffers<S: Scheme>(&mut self, n: usize, ne: usize, ns: usize) -> Buffers<'_> {
         let Solver {
             y,
             y1,
@@ -625,7 +625,7 @@ impl Solver {
 
 /// The outcome of a call without a step: an error for non-finite input, `t_end == t0` ends at
 /// once.
-fn trivial<X: std::fmt::Debug>(
+pub(crate) fn trivial<X: std::fmt::Debug>(
     t0: f64,
     y0: &[f64],
     t_end: f64,
@@ -657,38 +657,38 @@ fn outcome(t: f64, y: &[f64], event: Option<EventHit>, h: f64, hnew: f64, stats:
 }
 
 /// The work buffers of one call, cut to its dimensions (see [`Solver`]).
-struct Buffers<'a> {
-    y: &'a mut [f64],
-    y1: &'a mut [f64],
-    ytmp: &'a mut [f64],
-    k: &'a mut [f64],
-    cont: &'a mut [f64],
-    g: &'a mut [f64],
-    gtmp: &'a mut [f64],
-    sign: &'a mut [f64],
-    cand: &'a mut [events::Cand],
+pub(crate) struct Buffers<'a> {
+    pub(crate) y: &'a mut [f64],
+    pub(crate) y1: &'a mut [f64],
+    pub(crate) ytmp: &'a mut [f64],
+    pub(crate) k: &'a mut [f64],
+    pub(crate) cont: &'a mut [f64],
+    pub(crate) g: &'a mut [f64],
+    pub(crate) gtmp: &'a mut [f64],
+    pub(crate) sign: &'a mut [f64],
+    pub(crate) cand: &'a mut [events::Cand],
 }
 
 /// The fixed sizes and settings of one call.
-struct Setup {
+pub(crate) struct Setup {
     /// Dimension of the state.
-    n: usize,
+    pub(crate) n: usize,
     /// Number of guards.
-    ne: usize,
+    pub(crate) ne: usize,
     /// Interior guard samples per step.
-    m: usize,
+    pub(crate) m: usize,
     /// Guard samples per step, both ends included (`m + 2`).
-    ns: usize,
+    pub(crate) ns: usize,
     /// Direction of integration, ±1.
-    posneg: f64,
+    pub(crate) posneg: f64,
     /// Largest step size (positive).
-    hmax: f64,
-    t_end: f64,
-    tol: Tol,
+    pub(crate) hmax: f64,
+    pub(crate) t_end: f64,
+    pub(crate) tol: Tol,
 }
 
 impl Setup {
-    fn new(opts: &Options, n: usize, ne: usize, m: usize, t0: f64, t_end: f64) -> Setup {
+    pub(crate) fn new(opts: &Options, n: usize, ne: usize, m: usize, t0: f64, t_end: f64) -> Setup {
         Setup {
             n,
             ne,
@@ -711,23 +711,23 @@ impl Setup {
 }
 
 /// The state of the step-size controller between trial steps.
-struct Control {
+pub(crate) struct Control {
     /// Time of the last accepted step's end.
-    t: f64,
+    pub(crate) t: f64,
     /// Size of the next trial step (signed).
-    h: f64,
+    pub(crate) h: f64,
     /// facold^β of Hairer's codes (facold = max(err of the last accepted step, 1e-4)).
-    facold_beta: f64,
+    pub(crate) facold_beta: f64,
     /// The last trial was rejected.
-    reject: bool,
+    pub(crate) reject: bool,
     /// Consecutive non-finite trials.
-    nonfinite: usize,
+    pub(crate) nonfinite: usize,
     /// Trial steps so far (accepted and rejected).
-    attempts: usize,
+    pub(crate) attempts: usize,
 }
 
 impl Control {
-    fn new<S: Scheme>(t0: f64, h: f64) -> Control {
+    pub(crate) fn new<S: Scheme>(t0: f64, h: f64) -> Control {
         Control {
             t: t0,
             h,
@@ -741,7 +741,7 @@ impl Control {
     /// The end of the next trial step and whether it is the last (clipped to `t_end`), or the
     /// failure that ends the call (too many steps, a step size that underflows).
     #[inline(always)]
-    fn next_trial<X: std::fmt::Debug>(
+    pub(crate) fn next_trial<X: std::fmt::Debug>(
         &mut self,
         s: &Setup,
         max_steps: usize,
@@ -770,7 +770,7 @@ impl Control {
     /// `h · clamp(0.9 · facold^β / err^α, fac_min, fac_max)`, at most `hmax`, and no larger
     /// than `h` right after a rejection.
     #[inline(always)]
-    fn accept<S: Scheme>(&mut self, err: f64, fac11: f64, s: &Setup) -> f64 {
+    pub(crate) fn accept<S: Scheme>(&mut self, err: f64, fac11: f64, s: &Setup) -> f64 {
         let ratio = (SAFE * self.facold_beta / fac11).clamp(S::FAC_MIN, S::FAC_MAX);
         self.facold_beta = S::pow_beta(err.max(1e-4));
         let mut hnew = self.h * ratio;
@@ -788,7 +788,7 @@ impl Control {
 /// Set-up at `t0`: f(t0, y0) into stage 1, the guards' initial signs, and the first step size
 /// (`opts.h0`, or Hairer's [`initial_step`]).
 #[allow(clippy::too_many_arguments)]
-fn start<S: Scheme, R: OdeRhs, E: EventSet<R>>(
+pub(crate) fn start<S: Scheme, R: OdeRhs, E: EventSet<R>>(
     rhs: &mut R,
     events: &mut E,
     s: &Setup,
@@ -896,7 +896,7 @@ fn trial<S: Scheme, R: OdeRhs>(
 /// step's continuous extension.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn step_events<S: Scheme, R: OdeRhs, E: EventSet<R>>(
+pub(crate) fn step_events<S: Scheme, R: OdeRhs, E: EventSet<R>>(
     rhs: &mut R,
     events: &mut E,
     s: &Setup,

@@ -1,0 +1,337 @@
+//! A scalar of `L` independent `f64` lanes, so that the generated, [`Scalar`]-generic model
+//! functions evaluate `L` walkers at once (issue 12, item 2; the batch simulator of
+//! [`crate::batch`]).
+//!
+//! Every operation is lane-wise: lane `l` of a result depends on lane `l` of the operands only,
+//! so a walker's numbers do not depend on what the other lanes hold. Arithmetic (`+ − × ÷`,
+//! `sqrt`) is the IEEE operation of each lane, bit for bit the `f64` one; the loops over
+//! `[f64; L]` are vectorised by the compiler. `sin` and `cos` are own vector versions
+//! ([`sin_lanes`], [`cos_lanes`]: Cody–Waite reduction and fdlibm's minimax kernels) within an
+//! ulp or two of libm's; `tan`, `exp`, `ln`, `powi`, `powf` call `f64`'s per lane (the bundled
+//! models' equations of motion do not use them).
+//!
+//! [`Scalar::re`] has no meaning for lanes and panics: a generic routine that takes decisions
+//! on `re()` (a pivot test, a branch) would otherwise silently decide for lane 0 only. The
+//! batch path has its own lane-wise solve ([`crate::batch`]).
+
+use std::ops::{Add, AddAssign, Div, Mul, MulAssign, Neg, Sub, SubAssign};
+
+use crate::scalar::Scalar;
+
+/// `L` independent `f64` lanes (aligned for 256-bit vectors).
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(C, align(32))]
+pub struct Lanes<const L: usize>(pub [f64; L]);
+
+impl<const L: usize> Lanes<L> {
+    /// Every lane `v`.
+    #[inline(always)]
+    pub fn splat(v: f64) -> Self {
+        Lanes([v; L])
+    }
+    /// Lane-wise `f(self_l)`.
+    #[inline(always)]
+    pub fn map(self, f: impl Fn(f64) -> f64) -> Self {
+        let mut o = self.0;
+        for v in o.iter_mut() {
+            *v = f(*v);
+        }
+        Lanes(o)
+    }
+    /// Lane-wise `f(self_l, o_l)`.
+    #[inline(always)]
+    pub fn zip(self, o: Self, f: impl Fn(f64, f64) -> f64) -> Self {
+        let mut r = self.0;
+        for (a, b) in r.iter_mut().zip(o.0) {
+            *a = f(*a, b);
+        }
+        Lanes(r)
+    }
+}
+
+macro_rules! binop {
+    ($tr:ident, $f:ident, $op:tt, $tra:ident, $fa:ident) => {
+        impl<const L: usize> $tr for Lanes<L> {
+            type Output = Self;
+            #[inline(always)]
+            fn $f(self, o: Self) -> Self {
+                self.zip(o, |a, b| a $op b)
+            }
+        }
+        impl<const L: usize> $tr<f64> for Lanes<L> {
+            type Output = Self;
+            #[inline(always)]
+            fn $f(self, o: f64) -> Self {
+                self.map(|a| a $op o)
+            }
+        }
+        impl<const L: usize> $tra for Lanes<L> {
+            #[inline(always)]
+            fn $fa(&mut self, o: Self) {
+                *self = *self $op o;
+            }
+        }
+    };
+}
+binop!(Add, add, +, AddAssign, add_assign);
+binop!(Sub, sub, -, SubAssign, sub_assign);
+binop!(Mul, mul, *, MulAssign, mul_assign);
+
+impl<const L: usize> Div for Lanes<L> {
+    type Output = Self;
+    #[inline(always)]
+    fn div(self, o: Self) -> Self {
+        self.zip(o, |a, b| a / b)
+    }
+}
+impl<const L: usize> Div<f64> for Lanes<L> {
+    type Output = Self;
+    #[inline(always)]
+    fn div(self, o: f64) -> Self {
+        self.map(|a| a / o)
+    }
+}
+impl<const L: usize> Neg for Lanes<L> {
+    type Output = Self;
+    #[inline(always)]
+    fn neg(self) -> Self {
+        self.map(|a| -a)
+    }
+}
+
+impl<const L: usize> Scalar for Lanes<L> {
+    #[inline(always)]
+    fn cst(v: f64) -> Self {
+        Lanes::splat(v)
+    }
+    /// Panics: lanes have no single real part (see the module documentation).
+    fn re(self) -> f64 {
+        panic!("Scalar::re() called on Lanes: a lane-wise routine is needed here")
+    }
+    #[inline(always)]
+    fn sin(self) -> Self {
+        sin_lanes(self)
+    }
+    #[inline(always)]
+    fn cos(self) -> Self {
+        cos_lanes(self)
+    }
+    fn tan(self) -> Self {
+        self.map(f64::tan)
+    }
+    fn exp(self) -> Self {
+        self.map(f64::exp)
+    }
+    fn ln(self) -> Self {
+        self.map(f64::ln)
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        self.map(f64::sqrt)
+    }
+    fn powi(self, n: i32) -> Self {
+        self.map(|a| a.powi(n))
+    }
+    fn powf(self, e: f64) -> Self {
+        self.map(|a| a.powf(e))
+    }
+}
+
+// Cody–Waite reduction x = n π/2 + r, |r| ≤ π/4, with π/2 split as in fdlibm's
+// `__ieee754_rem_pio2` (e_rem_pio2.c): PIO2_1 and PIO2_2, PIO2_3 hold 33 bits each, so
+// n · PIO2_k is exact for |n| < 2²⁰; PIO2_3T is the rest of π/2.
+const INVPIO2: f64 = 6.36619772367581382433e-01;
+const PIO2_1: f64 = 1.57079632673412561417e+00;
+const PIO2_2: f64 = 6.07710050630396597660e-11;
+const PIO2_3: f64 = 2.02226624871116645580e-21;
+const PIO2_3T: f64 = 8.47842766036889956997e-32;
+/// 1.5 · 2⁵²: adding it rounds to an integer (ties to even) held in the low mantissa bits.
+const SHIFT: f64 = 6755399441055744.0;
+/// Largest |x| reduced by Cody–Waite (|n| < 2²⁰); larger, infinite and NaN lanes call libm.
+const REDUCE_MAX: f64 = 1.6e6;
+
+// fdlibm's minimax polynomials on [−π/4, π/4] (k_sin.c, k_cos.c; |error| < 2^-58).
+const S1: f64 = -1.66666666666666324348e-01;
+const S2: f64 = 8.33333333332248946124e-03;
+const S3: f64 = -1.98412698298579493134e-04;
+const S4: f64 = 2.75573137070700676789e-06;
+const S5: f64 = -2.50507602534068634195e-08;
+const S6: f64 = 1.58969099521155010221e-10;
+const C1: f64 = 4.16666666666666019037e-02;
+const C2: f64 = -1.38888888888741095749e-03;
+const C3: f64 = 2.48015872894767294178e-05;
+const C4: f64 = -2.75573143513906633035e-07;
+const C5: f64 = 2.08757232129817482790e-09;
+const C6: f64 = -1.13596475577881948265e-11;
+
+/// `x = n π/2 + (y0 + y1)` with `|y0 + y1| ≤ π/4` (y1 the tail below y0's last bit), and
+/// `n mod 4`: three-part Cody–Waite, each partial difference's rounding error kept in the tail.
+#[inline(always)]
+fn reduce(x: f64) -> (f64, f64, u64) {
+    let shifted = x * INVPIO2 + SHIFT;
+    let quadrant = shifted.to_bits() & 3;
+    let n = shifted - SHIFT;
+    let r1 = x - n * PIO2_1; // exact
+    let w2 = n * PIO2_2; // exact
+    let r2 = r1 - w2;
+    let e2 = (r1 - r2) - w2;
+    let w3 = n * PIO2_3; // exact
+    let r3 = r2 - w3;
+    let e3 = (r2 - r3) - w3;
+    let tail = (e2 + e3) - n * PIO2_3T;
+    let y0 = r3 + tail;
+    let y1 = (r3 - y0) + tail;
+    (y0, y1, quadrant)
+}
+
+/// sin(x + y) for |x| ≤ π/4, y the tail of x (fdlibm's `__kernel_sin`).
+#[inline(always)]
+fn kernel_sin(x: f64, y: f64) -> f64 {
+    let z = x * x;
+    let v = z * x;
+    let r = S2 + z * (S3 + z * (S4 + z * (S5 + z * S6)));
+    x - ((z * (0.5 * y - v * r) - y) - v * S1)
+}
+
+/// cos(x + y) for |x| ≤ π/4 (fdlibm's `__kernel_cos`, its branch on |x| as selects).
+#[inline(always)]
+fn kernel_cos(x: f64, y: f64) -> f64 {
+    let z = x * x;
+    let r = z * (C1 + z * (C2 + z * (C3 + z * (C4 + z * (C5 + z * C6)))));
+    let ax = x.abs();
+    let quarter = f64::from_bits((ax.to_bits() - 0x0020_0000_0000_0000) & 0xFFFF_FFFF_0000_0000);
+    let qx = if ax < 0.3 {
+        0.0
+    } else if ax > 0.78125 {
+        0.28125
+    } else {
+        quarter
+    };
+    let hz = 0.5 * z - qx;
+    let a = 1.0 - qx;
+    a - (hz - (z * r - x * y))
+}
+
+/// sin of every lane: `x = n π/2 + r`, then ±sin r or ±cos r by `n mod 4`. Within about an
+/// ulp of libm on |x| ≤ 1.6e6; beyond (and for non-finite lanes) libm's value for that lane.
+#[inline(always)]
+pub fn sin_lanes<const L: usize>(x: Lanes<L>) -> Lanes<L> {
+    trig::<L, false>(x)
+}
+
+/// cos of every lane ([`sin_lanes`]'s reduction, the quadrant shifted by one).
+#[inline(always)]
+pub fn cos_lanes<const L: usize>(x: Lanes<L>) -> Lanes<L> {
+    trig::<L, true>(x)
+}
+
+#[inline(always)]
+fn trig<const L: usize, const COS: bool>(x: Lanes<L>) -> Lanes<L> {
+    let mut out = [0.0; L];
+    let mut wide = false;
+    for (o, &v) in out.iter_mut().zip(&x.0) {
+        let (y0, y1, quadrant) = reduce(v);
+        let q = if COS { quadrant + 1 } else { quadrant };
+        let (s, c) = (kernel_sin(y0, y1), kernel_cos(y0, y1));
+        let m = if q & 1 == 0 { s } else { c };
+        let m = if q & 2 == 0 { m } else { -m };
+        // sin(±0) = ±0 (the reduction's sums would lose the sign of zero).
+        *o = if !COS && v == 0.0 { v } else { m };
+        wide |= !(v.abs() <= REDUCE_MAX);
+    }
+    if wide {
+        for (o, &v) in out.iter_mut().zip(&x.0) {
+            if !(v.abs() <= REDUCE_MAX) {
+                *o = if COS { v.cos() } else { v.sin() };
+            }
+        }
+    }
+    Lanes(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::splitmix::SplitMix64;
+
+    /// The error of `got` against libm's `want` in units of the last place of `want`
+    /// (libm's sin/cos are within an ulp of the exact value, so this bounds ours to about
+    /// one more).
+    fn ulps(got: f64, want: f64) -> f64 {
+        if got == want {
+            return 0.0;
+        }
+        let ulp = f64::from_bits(want.abs().to_bits() + 1) - want.abs();
+        ((got - want) / ulp).abs()
+    }
+
+    /// Largest ulp error of sin and cos over `xs` (evaluated four at a time).
+    fn max_error(xs: &[f64]) -> f64 {
+        let mut worst = 0.0f64;
+        for c in xs.chunks(4) {
+            let mut a = [0.0; 4];
+            a[..c.len()].copy_from_slice(c);
+            let (s, co) = (sin_lanes(Lanes(a)), cos_lanes(Lanes(a)));
+            for (l, &x) in c.iter().enumerate() {
+                let e = ulps(s.0[l], x.sin()).max(ulps(co.0[l], x.cos()));
+                assert!(e.is_finite(), "x = {x:e}: sin {} cos {}", s.0[l], co.0[l]);
+                worst = worst.max(e);
+            }
+        }
+        worst
+    }
+
+    fn uniform(seed: u64, n: usize, lo: f64, hi: f64) -> Vec<f64> {
+        let mut r = SplitMix64(seed);
+        (0..n).map(|_| lo + (hi - lo) * r.next_f64()).collect()
+    }
+
+    /// Random arguments in widening ranges: at most 2 ulps from libm (measured: 1 on the
+    /// angle ranges of walkers, 1 up to 1.6e6).
+    #[test]
+    fn sin_cos_within_two_ulps_of_libm() {
+        for (seed, hi) in [(1, 1.0), (2, 10.0), (3, 1e3), (4, 1e5), (5, 1.6e6)] {
+            let e = max_error(&uniform(seed, 100_000, -hi, hi));
+            assert!(e <= 2.0, "|x| ≤ {hi}: {e} ulps");
+        }
+    }
+
+    /// Arguments next to multiples of π/2 (the reduction's cancellation), tiny and huge ones
+    /// (libm's path), and the special values.
+    #[test]
+    fn hard_arguments() {
+        let mut xs: Vec<f64> = (1..200_000)
+            .step_by(7)
+            .map(|k| k as f64 * std::f64::consts::FRAC_PI_2)
+            .collect();
+        xs.extend(xs.clone().iter().map(|x| f64::from_bits(x.to_bits() + 1)));
+        xs.extend([1e-300, -1e-300, 5e-324, 0.0, -0.0, 1e-8, 0.3, 0.78125, 0.785]);
+        xs.extend(uniform(6, 1000, 1.6e6, 1e300));
+        xs.extend([1e22, 1e300, f64::MAX, -f64::MAX]);
+        let e = max_error(&xs);
+        assert!(e <= 2.0, "{e} ulps");
+        let s = sin_lanes(Lanes([f64::NAN, f64::INFINITY, -0.0, 0.0]));
+        assert!(s.0[0].is_nan() && s.0[1].is_nan());
+        assert_eq!(s.0[2].to_bits(), (-0.0f64).to_bits());
+        assert_eq!(cos_lanes(Lanes([0.0; 4])), Lanes([1.0; 4]));
+    }
+
+    /// A lane's value does not depend on the other lanes (a huge neighbour takes libm's path
+    /// for itself only).
+    #[test]
+    fn lanes_are_independent() {
+        let a = sin_lanes(Lanes([0.7, 1e10, -3.0, f64::NAN]));
+        let b = sin_lanes(Lanes([-3.0, 0.2, 0.7, 0.7]));
+        assert_eq!(a.0[0].to_bits(), b.0[2].to_bits());
+        assert_eq!(a.0[2].to_bits(), b.0[0].to_bits());
+        assert_eq!(a.0[1], 1e10f64.sin());
+        let x = Lanes([1.0, 2.0, 3.0, 4.0]);
+        assert_eq!((x * x / 2.0 - x).0, [-0.5, 0.0, 1.5, 4.0]);
+    }
+
+    #[test]
+    #[should_panic(expected = "lane-wise")]
+    fn re_is_refused() {
+        let _ = Lanes([1.0; 4]).re();
+    }
+}
