@@ -5,6 +5,7 @@
 use std::io::Write;
 use std::time::Instant;
 
+use gaitlab_runtime::batch::{BatchSimulator, Flow};
 use gaitlab_runtime::gait::{SectionPoint, period_map, section_state};
 use gaitlab_runtime::hybrid::{HybridState, ModeRhs, Quiet, SimOptions, Simulator};
 use gaitlab_runtime::model::Model;
@@ -106,6 +107,7 @@ impl Bench<'_> {
                 Some(evals),
             ));
             if method == Method::Dop853 {
+                rows.extend(batch_rows(&walker, &so, &p, t.0, blocks, n)?);
                 let t = time(
                     || {
                         drop(std::hint::black_box(
@@ -173,6 +175,67 @@ impl Bench<'_> {
         }
         Ok(())
     }
+}
+
+/// Walkers in the batch rows of `gaitlab bench`.
+const BATCH_WALKERS: usize = 64;
+
+/// The rows "batch step map, L lanes, per walker-step" (L = 4, 8): one step of each of
+/// [`BATCH_WALKERS`] walkers near the fixed point `p` (its stance angle and rate shifted by
+/// up to ±1e-3) through the batch simulator, the time per walker-step, and its ratio to the
+/// scalar step map `scalar` measured in the same run.
+fn batch_rows<M: Model>(
+    walker: &Walker<M>,
+    so: &SimOptions,
+    p: &SectionPoint,
+    scalar: f64,
+    blocks: usize,
+    reps: usize,
+) -> Result<Vec<(String, (f64, f64), Option<usize>)>, AppError> {
+    let nf = p.x.len() / 2;
+    let starts: Vec<HybridState> = (0..BATCH_WALKERS)
+        .map(|i| {
+            let mut q = p.clone();
+            let d = 1e-3 * (i as f64 / BATCH_WALKERS as f64 - 0.5);
+            q.x[0] += d;
+            q.x[nf] -= d;
+            section_state(walker, &q, &walker.guess_q)
+        })
+        .collect();
+    let reps = (reps / 16).max(1);
+    let mut rows = vec![];
+    let t4 = batch_time::<M, 4>(walker, so, &starts, blocks, reps)?;
+    let t8 = batch_time::<M, 8>(walker, so, &starts, blocks, reps)?;
+    for (lanes, t) in [(4, t4), (8, t8)] {
+        rows.push((
+            format!(
+                "batch step map, {lanes} lanes, per walker-step ({:.2} x scalar)",
+                t.0 / scalar
+            ),
+            t,
+            None,
+        ));
+    }
+    Ok(rows)
+}
+
+/// Minimum and median time per walker-step of one step of every start in a batch of `L`
+/// lanes (an error if a walker fails).
+fn batch_time<M: Model, const L: usize>(
+    walker: &Walker<M>,
+    so: &SimOptions,
+    starts: &[HybridState],
+    blocks: usize,
+    reps: usize,
+) -> Result<(f64, f64), AppError> {
+    let mut sim = BatchSimulator::<M, L>::new(walker, so.clone()).map_err(AppError::Batch)?;
+    let once = |sim: &mut BatchSimulator<M, L>| sim.run(starts, |_, _| Flow::Stop);
+    if let Some(e) = once(&mut sim).into_iter().find_map(|e| e.error) {
+        return Err(AppError::Gait(e.into()));
+    }
+    let (mn, md) = time(|| drop(std::hint::black_box(once(&mut sim))), blocks, reps);
+    let per = starts.len() as f64;
+    Ok((mn / per, md / per))
 }
 
 /// Runs the benchmark of one model (the table, or with `json` the step map's record).

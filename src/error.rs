@@ -63,6 +63,9 @@ pub enum AppError {
     Params(#[from] ParamError),
     #[error("{0}")]
     Gait(#[from] GaitError),
+    /// Settings the batch simulator cannot run (`basin`, `bench`: DOP853 only).
+    #[error(transparent)]
+    Batch(#[from] gaitlab_runtime::batch::BatchError),
     /// `sweep` (continuation): no value of the grid has a gait (`reason`: why at the value
     /// nearest the default, where the search started).
     #[error(

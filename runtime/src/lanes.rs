@@ -164,13 +164,26 @@ const C4: f64 = -2.75573143513906633035e-07;
 const C5: f64 = 2.08757232129817482790e-09;
 const C6: f64 = -1.13596475577881948265e-11;
 
-/// `x = n π/2 + (y0 + y1)` with `|y0 + y1| ≤ π/4` (y1 the tail below y0's last bit), and
-/// `n mod 4`: three-part Cody–Waite, each partial difference's rounding error kept in the tail.
+/// Every lane `v` (short for [`Lanes::splat`]).
 #[inline(always)]
-fn reduce(x: f64) -> (f64, f64, u64) {
-    let shifted = x * INVPIO2 + SHIFT;
-    let quadrant = shifted.to_bits() & 3;
-    let n = shifted - SHIFT;
+fn c<const L: usize>(v: f64) -> Lanes<L> {
+    Lanes::splat(v)
+}
+
+/// Lane-wise `f` on the bit patterns.
+#[inline(always)]
+fn bitwise<const L: usize>(x: Lanes<L>, f: impl Fn(u64) -> u64) -> Lanes<L> {
+    x.map(|v| f64::from_bits(f(v.to_bits())))
+}
+
+/// `x = n π/2 + (y0 + y1)` with `|y0 + y1| ≤ π/4` (y1 the tail below y0's last bit), and
+/// `n + 1.5·2⁵²` (whose low mantissa bits are `n mod 4`): three-part Cody–Waite, each partial
+/// difference's rounding error kept in the tail. Written in whole-vector operations so that
+/// it vectorises.
+#[inline(always)]
+fn reduce<const L: usize>(x: Lanes<L>) -> (Lanes<L>, Lanes<L>, Lanes<L>) {
+    let shifted = x * INVPIO2 + c(SHIFT);
+    let n = shifted - c(SHIFT);
     let r1 = x - n * PIO2_1; // exact
     let w2 = n * PIO2_2; // exact
     let r2 = r1 - w2;
@@ -181,34 +194,40 @@ fn reduce(x: f64) -> (f64, f64, u64) {
     let tail = (e2 + e3) - n * PIO2_3T;
     let y0 = r3 + tail;
     let y1 = (r3 - y0) + tail;
-    (y0, y1, quadrant)
+    (y0, y1, shifted)
 }
 
 /// sin(x + y) for |x| ≤ π/4, y the tail of x (fdlibm's `__kernel_sin`).
 #[inline(always)]
-fn kernel_sin(x: f64, y: f64) -> f64 {
+fn kernel_sin<const L: usize>(x: Lanes<L>, y: Lanes<L>) -> Lanes<L> {
     let z = x * x;
     let v = z * x;
-    let r = S2 + z * (S3 + z * (S4 + z * (S5 + z * S6)));
-    x - ((z * (0.5 * y - v * r) - y) - v * S1)
+    let r = c::<L>(S2) + z * (c::<L>(S3) + z * (c::<L>(S4) + z * (c::<L>(S5) + z * S6)));
+    x - ((z * (y * 0.5 - v * r) - y) - v * S1)
 }
 
 /// cos(x + y) for |x| ≤ π/4 (fdlibm's `__kernel_cos`, its branch on |x| as selects).
 #[inline(always)]
-fn kernel_cos(x: f64, y: f64) -> f64 {
+fn kernel_cos<const L: usize>(x: Lanes<L>, y: Lanes<L>) -> Lanes<L> {
     let z = x * x;
-    let r = z * (C1 + z * (C2 + z * (C3 + z * (C4 + z * (C5 + z * C6)))));
-    let ax = x.abs();
-    let quarter = f64::from_bits((ax.to_bits() - 0x0020_0000_0000_0000) & 0xFFFF_FFFF_0000_0000);
-    let qx = if ax < 0.3 {
-        0.0
-    } else if ax > 0.78125 {
-        0.28125
-    } else {
-        quarter
-    };
-    let hz = 0.5 * z - qx;
-    let a = 1.0 - qx;
+    let r = z
+        * (c::<L>(C1)
+            + z * (c::<L>(C2) + z * (c::<L>(C3) + z * (c::<L>(C4) + z * (c::<L>(C5) + z * C6)))));
+    let ax = x.map(f64::abs);
+    let quarter = bitwise(ax, |b| {
+        b.wrapping_sub(0x0020_0000_0000_0000) & 0xFFFF_FFFF_0000_0000
+    });
+    let qx = ax.zip(quarter, |a, q| {
+        if a < 0.3 {
+            0.0
+        } else if a > 0.78125 {
+            0.28125
+        } else {
+            q
+        }
+    });
+    let hz = z * 0.5 - qx;
+    let a = c::<L>(1.0) - qx;
     a - (hz - (z * r - x * y))
 }
 
@@ -225,21 +244,26 @@ pub fn cos_lanes<const L: usize>(x: Lanes<L>) -> Lanes<L> {
     trig::<L, true>(x)
 }
 
+/// Branch-free: the kernel is chosen by a mask from the quadrant's low bit, the sign flipped
+/// by its second bit (bit operations SSE2 has).
 #[inline(always)]
 fn trig<const L: usize, const COS: bool>(x: Lanes<L>) -> Lanes<L> {
+    let (y0, y1, shifted) = reduce(x);
+    let (s, co) = (kernel_sin(y0, y1), kernel_cos(y0, y1));
     let mut out = [0.0; L];
-    let mut wide = false;
-    for (o, &v) in out.iter_mut().zip(&x.0) {
-        let (y0, y1, quadrant) = reduce(v);
-        let q = if COS { quadrant + 1 } else { quadrant };
-        let (s, c) = (kernel_sin(y0, y1), kernel_cos(y0, y1));
-        let m = if q & 1 == 0 { s } else { c };
-        let m = if q & 2 == 0 { m } else { -m };
-        // sin(±0) = ±0 (the reduction's sums would lose the sign of zero).
-        *o = if !COS && v == 0.0 { v } else { m };
-        wide |= !(v.abs() <= REDUCE_MAX);
+    for l in 0..L {
+        let q = shifted.0[l].to_bits().wrapping_add(COS as u64);
+        let odd = 0u64.wrapping_sub(q & 1);
+        let m = (s.0[l].to_bits() & !odd) | (co.0[l].to_bits() & odd);
+        out[l] = f64::from_bits(m ^ ((q & 2) << 62));
     }
-    if wide {
+    if !COS {
+        // sin(±0) = ±0 (the reduction's sums would lose the sign of zero).
+        for (o, &v) in out.iter_mut().zip(&x.0) {
+            *o = if v == 0.0 { v } else { *o };
+        }
+    }
+    if x.0.iter().any(|v| !(v.abs() <= REDUCE_MAX)) {
         for (o, &v) in out.iter_mut().zip(&x.0) {
             if !(v.abs() <= REDUCE_MAX) {
                 *o = if COS { v.cos() } else { v.sin() };
@@ -293,6 +317,7 @@ mod tests {
         for (seed, hi) in [(1, 1.0), (2, 10.0), (3, 1e3), (4, 1e5), (5, 1.6e6)] {
             let e = max_error(&uniform(seed, 100_000, -hi, hi));
             assert!(e <= 2.0, "|x| ≤ {hi}: {e} ulps");
+            eprintln!("|x| ≤ {hi}: at most {e} ulps from libm");
         }
     }
 
@@ -305,11 +330,14 @@ mod tests {
             .map(|k| k as f64 * std::f64::consts::FRAC_PI_2)
             .collect();
         xs.extend(xs.clone().iter().map(|x| f64::from_bits(x.to_bits() + 1)));
-        xs.extend([1e-300, -1e-300, 5e-324, 0.0, -0.0, 1e-8, 0.3, 0.78125, 0.785]);
+        xs.extend([
+            1e-300, -1e-300, 5e-324, 0.0, -0.0, 1e-8, 0.3, 0.78125, 0.785,
+        ]);
         xs.extend(uniform(6, 1000, 1.6e6, 1e300));
         xs.extend([1e22, 1e300, f64::MAX, -f64::MAX]);
         let e = max_error(&xs);
         assert!(e <= 2.0, "{e} ulps");
+        eprintln!("hard arguments: at most {e} ulps from libm");
         let s = sin_lanes(Lanes([f64::NAN, f64::INFINITY, -0.0, 0.0]));
         assert!(s.0[0].is_nan() && s.0[1].is_nan());
         assert_eq!(s.0[2].to_bits(), (-0.0f64).to_bits());

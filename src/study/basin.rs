@@ -9,10 +9,13 @@
 //!   initial state are rescaled to the walker's energy ([`with_energy`]); where that is
 //!   impossible (the configuration's potential energy exceeds it, or no velocity to scale) the
 //!   cell is `invalid`. The CSV lists the grid values, before any rescaling.
-//! * Tasks are the cells in row-major order (the second axis fastest). Each cell is simulated
-//!   step by step with its own [`Simulator`] (reused over the cell's steps; not across cells,
-//!   whose results would then depend on which cells a thread ran before, through the step-size
-//!   hint the simulator keeps), up to `max_steps` steps:
+//! * Tasks are the cells in row-major order (the second axis fastest), run in chunks of
+//!   [`CHUNK`] consecutive cells (one rayon task each). The cells of a chunk are simulated
+//!   step by step through one [`BatchSimulator`] ([`LANES`] walkers in lockstep, a queue
+//!   feeding the lanes; `gaitlab_runtime::batch`); each cell starts as a fresh scalar
+//!   `Simulator` would (no step-size hint carried over from other cells) and the lanes are
+//!   independent, so an outcome does not depend on the chunking, the lane or the thread
+//!   count. Up to `max_steps` steps:
 //!   `converges` when a section state comes within 1e-6 of a point of the periodic orbit with
 //!   the same stance leg — ‖x − x_orbit‖∞ ≤ 1e-6 · max(1, ‖x_orbit‖∞), checked from the
 //!   initial state on (step 0) — recording the number of steps; `falls` when the simulation
@@ -29,9 +32,10 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::{Path, PathBuf};
 
 use gaitlab_plot::{Category, Color};
+use gaitlab_runtime::batch::{BatchSimulator, Flow};
 use gaitlab_runtime::error::{GaitError, SimError};
 use gaitlab_runtime::gait::{self, SectionPoint, section_state, simulate_steps, with_energy};
-use gaitlab_runtime::hybrid::{HybridState, Quiet, SimOptions, Simulator};
+use gaitlab_runtime::hybrid::{HybridState, SimOptions};
 use gaitlab_runtime::model::{LegAssignment, Model, ModelInfo};
 use gaitlab_runtime::walker::Walker;
 use serde::{Deserialize, Serialize};
@@ -40,7 +44,7 @@ use super::axis::{check_axis, increasing, unravel};
 use super::merge::{Column, ShardKind, merge_shards, model_of, write_merged};
 use super::output::{Figures, Origin, Output, StudyCsv, check_figure};
 use super::table::{CsvText, Table, num, sanitize};
-use super::{Control, Manifest, Run, StudyCtx, Vary, run_tasks_with};
+use super::{Control, Manifest, Run, StudyCtx, Vary, run_chunks_with};
 use crate::app::{self, AppError, WalkOptions};
 use crate::model_ops::bundled_model;
 use crate::settings::DEFAULTS;
@@ -52,6 +56,11 @@ pub const DEFAULT_FIGURE: &str = "basin.svg";
 /// Relative distance (max-norm) to the periodic orbit at which a state has converged.
 pub const CONVERGED: f64 = 1e-6;
 pub const CSV_NAME: &str = "basin.csv";
+/// Cells per batch: each chunk of consecutive cells is one rayon task and one
+/// [`BatchSimulator`] run (the outcomes do not depend on it: lanes are independent).
+const CHUNK: usize = 64;
+/// Lanes of the batch simulator.
+const LANES: usize = 4;
 /// The outcomes of a cell, in the order of the run summary.
 const OUTCOMES: [&str; 5] = ["converges", "falls", "wanders", "invalid", "not run"];
 /// The shards of a basin: one CSV row per cell.
@@ -267,44 +276,84 @@ struct Slice<'w, M: Model> {
 }
 
 impl<M: Model> Slice<'_, M> {
-    fn cell(&self, v: [f64; 2]) -> Outcome {
-        catch_unwind(AssertUnwindSafe(|| self.cell_inner(v))).unwrap_or_else(|e| {
+    /// The outcomes of a chunk of cells (grid values `cells`), the cells that need a
+    /// simulation run together through one [`BatchSimulator`]. A panic makes every cell of
+    /// the chunk `invalid` (internal error).
+    fn chunk(&self, cells: &[[f64; 2]]) -> Vec<Outcome> {
+        catch_unwind(AssertUnwindSafe(|| self.chunk_inner(cells))).unwrap_or_else(|e| {
             let msg = e
                 .downcast_ref::<String>()
                 .cloned()
                 .or_else(|| e.downcast_ref::<&str>().map(|s| s.to_string()))
                 .unwrap_or_default();
-            Outcome::Invalid(format!("internal error ({msg})"))
+            let o = Outcome::Invalid(format!("internal error ({msg})"));
+            vec![o; cells.len()]
         })
     }
 
-    fn cell_inner(&self, v: [f64; 2]) -> Outcome {
+    /// The start of a cell: `Err` with its outcome when it needs no simulation (invalid, or
+    /// already on the orbit at step 0), else the hybrid state at the section.
+    fn prepare(&self, v: [f64; 2]) -> Result<HybridState, Outcome> {
         let w = self.walker;
-        let info = w.info;
         let mut p = self.xstar.clone();
         p.x[self.comps[0]] = v[0];
         p.x[self.comps[1]] = v[1];
         if let Some(e) = self.energy {
             match with_energy(w, &p, e) {
                 Ok(q) => p = q,
-                Err(m) => return Outcome::Invalid(m.to_string()),
+                Err(m) => return Err(Outcome::Invalid(m.to_string())),
             }
         }
         if self.orbit.near(p.legs, |k| p.x[k]) {
-            return Outcome::Converges(0);
+            return Err(Outcome::Converges(0));
         }
+        Ok(section_state(w, &p, &w.guess_q))
+    }
+
+    fn chunk_inner(&self, cells: &[[f64; 2]]) -> Vec<Outcome> {
+        let w = self.walker;
+        let info = w.info;
         let free = info.modes[info.gait.expect("gait").start_mode].free;
-        let mut st = section_state(w, &p, &w.guess_q);
-        let mut sim = Simulator::new(w, self.opts.clone());
-        for k in 1..=self.max_steps {
-            if let Err(e) = sim.step(&mut st, &mut Quiet) {
-                return Outcome::Falls(k, fall_kind(&e));
-            }
-            if self.orbit.near_state(&st, free) {
-                return Outcome::Converges(k);
+        let mut out: Vec<Option<Outcome>> = vec![None; cells.len()];
+        let (mut starts, mut which) = (vec![], vec![]);
+        for (i, &v) in cells.iter().enumerate() {
+            match self.prepare(v) {
+                Ok(st) => {
+                    starts.push(st);
+                    which.push(i);
+                }
+                Err(o) => out[i] = Some(o),
             }
         }
-        Outcome::Wanders(self.max_steps)
+        let mut sim = match BatchSimulator::<M, LANES>::new(w, self.opts.clone()) {
+            Ok(sim) => sim,
+            Err(e) => return vec![Outcome::Invalid(e.to_string()); cells.len()],
+        };
+        let mut found: Vec<Option<Outcome>> = vec![None; starts.len()];
+        let ends = sim.run(&starts, |t, st| {
+            let k = st.step - starts[t].step;
+            if self.orbit.near_state(st, free) {
+                found[t] = Some(Outcome::Converges(k));
+            } else if k >= self.max_steps {
+                found[t] = Some(Outcome::Wanders(self.max_steps));
+            } else {
+                return Flow::Continue;
+            }
+            Flow::Stop
+        });
+        for (end, i) in ends.into_iter().zip(which) {
+            out[i] = Some(match end.error {
+                Some(e) => {
+                    Outcome::Falls(end.state.step - starts[end.task].step + 1, fall_kind(&e))
+                }
+                None => found[end.task]
+                    .take()
+                    .expect("a stopped task has its outcome"),
+            });
+        }
+        out.into_iter()
+            .map(|o| o.expect("every cell has an outcome"))
+            .collect()
     }
 }
 
@@ -378,9 +427,14 @@ impl Basin<'_> {
             [values[0][idx[0]], values[1][idx[1]]]
         };
         let tasks: Vec<usize> = range.clone().collect();
-        let outcomes = run_tasks_with(&tasks, "basin", self.ctx.progress, self.control, |i| {
-            slice.cell(at(i))
-        })?;
+        let outcomes = run_chunks_with(
+            &tasks,
+            CHUNK,
+            "basin",
+            self.ctx.progress,
+            self.control,
+            |c| slice.chunk(&c.iter().map(|&i| at(i)).collect::<Vec<_>>()),
+        )?;
         let complete = outcomes.iter().all(|o| o.is_some());
         let mut csv = CsvText::new(columns(&s.axes[0].coord, &s.axes[1].coord));
         for (&i, o) in tasks.iter().zip(&outcomes) {

@@ -306,6 +306,54 @@ pub fn run_tasks_with<T: Send>(
     Ok(out)
 }
 
+/// [`run_tasks_with`] for tasks run in chunks of `chunk` consecutive tasks (one call
+/// `f(chunk)`, returning the chunk's results in order, per rayon task): counted per task in
+/// `control` and the bar; after an interrupt or a cancel no chunk starts (its tasks are
+/// `None`).
+pub fn run_chunks_with<T: Send>(
+    tasks: &[usize],
+    chunk: usize,
+    label: &str,
+    progress: bool,
+    control: &Control,
+    f: impl Fn(&[usize]) -> Vec<T> + Sync + Send,
+) -> Result<Vec<Option<T>>, AppError> {
+    control.start(tasks.len());
+    let bar = if progress && std::io::stderr().is_terminal() {
+        let b = indicatif::ProgressBar::new(tasks.len() as u64);
+        b.set_style(
+            indicatif::ProgressStyle::with_template("{prefix} [{bar:40}] {pos}/{len} ({eta} left)")
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+                .progress_chars("=> "),
+        );
+        b.set_prefix(label.to_string());
+        Some(b)
+    } else {
+        None
+    };
+    let chunks: Vec<Vec<Option<T>>> = tasks
+        .par_chunks(chunk.max(1))
+        .map(|c| {
+            if interrupted() || control.is_cancelled() {
+                return c.iter().map(|_| None).collect();
+            }
+            let r = f(c);
+            for _ in c {
+                control.task_done();
+            }
+            if let Some(b) = &bar {
+                b.inc(c.len() as u64);
+            }
+            r.into_iter().map(Some).collect()
+        })
+        .collect();
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    control.check()?;
+    Ok(chunks.into_iter().flatten().collect())
+}
+
 /// The tasks in parallel, counted in `control`, the bar drawn when `progress` and stderr is a
 /// terminal; a task that would start after an interrupt or a cancel is `None`.
 fn run_counted<T: Send>(

@@ -87,11 +87,21 @@ fn kind(e: &Option<SimError>) -> &'static str {
 
 /// Batch and scalar agree to `tol` on every step time and section state, and fail in the same
 /// step with the same kind; returns the largest difference.
-fn compare<M: Model>(w: &Walker<M>, s: &[HybridState], got: &[Trace], steps: usize, tol: f64) -> f64 {
+fn compare<M: Model>(
+    w: &Walker<M>,
+    s: &[HybridState],
+    got: &[Trace],
+    steps: usize,
+    tol: f64,
+) -> f64 {
     let mut worst = 0.0f64;
     for (i, (st, (b, be))) in s.iter().zip(got).enumerate() {
         let (want, we) = scalar(w, st, steps);
-        assert_eq!((b.len(), kind(be)), (want.len(), kind(&we)), "task {i}: {be:?} vs {we:?}");
+        assert_eq!(
+            (b.len(), kind(be)),
+            (want.len(), kind(&we)),
+            "task {i}: {be:?} vs {we:?}"
+        );
         for (x, y) in b.iter().zip(&want) {
             for (a, c) in x.iter().zip(y) {
                 worst = worst.max((a - c).abs());
@@ -104,7 +114,10 @@ fn compare<M: Model>(w: &Walker<M>, s: &[HybridState], got: &[Trace], steps: usi
 }
 
 fn bits(t: &Trace) -> (Vec<Vec<u64>>, &'static str) {
-    let steps = t.0.iter().map(|x| x.iter().map(|v| v.to_bits()).collect()).collect();
+    let steps =
+        t.0.iter()
+            .map(|x| x.iter().map(|v| v.to_bits()).collect())
+            .collect();
     (steps, kind(&t.1))
 }
 

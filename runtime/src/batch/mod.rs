@@ -122,6 +122,8 @@ pub struct BatchSimulator<'w, M: Model, const L: usize> {
     h: Lanes<L>,
     q: Vec<Lanes<L>>,
     qd: Vec<Lanes<L>>,
+    /// Per lane the full coordinates at the start of its segment (the locked values).
+    ql: Vec<Lanes<L>>,
     m: Vec<Lanes<L>>,
     hf: Vec<Lanes<L>>,
     /// Scratch free states of one lane.
@@ -151,7 +153,12 @@ impl<'w, M: Model, const L: usize> BatchSimulator<'w, M, L> {
             return Err(BatchError::NoGait { model: info.name });
         }
         let nq = info.nq();
-        let dim = info.modes.iter().map(|m| 2 * m.free.len()).max().unwrap_or(0);
+        let dim = info
+            .modes
+            .iter()
+            .map(|m| 2 * m.free.len())
+            .max()
+            .unwrap_or(0);
         let z = Lanes::splat(0.0);
         let same_bound = format!("{:?}", walker.bound(LegAssignment::A_STANCE))
             == format!("{:?}", walker.bound(LegAssignment::B_STANCE));
@@ -174,6 +181,7 @@ impl<'w, M: Model, const L: usize> BatchSimulator<'w, M, L> {
             h: z,
             q: vec![z; nq],
             qd: vec![z; nq],
+            ql: vec![z; nq],
             m: vec![z; nq * nq],
             hf: vec![z; nq],
             ys: vec![0.0; dim],
@@ -302,6 +310,9 @@ impl<'w, M: Model, const L: usize> BatchSimulator<'w, M, L> {
         .map_err(fail)?;
         lane.ctl = Control::new::<Dop853>(st.t, h);
         lane.n = n;
+        for (ql, &q) in self.ql.iter_mut().zip(&st.q) {
+            ql.0[l] = q;
+        }
         for i in 0..n {
             self.y[i].0[l] = b.y[i];
             self.k[i].0[l] = b.k[i];
@@ -412,8 +423,8 @@ impl<'w, M: Model, const L: usize> BatchSimulator<'w, M, L> {
             let mut group = [false; L];
             for (j, slot) in self.slots.iter().enumerate() {
                 if let (Some(lane), true) = (slot, busy[j] && !done[j]) {
-                    group[j] = lane.state.mode == mode
-                        && (self.same_bound || lane.state.legs == legs);
+                    group[j] =
+                        lane.state.mode == mode && (self.same_bound || lane.state.legs == legs);
                 }
             }
             for j in 0..L {
@@ -421,14 +432,14 @@ impl<'w, M: Model, const L: usize> BatchSimulator<'w, M, L> {
             }
             self.stats.rhs_evals += group.iter().filter(|&&g| g).count();
             if self.walker.info.modes[mode].constraints.is_empty() {
-                self.eval_group(s, src, mode, legs, l, &group, busy);
+                self.eval_group(s, src, mode, legs, &group, busy);
             } else {
                 self.eval_scalar(s, src, mode, &group, busy);
             }
         }
     }
 
-    /// Stage `s` of the lanes in `group` (an unconstrained `mode`, `first` a member) through
+    /// Stage `s` of the lanes in `group` (an unconstrained `mode`) through
     /// the generated reduced dynamics in lanes and the lane-wise solve.
     #[allow(clippy::too_many_arguments)]
     fn eval_group(
@@ -437,7 +448,6 @@ impl<'w, M: Model, const L: usize> BatchSimulator<'w, M, L> {
         src: Src,
         mode: usize,
         legs: LegAssignment,
-        first: usize,
         group: &[bool; L],
         busy: &mut [bool; L],
     ) {
@@ -449,17 +459,15 @@ impl<'w, M: Model, const L: usize> BatchSimulator<'w, M, L> {
             Src::Ytmp => &self.ytmp,
             Src::Y1 => &self.y1,
         };
-        for l in 0..L {
-            let from = if group[l] { l } else { first };
-            let q_locked = &self.slots[from].as_ref().expect("a busy lane").state.q;
-            for &i in md.locked {
-                self.q[i].0[l] = q_locked[i];
-                self.qd[i].0[l] = 0.0;
-            }
-            for (j, &i) in md.free.iter().enumerate() {
-                self.q[i].0[l] = yin[j].0[from];
-                self.qd[i].0[l] = yin[nf + j].0[from];
-            }
+        // Whole vectors: lanes outside the group compute on their own (stale) values, which
+        // are discarded.
+        for &i in md.locked {
+            self.q[i] = self.ql[i];
+            self.qd[i] = Lanes::splat(0.0);
+        }
+        for (j, &i) in md.free.iter().enumerate() {
+            self.q[i] = yin[j];
+            self.qd[i] = yin[nf + j];
         }
         let b = w.bound(legs);
         w.model.mode_dynamics(
@@ -473,7 +481,21 @@ impl<'w, M: Model, const L: usize> BatchSimulator<'w, M, L> {
         for h in &mut self.hf[..nf] {
             *h = -*h;
         }
-        let failed = ldlt_solve_lanes(&mut self.m[..nf * nf], nf, &mut self.hf[..nf]);
+        let (m, hf) = (&mut self.m[..nf * nf], &mut self.hf[..nf]);
+        // The size a constant where it is small, so that the solve unrolls.
+        let failed = match nf {
+            1 => ldlt_solve_lanes(m, 1, hf),
+            2 => ldlt_solve_lanes(m, 2, hf),
+            3 => ldlt_solve_lanes(m, 3, hf),
+            4 => ldlt_solve_lanes(m, 4, hf),
+            _ => ldlt_solve_lanes(m, nf, hf),
+        };
+        if group.iter().all(|&g| g) && failed.iter().all(Option::is_none) {
+            let k = &mut self.k[s * dim..s * dim + 2 * nf];
+            k[..nf].copy_from_slice(&yin[nf..2 * nf]);
+            k[nf..].copy_from_slice(&self.hf[..nf]);
+            return;
+        }
         for l in (0..L).filter(|&l| group[l]) {
             if let Some(column) = failed[l] {
                 let e = DynamicsError::Singular {
@@ -494,7 +516,14 @@ impl<'w, M: Model, const L: usize> BatchSimulator<'w, M, L> {
 
     /// Stage `s` of the lanes in `group` (a `mode` with constraints) one by one, through the
     /// scalar right-hand side ([`ModeRhs`]: the KKT system).
-    fn eval_scalar(&mut self, s: usize, src: Src, mode: usize, group: &[bool; L], busy: &mut [bool; L]) {
+    fn eval_scalar(
+        &mut self,
+        s: usize,
+        src: Src,
+        mode: usize,
+        group: &[bool; L],
+        busy: &mut [bool; L],
+    ) {
         let dim = self.dim;
         for l in (0..L).filter(|&l| group[l]) {
             let (n, res) = {
@@ -558,8 +587,7 @@ impl<'w, M: Model, const L: usize> BatchSimulator<'w, M, L> {
         }
         let n = lane.n;
         let mut err = lane.err;
-        if err.is_finite() && err <= 1.0 && (0..n).any(|i| !self.k[12 * dim + i].0[l].is_finite())
-        {
+        if err.is_finite() && err <= 1.0 && (0..n).any(|i| !self.k[12 * dim + i].0[l].is_finite()) {
             err = f64::NAN;
         }
         let ctl = &mut lane.ctl;

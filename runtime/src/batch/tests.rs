@@ -81,7 +81,14 @@ fn batch_matches_the_scalar_simulator() {
         }
         match (err, &want_err) {
             (None, None) => {}
-            (Some(SimError::Fell { step, message, t }), Some(SimError::Fell { step: sw, message: mw, t: tw })) => {
+            (
+                Some(SimError::Fell { step, message, t }),
+                Some(SimError::Fell {
+                    step: sw,
+                    message: mw,
+                    t: tw,
+                }),
+            ) => {
                 assert_eq!((step, message), (sw, mw));
                 worst = worst.max((t - tw).abs());
             }
@@ -114,17 +121,16 @@ fn lanes_are_independent() {
 }
 
 fn bits(t: &Trace) -> (Vec<Vec<u64>>, Option<SimError>) {
-    let steps = t
-        .0
-        .iter()
-        .map(|(t, q, qd)| {
-            std::iter::once(t)
-                .chain(q)
-                .chain(qd)
-                .map(|v| v.to_bits())
-                .collect()
-        })
-        .collect();
+    let steps =
+        t.0.iter()
+            .map(|(t, q, qd)| {
+                std::iter::once(t)
+                    .chain(q)
+                    .chain(qd)
+                    .map(|v| v.to_bits())
+                    .collect()
+            })
+            .collect();
     (steps, t.1.clone())
 }
 
