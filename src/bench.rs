@@ -76,7 +76,7 @@ impl Bench<'_> {
             20_000,
         );
 
-        let mut rows: Vec<(String, (f64, f64), Option<usize>)> = vec![(
+        let mut rows: Vec<Row> = vec![(
             "equations of motion, one evaluation (baseline)".into(),
             (rhs_min, rhs_med),
             None,
@@ -177,6 +177,9 @@ impl Bench<'_> {
     }
 }
 
+/// A row of the `gaitlab bench` table: what, (minimum, median) seconds per call, evaluations.
+type Row = (String, (f64, f64), Option<usize>);
+
 /// Walkers in the batch rows of `gaitlab bench`.
 const BATCH_WALKERS: usize = 64;
 
@@ -191,7 +194,7 @@ fn batch_rows<M: Model>(
     scalar: f64,
     blocks: usize,
     reps: usize,
-) -> Result<Vec<(String, (f64, f64), Option<usize>)>, AppError> {
+) -> Result<Vec<Row>, AppError> {
     let nf = p.x.len() / 2;
     let starts: Vec<HybridState> = (0..BATCH_WALKERS)
         .map(|i| {

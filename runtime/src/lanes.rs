@@ -14,6 +14,9 @@
 //! on `re()` (a pivot test, a branch) would otherwise silently decide for lane 0 only. The
 //! batch path has its own lane-wise solve ([`crate::batch`]).
 
+// The fdlibm constants are quoted with their published digits; f64 rounds them.
+#![allow(clippy::excessive_precision)]
+
 use std::ops::{Add, AddAssign, Div, Mul, MulAssign, Neg, Sub, SubAssign};
 
 use crate::scalar::Scalar;
@@ -140,7 +143,7 @@ impl<const L: usize> Scalar for Lanes<L> {
 // Cody–Waite reduction x = n π/2 + r, |r| ≤ π/4, with π/2 split as in fdlibm's
 // `__ieee754_rem_pio2` (e_rem_pio2.c): PIO2_1 and PIO2_2, PIO2_3 hold 33 bits each, so
 // n · PIO2_k is exact for |n| < 2²⁰; PIO2_3T is the rest of π/2.
-const INVPIO2: f64 = 6.36619772367581382433e-01;
+const INVPIO2: f64 = std::f64::consts::FRAC_2_PI;
 const PIO2_1: f64 = 1.57079632673412561417e+00;
 const PIO2_2: f64 = 6.07710050630396597660e-11;
 const PIO2_3: f64 = 2.02226624871116645580e-21;
@@ -168,6 +171,12 @@ const C6: f64 = -1.13596475577881948265e-11;
 #[inline(always)]
 fn c<const L: usize>(v: f64) -> Lanes<L> {
     Lanes::splat(v)
+}
+
+/// Whether Cody–Waite reduces `v` (|v| ≤ [`REDUCE_MAX`]; false for NaN and ±∞).
+#[inline(always)]
+fn reducible(v: f64) -> bool {
+    v.abs() <= REDUCE_MAX
 }
 
 /// Lane-wise `f` on the bit patterns.
@@ -251,11 +260,11 @@ fn trig<const L: usize, const COS: bool>(x: Lanes<L>) -> Lanes<L> {
     let (y0, y1, shifted) = reduce(x);
     let (s, co) = (kernel_sin(y0, y1), kernel_cos(y0, y1));
     let mut out = [0.0; L];
-    for l in 0..L {
+    for (l, o) in out.iter_mut().enumerate() {
         let q = shifted.0[l].to_bits().wrapping_add(COS as u64);
         let odd = 0u64.wrapping_sub(q & 1);
         let m = (s.0[l].to_bits() & !odd) | (co.0[l].to_bits() & odd);
-        out[l] = f64::from_bits(m ^ ((q & 2) << 62));
+        *o = f64::from_bits(m ^ ((q & 2) << 62));
     }
     if !COS {
         // sin(±0) = ±0 (the reduction's sums would lose the sign of zero).
@@ -263,9 +272,9 @@ fn trig<const L: usize, const COS: bool>(x: Lanes<L>) -> Lanes<L> {
             *o = if v == 0.0 { v } else { *o };
         }
     }
-    if x.0.iter().any(|v| !(v.abs() <= REDUCE_MAX)) {
+    if !x.0.iter().all(|&v| reducible(v)) {
         for (o, &v) in out.iter_mut().zip(&x.0) {
-            if !(v.abs() <= REDUCE_MAX) {
+            if !reducible(v) {
                 *o = if COS { v.cos() } else { v.sin() };
             }
         }

@@ -206,7 +206,7 @@ impl<'w, M: Model, const L: usize> BatchSimulator<'w, M, L> {
                     let task = next;
                     next += 1;
                     if let Err(e) = self.begin(l, task, starts[task].clone()) {
-                        ends[task] = Some(e);
+                        ends[task] = Some(*e);
                     }
                 }
             }
@@ -230,7 +230,7 @@ impl<'w, M: Model, const L: usize> BatchSimulator<'w, M, L> {
     }
 
     /// Puts task `task` into the free lane `l` and starts its first segment.
-    fn begin(&mut self, l: usize, task: usize, state: HybridState) -> Result<(), TaskEnd> {
+    fn begin(&mut self, l: usize, task: usize, state: HybridState) -> Result<(), Box<TaskEnd>> {
         let nmodes = self.walker.info.modes.len();
         let t_limit = state.t + self.opts.step_time_limit(self.walker.info);
         let t0 = state.t;
@@ -249,7 +249,8 @@ impl<'w, M: Model, const L: usize> BatchSimulator<'w, M, L> {
             err: 0.0,
             refused: None,
         });
-        self.start_segment(l).map_err(|e| self.end(l, Some(e)))
+        self.start_segment(l)
+            .map_err(|e| Box::new(self.end(l, Some(e))))
     }
 
     /// Ends the task of lane `l` (the lane is freed by the caller).
@@ -323,6 +324,7 @@ impl<'w, M: Model, const L: usize> BatchSimulator<'w, M, L> {
     /// One trial step in every busy lane, in lockstep: the next step size (the controller's
     /// `next_trial`), stages 1..=11, the 8th-order solution, the error norm, and the FSAL stage
     /// f(t₁, y₁) where the error test passed.
+    #[allow(clippy::needless_range_loop)] // the index is the stage, component or lane
     fn trial(&mut self) {
         let mut busy = [false; L];
         for (l, slot) in self.slots.iter_mut().enumerate() {
@@ -359,6 +361,7 @@ impl<'w, M: Model, const L: usize> BatchSimulator<'w, M, L> {
 
     /// The scaled error norm of each busy lane's trial (`Dop853::attempt`'s, lane-wise over
     /// the lane's own error-controlled components), into the lane.
+    #[allow(clippy::needless_range_loop)] // the index is the stage, component or lane
     fn error_norms(&mut self, busy: &[bool; L]) {
         let dim = self.dim;
         let (mut err5, mut err3) = (Lanes::<L>::splat(0.0), Lanes::<L>::splat(0.0));
@@ -516,6 +519,7 @@ impl<'w, M: Model, const L: usize> BatchSimulator<'w, M, L> {
 
     /// Stage `s` of the lanes in `group` (a `mode` with constraints) one by one, through the
     /// scalar right-hand side ([`ModeRhs`]: the KKT system).
+    #[allow(clippy::needless_range_loop)] // the index is the stage, component or lane
     fn eval_scalar(
         &mut self,
         s: usize,

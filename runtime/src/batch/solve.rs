@@ -29,7 +29,8 @@ pub fn ldlt_solve_lanes<const L: usize>(
             d -= l * l * a[k * n + k];
         }
         for (l, f) in failed.iter_mut().enumerate() {
-            if f.is_none() && !(d.0[l] > 1e-15 * dmax.0[l]) {
+            let positive = d.0[l] > 1e-15 * dmax.0[l];
+            if f.is_none() && !positive {
                 *f = Some(j);
             }
         }

@@ -21,7 +21,9 @@ fn start(omega: f64) -> HybridState {
 }
 
 /// Per step the section state `(t, q, q̇)`, and the error that ended the run.
-type Trace = (Vec<(f64, Vec<f64>, Vec<f64>)>, Option<SimError>);
+/// One section state: `(t, q, q̇)`.
+type Section = (f64, Vec<f64>, Vec<f64>);
+type Trace = (Vec<Section>, Option<SimError>);
 
 fn scalar_trace(w: &Walker<RimlessWheel>, s: &HybridState, steps: usize) -> Trace {
     let mut sim = Simulator::new(w, SimOptions::default());
@@ -42,7 +44,7 @@ fn batch_traces<const L: usize>(
     steps: usize,
 ) -> Vec<Trace> {
     let mut sim = BatchSimulator::<_, L>::new(w, SimOptions::default()).unwrap();
-    let mut seen: Vec<Vec<(f64, Vec<f64>, Vec<f64>)>> = vec![vec![]; starts.len()];
+    let mut seen: Vec<Vec<Section>> = vec![vec![]; starts.len()];
     let ends = sim.run(starts, |task, st| {
         seen[task].push((st.t, st.q.clone(), st.qd.clone()));
         if seen[task].len() == steps {
