@@ -60,7 +60,7 @@ pub const CSV_NAME: &str = "basin.csv";
 /// [`BatchSimulator`] run (the outcomes do not depend on it: lanes are independent).
 const CHUNK: usize = 64;
 /// Lanes of the batch simulator.
-const LANES: usize = 4;
+const LANES: usize = 8;
 /// The outcomes of a cell, in the order of the run summary.
 const OUTCOMES: [&str; 5] = ["converges", "falls", "wanders", "invalid", "not run"];
 /// The shards of a basin: one CSV row per cell.
