@@ -122,7 +122,7 @@ fn bits(t: &Trace) -> (Vec<Vec<u64>>, &'static str) {
 }
 
 /// pw from seven states (one far from the gait: it falls), on 4 lanes: ≤ 1e-10 against the
-/// scalar simulator (measured 2e-13), the fall at the same step; each task bit-identical
+/// scalar simulator (measured 9.2e-13), the fall at the same step; each task bit-identical
 /// alone, in reverse order and on 8 lanes.
 #[test]
 fn pw_batch_matches_scalar_and_lanes_are_independent() {
@@ -144,7 +144,8 @@ fn pw_batch_matches_scalar_and_lanes_are_independent() {
     }
 }
 
-/// slip: two modes, the double support constrained; lanes in different modes at once.
+/// slip: two modes, the double support constrained; lanes in different modes at once
+/// (measured 7.7e-13 against the scalar simulator).
 #[test]
 fn slip_batch_matches_scalar() {
     let w = walker(Slip, &[]);

@@ -64,7 +64,7 @@ fn batch_traces<const L: usize>(
 const OMEGAS: [f64; 7] = [1.7, 0.0, 1.0, 2.5, 0.05, 1.25, 3.0];
 
 /// Step times and section states agree with the scalar simulator to 1e-12 (they differ only
-/// through the lanes' sin/cos; measured ≤ 1e-14), falls are the same errors at the same
+/// through the lanes' sin/cos; measured 2.0e-13), falls are the same errors at the same
 /// steps, and 7 tasks on 4 lanes (not a multiple) all run.
 #[test]
 fn batch_matches_the_scalar_simulator() {
