@@ -481,20 +481,7 @@ fn add_stats(a: &mut ode::Stats, b: &ode::Stats) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::testing::{self, ALPHA, RimlessWheel, close, wheel};
-
-    /// The state just after a touchdown, rolling forward at `omega`.
-    fn after_touchdown(omega: f64) -> HybridState {
-        HybridState {
-            t: 0.0,
-            mode: 0,
-            legs: LegAssignment::A_STANCE,
-            q: vec![0.0, 0.0, -ALPHA],
-            qd: vec![0.0, 0.0, omega],
-            anchors: vec![],
-            step: 0,
-        }
-    }
+    use crate::testing::{self, ALPHA, RimlessWheel, after_touchdown, close, wheel};
 
     /// Total energy at every dense-output sample of the trajectory.
     struct EnergyProbe<'w> {

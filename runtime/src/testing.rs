@@ -470,6 +470,19 @@ impl Model for RimlessWheel {
     }
 }
 
+/// The wheel's state just after a touchdown, rolling forward at `omega`.
+pub fn after_touchdown(omega: f64) -> crate::hybrid::HybridState {
+    crate::hybrid::HybridState {
+        t: 0.0,
+        mode: 0,
+        legs: LegAssignment::A_STANCE,
+        q: vec![0.0, 0.0, -ALPHA],
+        qd: vec![0.0, 0.0, omega],
+        anchors: vec![],
+        step: 0,
+    }
+}
+
 /// The wheel's parameters ([`M`], [`L`], ...) bound as a [`Wheel`].
 pub fn wheel() -> Wheel {
     RimlessWheel.bind(&INFO.default_params(), LegAssignment::A_STANCE)

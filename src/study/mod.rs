@@ -319,18 +319,7 @@ pub fn run_chunks_with<T: Send>(
     f: impl Fn(&[usize]) -> Vec<T> + Sync + Send,
 ) -> Result<Vec<Option<T>>, AppError> {
     control.start(tasks.len());
-    let bar = if progress && std::io::stderr().is_terminal() {
-        let b = indicatif::ProgressBar::new(tasks.len() as u64);
-        b.set_style(
-            indicatif::ProgressStyle::with_template("{prefix} [{bar:40}] {pos}/{len} ({eta} left)")
-                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
-                .progress_chars("=> "),
-        );
-        b.set_prefix(label.to_string());
-        Some(b)
-    } else {
-        None
-    };
+    let bar = progress_bar(tasks.len(), label, progress);
     let chunks: Vec<Vec<Option<T>>> = tasks
         .par_chunks(chunk.max(1))
         .map(|c| {
@@ -354,6 +343,22 @@ pub fn run_chunks_with<T: Send>(
     Ok(chunks.into_iter().flatten().collect())
 }
 
+/// The progress bar of a run of `len` tasks, on stderr: only when `progress` and stderr is a
+/// terminal.
+fn progress_bar(len: usize, label: &str, progress: bool) -> Option<indicatif::ProgressBar> {
+    if !(progress && std::io::stderr().is_terminal()) {
+        return None;
+    }
+    let b = indicatif::ProgressBar::new(len as u64);
+    b.set_style(
+        indicatif::ProgressStyle::with_template("{prefix} [{bar:40}] {pos}/{len} ({eta} left)")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+            .progress_chars("=> "),
+    );
+    b.set_prefix(label.to_string());
+    Some(b)
+}
+
 /// The tasks in parallel, counted in `control`, the bar drawn when `progress` and stderr is a
 /// terminal; a task that would start after an interrupt or a cancel is `None`.
 fn run_counted<T: Send>(
@@ -364,18 +369,7 @@ fn run_counted<T: Send>(
     f: impl Fn(usize) -> T + Sync + Send,
 ) -> Vec<Option<T>> {
     control.start(tasks.len());
-    let bar = if progress && std::io::stderr().is_terminal() {
-        let b = indicatif::ProgressBar::new(tasks.len() as u64);
-        b.set_style(
-            indicatif::ProgressStyle::with_template("{prefix} [{bar:40}] {pos}/{len} ({eta} left)")
-                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
-                .progress_chars("=> "),
-        );
-        b.set_prefix(label.to_string());
-        Some(b)
-    } else {
-        None
-    };
+    let bar = progress_bar(tasks.len(), label, progress);
     let out: Vec<Option<T>> = tasks
         .par_iter()
         .map(|&i| {

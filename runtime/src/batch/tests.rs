@@ -5,24 +5,11 @@
 use super::*;
 use crate::error::SimError;
 use crate::hybrid::{Quiet, Simulator};
-use crate::testing::{self, ALPHA, RimlessWheel};
+use crate::testing::{self, RimlessWheel, after_touchdown};
 
-/// The state just after a touchdown, rolling forward at `omega`.
-fn start(omega: f64) -> HybridState {
-    HybridState {
-        t: 0.0,
-        mode: 0,
-        legs: LegAssignment::A_STANCE,
-        q: vec![0.0, 0.0, -ALPHA],
-        qd: vec![0.0, 0.0, omega],
-        anchors: vec![],
-        step: 0,
-    }
-}
-
-/// Per step the section state `(t, q, q̇)`, and the error that ended the run.
 /// One section state: `(t, q, q̇)`.
 type Section = (f64, Vec<f64>, Vec<f64>);
+/// Per step the section state, and the error that ended the run.
 type Trace = (Vec<Section>, Option<SimError>);
 
 fn scalar_trace(w: &Walker<RimlessWheel>, s: &HybridState, steps: usize) -> Trace {
@@ -69,7 +56,7 @@ const OMEGAS: [f64; 7] = [1.7, 0.0, 1.0, 2.5, 0.05, 1.25, 3.0];
 #[test]
 fn batch_matches_the_scalar_simulator() {
     let w = testing::walker();
-    let starts: Vec<HybridState> = OMEGAS.iter().map(|&o| start(o)).collect();
+    let starts: Vec<HybridState> = OMEGAS.iter().map(|&o| after_touchdown(o)).collect();
     let batch = batch_traces::<4>(&w, &starts, 6);
     let mut worst = 0.0f64;
     for (s, (steps, err)) in starts.iter().zip(&batch) {
@@ -108,7 +95,7 @@ fn batch_matches_the_scalar_simulator() {
 #[test]
 fn lanes_are_independent() {
     let w = testing::walker();
-    let starts: Vec<HybridState> = OMEGAS.iter().map(|&o| start(o)).collect();
+    let starts: Vec<HybridState> = OMEGAS.iter().map(|&o| after_touchdown(o)).collect();
     let full = batch_traces::<4>(&w, &starts, 5);
     let mut reversed = starts.clone();
     reversed.reverse();
@@ -145,7 +132,7 @@ fn limits_and_methods() {
         ..SimOptions::default()
     };
     let mut sim = BatchSimulator::<_, 4>::new(&w, opts).unwrap();
-    let ends = sim.run(&[start(1.7)], |_, _| Flow::Continue);
+    let ends = sim.run(&[after_touchdown(1.7)], |_, _| Flow::Continue);
     assert_eq!(
         ends[0].error,
         Some(SimError::StepTooLong {
