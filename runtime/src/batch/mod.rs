@@ -44,10 +44,7 @@ use crate::hybrid::{
 use crate::lanes::Lanes;
 use crate::model::{LegAssignment, Model};
 use crate::ode::dop853::{A, BHH, C, ER};
-use crate::ode::{
-    self, Control, Dop853, IntegrateError, MAX_NONFINITE, Method, SAFE, Scheme, Setup, Solver,
-    Stats,
-};
+use crate::ode::{self, Control, Dop853, IntegrateError, Method, Scheme, Setup, Solver, Stats};
 use crate::walker::Walker;
 
 /// What the caller wants after a completed step of a task.
@@ -595,24 +592,11 @@ impl<'w, M: Model, const L: usize> BatchSimulator<'w, M, L> {
             err = f64::NAN;
         }
         let ctl = &mut lane.ctl;
-        if !err.is_finite() {
-            self.stats.rejected += 1;
-            ctl.nonfinite += 1;
-            if ctl.nonfinite >= MAX_NONFINITE {
-                return Err(fail(t_start, IntegrateError::NonFinite { t: ctl.t }));
-            }
-            ctl.reject = true;
-            ctl.h *= 0.1;
+        let verdict = ctl.judge::<Dop853>(err, &mut self.stats.rejected);
+        let Some(fac11) = verdict.map_err(|t| fail(t_start, IntegrateError::NonFinite { t }))?
+        else {
             return Ok(None);
-        }
-        ctl.nonfinite = 0;
-        let fac11 = Dop853::pow_expo1(err);
-        if err > 1.0 {
-            ctl.h *= Dop853::FAC_MIN.max(SAFE / fac11);
-            ctl.reject = true;
-            self.stats.rejected += 1;
-            return Ok(None);
-        }
+        };
         let hnew = ctl.accept::<Dop853>(err, fac11, &lane.setup);
         self.stats.steps += 1;
         let (t, h, t1) = (ctl.t, ctl.h, lane.t1);

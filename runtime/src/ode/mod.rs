@@ -349,11 +349,11 @@ pub(crate) trait Scheme {
 }
 
 /// Safety factor of the step-size controller.
-pub(crate) const SAFE: f64 = 0.9;
+const SAFE: f64 = 0.9;
 /// Unit roundoff as used by Hairer's codes for the step-too-small test.
 const UROUND: f64 = 2.3e-16;
 /// Consecutive non-finite trial steps after which the integration gives up.
-pub(crate) const MAX_NONFINITE: usize = 50;
+const MAX_NONFINITE: usize = 50;
 
 /// `dst = y + h * Σ a_j k_j` over the nonzero entries `(j, a_j)` of a tableau row.
 #[inline(always)]
@@ -727,6 +727,39 @@ pub(crate) struct Control {
 }
 
 impl Control {
+    /// The controller's verdict on a trial step with error norm `err` (NaN or infinite for a
+    /// non-finite trial): `Ok(Some(fac11))` (`err^α`) when it is accepted; `Ok(None)` when it
+    /// is rejected, with `h` reduced (by 10 after a non-finite trial, by
+    /// `max(fac_min, 0.9 / err^α)` after a too large error) and `rejected` counted;
+    /// `Err(t)` after [`MAX_NONFINITE`] non-finite trials in a row.
+    #[inline(always)]
+    pub(crate) fn judge<S: Scheme>(
+        &mut self,
+        err: f64,
+        rejected: &mut usize,
+    ) -> Result<Option<f64>, f64> {
+        if !err.is_finite() {
+            // A non-finite trial (overflow, or the rhs left its domain): retry smaller.
+            *rejected += 1;
+            self.nonfinite += 1;
+            if self.nonfinite >= MAX_NONFINITE {
+                return Err(self.t);
+            }
+            self.reject = true;
+            self.h *= 0.1;
+            return Ok(None);
+        }
+        self.nonfinite = 0;
+        let fac11 = S::pow_expo1(err);
+        if err > 1.0 {
+            self.h *= S::FAC_MIN.max(SAFE / fac11);
+            self.reject = true;
+            *rejected += 1;
+            return Ok(None);
+        }
+        Ok(Some(fac11))
+    }
+
     pub(crate) fn new<S: Scheme>(t0: f64, h: f64) -> Control {
         Control {
             t: t0,
@@ -867,26 +900,10 @@ fn trial<S: Scheme, R: OdeRhs>(
             err = f64::NAN;
         }
     }
-    if !err.is_finite() {
-        // A non-finite trial (overflow, or the rhs left its domain): retry smaller.
-        stats.rejected += 1;
-        ctl.nonfinite += 1;
-        if ctl.nonfinite >= MAX_NONFINITE {
-            return Err(IntegrateError::NonFinite { t });
-        }
-        ctl.reject = true;
-        ctl.h *= 0.1;
-        return Ok(None);
-    }
-    ctl.nonfinite = 0;
-    let fac11 = S::pow_expo1(err);
-    if err > 1.0 {
-        ctl.h *= S::FAC_MIN.max(SAFE / fac11);
-        ctl.reject = true;
-        stats.rejected += 1;
-        return Ok(None);
-    }
-    Ok(Some((err, fac11)))
+    Ok(ctl
+        .judge::<S>(err, &mut stats.rejected)
+        .map_err(|t| IntegrateError::NonFinite { t })?
+        .map(|fac11| (err, fac11)))
 }
 
 /// The guards over the accepted step `(t, t1, h)`: sampled at the step end (and at `m`
