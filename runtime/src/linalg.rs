@@ -94,19 +94,33 @@ pub fn ldlt_solve<S: Scalar>(a: &mut [S], n: usize, b: &mut [S]) -> Result<(), S
 /// arrays (`Model::mode_accelerations`), where it unrolls completely.
 #[inline(always)]
 pub fn ldlt_solve_inline<S: Scalar>(a: &mut [S], n: usize, b: &mut [S]) -> Result<(), Singular> {
-    let (a, b) = (&mut a[..n * n], &mut b[..n]);
     let mut dmax = 0.0f64;
     for i in 0..n {
         dmax = dmax.max(a[i * n + i].re().abs());
     }
+    ldlt_solve_with(a, n, b, |_, d| d.re() > 1e-15 * dmax)
+}
+
+/// The factorisation and solve of [`ldlt_solve_inline`] with the pivot test left to the
+/// caller: `d_j = a_jj − Σ_k l_jk² d_k`, `l_ij = (a_ij − Σ_k l_ik l_jk d_k) / d_j`, then the
+/// forward, diagonal and backward substitutions. `pivot_ok(j, d_j)` is asked once per column
+/// before `d_j` is used; the first `false` ends the solve with `Err` naming that column (the
+/// batch path's lane-wise solve records per lane and always goes on).
+#[inline(always)]
+pub(crate) fn ldlt_solve_with<S: Scalar>(
+    a: &mut [S],
+    n: usize,
+    b: &mut [S],
+    mut pivot_ok: impl FnMut(usize, S) -> bool,
+) -> Result<(), Singular> {
+    let (a, b) = (&mut a[..n * n], &mut b[..n]);
     for j in 0..n {
-        // d_j = a_jj − Σ_k l_jk² d_k ; l_ij = (a_ij − Σ_k l_ik l_jk d_k) / d_j
         let mut d = a[j * n + j];
         for k in 0..j {
             let l = a[j * n + k];
             d -= l * l * a[k * n + k];
         }
-        if !(d.re() > 1e-15 * dmax) {
+        if !pivot_ok(j, d) {
             return Err(Singular { column: j });
         }
         a[j * n + j] = d;

@@ -1,9 +1,10 @@
 //! The lane-wise LDLᵀ solve of the batch path: [`crate::linalg::ldlt_solve_inline`]'s
-//! operations in the same order on every lane, with a pivot test per lane (a lane whose pivot
-//! fails reports its column; the other lanes are solved as if it were not there).
+//! operations ([`ldlt_solve_with`]) in the same order on every lane, with a pivot test per
+//! lane (a lane whose pivot fails reports its column; the other lanes are solved as if it were
+//! not there).
 
 use crate::lanes::Lanes;
-use crate::scalar::Scalar;
+use crate::linalg::ldlt_solve_with;
 
 /// Solves `A x = b` per lane for symmetric positive definite `A` (row-major `n × n`,
 /// destroyed; `b` overwritten by `x`): `d_j = a_jj − Σ_k l_jk² d_k`,
@@ -16,51 +17,24 @@ pub fn ldlt_solve_lanes<const L: usize>(
     n: usize,
     b: &mut [Lanes<L>],
 ) -> [Option<usize>; L] {
-    let (a, b) = (&mut a[..n * n], &mut b[..n]);
-    let mut failed = [None; L];
     let mut dmax = Lanes::<L>::splat(0.0);
     for i in 0..n {
         dmax = dmax.zip(a[i * n + i], |m, x| m.max(x.abs()));
     }
-    for j in 0..n {
-        let mut d = a[j * n + j];
-        for k in 0..j {
-            let l = a[j * n + k];
-            d -= l * l * a[k * n + k];
-        }
+    let mut failed = [None; L];
+    let solved = ldlt_solve_with(a, n, b, |j, d: Lanes<L>| {
         for (l, f) in failed.iter_mut().enumerate() {
             let positive = d.0[l] > 1e-15 * dmax.0[l];
             if f.is_none() && !positive {
                 *f = Some(j);
             }
         }
-        a[j * n + j] = d;
-        let inv = d.recip();
-        for i in j + 1..n {
-            let mut s = a[i * n + j];
-            for k in 0..j {
-                s -= a[i * n + k] * a[j * n + k] * a[k * n + k];
-            }
-            a[i * n + j] = s * inv;
-        }
-    }
-    for i in 0..n {
-        let mut s = b[i];
-        for k in 0..i {
-            s -= a[i * n + k] * b[k];
-        }
-        b[i] = s;
-    }
-    for i in 0..n {
-        b[i] = b[i] / a[i * n + i];
-    }
-    for i in (0..n).rev() {
-        let mut s = b[i];
-        for k in i + 1..n {
-            s -= a[k * n + i] * b[k];
-        }
-        b[i] = s;
-    }
+        true
+    });
+    debug_assert!(
+        solved.is_ok(),
+        "the lane-wise pivot test never stops the solve"
+    );
     failed
 }
 
