@@ -230,13 +230,21 @@ class _Progress:
         if done > self.bar.n:
             self.bar.update(done - self.bar.n)
 
-    def done(self, ok: bool) -> None:
+    def done(self, ok: bool, counts: tuple[int, int] | None = None) -> None:
+        """Ends the display. `counts` are the job's final task counts (from `_native.wait`):
+        a study that ended before the first tick still shows its last line (or bar)."""
         if not self.enabled:
             return
+        if counts is not None:
+            self.counts = counts
         done, total = self.counts
         if ok and total:
-            # The job has ended (and is gone from the native side): all its tasks are done.
             self.counts = (total, total)
+            if self.bar is None and not self.shown:
+                if self.tqdm is not None:
+                    self._tqdm_update(0, total)
+                else:
+                    self.shown = True
         if self.bar is not None:
             if self.bar.n < self.counts[0]:
                 self.bar.update(self.counts[0] - self.bar.n)
@@ -279,8 +287,9 @@ def _run(
         while True:
             r = _native.wait(job, 0.1)
             if r is not None:
-                bar.done(True)
-                return r
+                text, done, total = r
+                bar.done(True, (done, total))
+                return text
             bar.tick()
     except KeyboardInterrupt:
         _native.abandon(job, None if cleanup_dir is None else str(cleanup_dir))

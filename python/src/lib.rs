@@ -533,8 +533,11 @@ fn start(args: &Bound<'_, PyTuple>) -> PyResult<Py<PyAny>> {
     Ok(id.into_pyobject(py)?.into_any().unbind())
 }
 
-/// `wait(id, timeout_s) -> str | None`: the job's result once it is done (its error raised),
-/// `None` while it runs. Waits at most `timeout_s` seconds, without the GIL.
+/// `wait(id, timeout_s) -> (str, done, total) | None`: the job's result and its study's final
+/// task counts once it is done (its error raised), `None` while it runs. Waits at most
+/// `timeout_s` seconds, without the GIL. The counts come with the result because the job is
+/// forgotten once its result is taken: a job that ends before its first `progress` call still
+/// reports how many tasks it did.
 fn wait(args: &Bound<'_, PyTuple>) -> PyResult<Py<PyAny>> {
     let py = args.py();
     let (id, timeout): (u64, f64) = args.extract()?;
@@ -552,7 +555,10 @@ fn wait(args: &Bound<'_, PyTuple>) -> PyResult<Py<PyAny>> {
         (rx, r)
     });
     match r {
-        Ok(Ok(s)) => Ok(s.into_pyobject(py)?.into_any().unbind()),
+        Ok(Ok(s)) => {
+            let (done, total) = rx.control.progress();
+            Ok((s, done, total).into_pyobject(py)?.into_any().unbind())
+        }
         Ok(Err(f)) => Err(f.into_py(py)),
         Err(RecvTimeoutError::Timeout) => {
             jobs().get_or_insert_with(HashMap::new).insert(id, rx);

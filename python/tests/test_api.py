@@ -474,7 +474,7 @@ def test_progress_counts_the_grid_values_in_tqdm(monkeypatch):
 def test_progress_line_without_tqdm(monkeypatch, capfd):
     """Without tqdm the progress is a line on stderr: `label: done/total`."""
     monkeypatch.setattr(gaitlab, "_tqdm", lambda: None)
-    # 96 cells: a few tenths of a second, several ticks of the progress line.
+    # 96 cells: a few tenths of a second at most; the last line comes even if no tick did.
     gaitlab.domain("pw", ["mu_B=3:5:12", "gamma=0.01:0.03:8"], threads=1)
     out, err = capfd.readouterr()
     assert out == ""
@@ -482,6 +482,27 @@ def test_progress_line_without_tqdm(monkeypatch, capfd):
     assert any(l.startswith("gaitlab domain: 96/96, done in ") for l in lines), err
     counts = [l.split(": ")[1].split(",")[0] for l in lines if l.startswith("gaitlab domain: ")]
     assert all(c == "running" or c.endswith("/96") for c in counts), counts
+
+
+def test_a_study_that_ends_before_the_first_tick_still_shows_its_count(monkeypatch, capfd):
+    """The final counts come with the result (`_native.wait`), so a job that ended before the
+    first tick (0.1 s) still ends with `label: total/total, done in ...` (or a full bar)."""
+    monkeypatch.setattr(gaitlab, "_tqdm", lambda: None)
+    bar = gaitlab._Progress("gaitlab domain", True, job=-1)  # never ticked: no native call
+    bar.done(True, (0, 7))
+    assert capfd.readouterr().err.strip("\r\n").startswith("gaitlab domain: 7/7, done in 0 s")
+    _FakeTqdm.bars = []
+    monkeypatch.setattr(gaitlab, "_tqdm", lambda: _FakeTqdm)
+    bar = gaitlab._Progress("gaitlab basin", True, job=-1)
+    bar.done(True, (3, 7))
+    assert len(_FakeTqdm.bars) == 1
+    b = _FakeTqdm.bars[0]
+    assert (b.total, b.n, b.closed) == (7, 7, True)
+    # A job without tasks that ends at once shows nothing, and a disabled display nothing.
+    monkeypatch.setattr(gaitlab, "_tqdm", lambda: None)
+    gaitlab._Progress("gaitlab walk", True, job=-1).done(True, (0, 0))
+    gaitlab._Progress("gaitlab domain", False, job=-1).done(True, (0, 7))
+    assert capfd.readouterr().err == ""
 
 
 def test_help_and_docstrings():
