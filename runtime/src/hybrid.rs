@@ -129,10 +129,12 @@ impl<'w, M: Model, S: Scalar> ModeRhs<'w, M, S> {
             }
             self.locked_loaded = true;
         }
-        let (yq, yv) = y[..2 * nf].split_at(nf);
-        for ((&i, &a), &v) in md.free.iter().zip(yq).zip(yv) {
-            q[i] = a;
-            qd[i] = v;
+        // Index loops, not `zip`: the root crate is built without LTO (docs/build.md), and
+        // `Zip::new` is not `#[inline]`, so a zip here would be a call per evaluation.
+        let (yq, yv) = (&y[..nf], &y[nf..2 * nf]);
+        for (k, &i) in md.free.iter().enumerate() {
+            q[i] = yq[k];
+            qd[i] = yv[k];
         }
     }
 
@@ -143,7 +145,7 @@ impl<'w, M: Model, S: Scalar> ModeRhs<'w, M, S> {
         let (dq, dv) = dy[..2 * nf].split_at_mut(nf);
         self.walker
             .free_accelerations(self.mode, self.legs, &mut self.work, dv)?;
-        dq.copy_from_slice(&y[nf..2 * nf]);
+        crate::linalg::copy(dq, &y[nf..2 * nf]);
         Ok(())
     }
 }

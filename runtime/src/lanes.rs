@@ -35,9 +35,13 @@ impl<const L: usize> Lanes<L> {
     /// Lane-wise `f(self_l)`.
     #[inline(always)]
     pub fn map(self, f: impl Fn(f64) -> f64) -> Self {
+        // Index loops over the lanes, not iterator adapters: the root crate is compiled
+        // without LTO (docs/build.md, "No LTO"), and `Zip::new` and the drop of an array
+        // iterator are not `#[inline]`; a call per lane operation would keep the lanes out of
+        // registers.
         let mut o = self.0;
-        for v in o.iter_mut() {
-            *v = f(*v);
+        for l in 0..L {
+            o[l] = f(o[l]);
         }
         Lanes(o)
     }
@@ -45,8 +49,8 @@ impl<const L: usize> Lanes<L> {
     #[inline(always)]
     pub fn zip(self, o: Self, f: impl Fn(f64, f64) -> f64) -> Self {
         let mut r = self.0;
-        for (a, b) in r.iter_mut().zip(o.0) {
-            *a = f(*a, b);
+        for l in 0..L {
+            r[l] = f(r[l], o.0[l]);
         }
         Lanes(r)
     }
@@ -268,14 +272,17 @@ fn trig<const L: usize, const COS: bool>(x: Lanes<L>) -> Lanes<L> {
     }
     if !COS {
         // sin(±0) = ±0 (the reduction's sums would lose the sign of zero).
-        for (o, &v) in out.iter_mut().zip(&x.0) {
-            *o = if v == 0.0 { v } else { *o };
+        for l in 0..L {
+            if x.0[l] == 0.0 {
+                out[l] = x.0[l];
+            }
         }
     }
     if !x.0.iter().all(|&v| reducible(v)) {
-        for (o, &v) in out.iter_mut().zip(&x.0) {
+        for l in 0..L {
+            let v = x.0[l];
             if !reducible(v) {
-                *o = if COS { v.cos() } else { v.sin() };
+                out[l] = if COS { v.cos() } else { v.sin() };
             }
         }
     }

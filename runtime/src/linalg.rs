@@ -13,6 +13,19 @@ pub struct Singular {
     pub column: usize,
 }
 
+/// `dst = src` for slices of equal length: `copy_from_slice` written as an index loop that is
+/// always inlined. The root crate is compiled without LTO (docs/build.md, "No LTO"), and
+/// `copy_from_slice`'s body (`core::slice::copy_from_slice_impl`) is not `#[inline]`, so in
+/// the hot loop it would be a call per evaluation.
+#[inline(always)]
+pub fn copy<T: Copy>(dst: &mut [T], src: &[T]) {
+    assert_eq!(dst.len(), src.len(), "copy between slices of different lengths");
+    let src = &src[..dst.len()];
+    for i in 0..dst.len() {
+        dst[i] = src[i];
+    }
+}
+
 /// Solves `A X = B` in place: `a` is row-major `n × n` (destroyed), `b` is row-major `n × m`
 /// (overwritten by `X`).
 pub fn solve<S: Scalar>(a: &mut [S], n: usize, b: &mut [S], m: usize) -> Result<(), Singular> {

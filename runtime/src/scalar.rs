@@ -43,9 +43,11 @@ pub trait Scalar:
     fn sqrt(self) -> Self;
     fn powi(self, n: i32) -> Self;
     fn powf(self, e: f64) -> Self;
+    #[inline(always)]
     fn recip(self) -> Self {
         Self::cst(1.0) / self
     }
+    #[inline(always)]
     fn zero() -> Self {
         Self::cst(0.0)
     }
@@ -235,29 +237,36 @@ impl<const K: usize> Scalar for Dual<K> {
     fn re(self) -> f64 {
         self.re
     }
+    #[inline]
     fn sin(self) -> Self {
         let (s, c) = self.re.sin_cos();
         self.chain(s, c)
     }
+    #[inline]
     fn cos(self) -> Self {
         let (s, c) = self.re.sin_cos();
         self.chain(c, -s)
     }
+    #[inline]
     fn tan(self) -> Self {
         let t = self.re.tan();
         self.chain(t, 1.0 + t * t)
     }
+    #[inline]
     fn exp(self) -> Self {
         let e = self.re.exp();
         self.chain(e, e)
     }
+    #[inline]
     fn ln(self) -> Self {
         self.chain(self.re.ln(), 1.0 / self.re)
     }
+    #[inline]
     fn sqrt(self) -> Self {
         let r = self.re.sqrt();
         self.chain(r, 0.5 / r)
     }
+    #[inline]
     fn powi(self, n: i32) -> Self {
         if n == 0 {
             return Self::cst(1.0);
@@ -265,6 +274,7 @@ impl<const K: usize> Scalar for Dual<K> {
         let p = self.re.powi(n - 1);
         self.chain(p * self.re, n as f64 * p)
     }
+    #[inline]
     fn powf(self, e: f64) -> Self {
         let p = self.re.powf(e - 1.0);
         self.chain(p * self.re, e * p)

@@ -104,13 +104,14 @@ impl<'w, M: Model, const K: usize> VarRhs<'w, M, K> {
     /// f(y) and ∂f/∂y at the free state `y` (dual numbers with one infinitesimal per
     /// component of `y`).
     fn jacobian(&mut self, y: &[f64]) -> Result<(), DynamicsError> {
-        for (i, (d, &v)) in self.yd.iter_mut().zip(y).enumerate() {
-            *d = Dual::var(v, i);
+        let y = &y[..K];
+        for i in 0..K {
+            self.yd[i] = Dual::var(y[i], i);
         }
         self.dual.eval(&self.yd, &mut self.dy)?;
         for (i, d) in self.dy.iter().enumerate() {
             self.f[i] = d.re;
-            self.jac[i * K..(i + 1) * K].copy_from_slice(&d.eps);
+            crate::linalg::copy(&mut self.jac[i * K..(i + 1) * K], &d.eps);
         }
         Ok(())
     }
@@ -124,7 +125,7 @@ impl<M: Model, const K: usize> OdeRhs for VarRhs<'_, M, K> {
     /// `[f(y); (∂f/∂y) Φ]`.
     fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), DynamicsError> {
         self.jacobian(&y[..K])?;
-        dy[..K].copy_from_slice(&self.f);
+        crate::linalg::copy(&mut dy[..K], &self.f);
         let nc = self.ncols;
         let phi = &y[K..K + K * nc];
         for (i, out) in dy[K..K + K * nc].chunks_exact_mut(nc).enumerate() {

@@ -178,8 +178,8 @@ impl<M: Model> Walker<M> {
             Some(r) => r.map_err(|s| singular_mass_matrix(md, s)),
             None => {
                 self.accelerations(mode, legs, w)?;
-                for (d, &i) in qdd_f.iter_mut().zip(md.free) {
-                    *d = w.qdd[i];
+                for (k, &i) in md.free.iter().enumerate() {
+                    qdd_f[k] = w.qdd[i];
                 }
                 Ok(())
             }
@@ -509,13 +509,13 @@ fn unconstrained_accelerations<S: Scalar>(
     w: &mut Work<S>,
 ) -> Result<(), DynamicsError> {
     let nf = md.free.len();
-    for (r, &h) in w.rhs[..nf].iter_mut().zip(&w.h[..nf]) {
-        *r = -h;
+    for i in 0..nf {
+        w.rhs[i] = -w.h[i];
     }
     linalg::ldlt_solve(&mut w.m[..nf * nf], nf, &mut w.rhs[..nf])
         .map_err(|s| singular_mass_matrix(md, s))?;
-    for (&fi, &a) in md.free.iter().zip(&w.rhs[..nf]) {
-        w.qdd[fi] = a;
+    for (k, &fi) in md.free.iter().enumerate() {
+        w.qdd[fi] = w.rhs[k];
     }
     Ok(())
 }

@@ -148,7 +148,10 @@ fn fused_accelerations(
                 *r = -*r;
             }
             ::gaitlab_runtime::linalg::ldlt_solve_inline(&mut m_ff, #n, &mut rhs)?;
-            qdd_f[..#n].copy_from_slice(&rhs);
+            let qdd_f = &mut qdd_f[..#n];
+            for i in 0..#n {
+                qdd_f[i] = rhs[i];
+            }
             Ok(())
         }
     }

@@ -308,8 +308,8 @@ impl<'w, M: Model, const L: usize> BatchSimulator<'w, M, L> {
         .map_err(fail)?;
         lane.ctl = Control::new::<Dop853>(st.t, h);
         lane.n = n;
-        for (ql, &q) in self.ql.iter_mut().zip(&st.q) {
-            ql.0[l] = q;
+        for (i, &q) in st.q.iter().enumerate() {
+            self.ql[i].0[l] = q;
         }
         for i in 0..n {
             self.y[i].0[l] = b.y[i];
@@ -492,8 +492,8 @@ impl<'w, M: Model, const L: usize> BatchSimulator<'w, M, L> {
         };
         if group.iter().all(|&g| g) && failed.iter().all(Option::is_none) {
             let k = &mut self.k[s * dim..s * dim + 2 * nf];
-            k[..nf].copy_from_slice(&yin[nf..2 * nf]);
-            k[nf..].copy_from_slice(&self.hf[..nf]);
+            crate::linalg::copy(&mut k[..nf], &yin[nf..2 * nf]);
+            crate::linalg::copy(&mut k[nf..], &self.hf[..nf]);
             return;
         }
         for l in (0..L).filter(|&l| group[l]) {

@@ -586,7 +586,7 @@ impl Solver {
             if let Some(obs) = observer.as_mut() {
                 observe::<S, R>(rhs, &mut b, (t, t1, h), dense_ready, obs, &mut stats)?;
             }
-            b.y.copy_from_slice(b.y1);
+            crate::linalg::copy(b.y, b.y1);
             b.k.copy_within(S::FSAL * n..(S::FSAL + 1) * n, 0);
             ctl.t = t1;
             if last {
