@@ -1798,7 +1798,10 @@ pub mod pw {
             *r = -*r;
         }
         ::gaitlab_runtime::linalg::ldlt_solve_inline(&mut m_ff, 2, &mut rhs)?;
-        qdd_f[..2].copy_from_slice(&rhs);
+        let qdd_f = &mut qdd_f[..2];
+        for i in 0..2 {
+            qdd_f[i] = rhs[i];
+        }
         Ok(())
     }
     fn guard_0<S: Scalar>(b: &Bound, q: &[S], qd: &[S]) -> S {

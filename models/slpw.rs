@@ -2115,7 +2115,10 @@ pub mod slpw {
             *r = -*r;
         }
         ::gaitlab_runtime::linalg::ldlt_solve_inline(&mut m_ff, 3, &mut rhs)?;
-        qdd_f[..3].copy_from_slice(&rhs);
+        let qdd_f = &mut qdd_f[..3];
+        for i in 0..3 {
+            qdd_f[i] = rhs[i];
+        }
         Ok(())
     }
     /// Mode `double_support`: free coordinates ["theta1", "theta2", "r1", "r2"]; writes the free-free block of M and the free part of N q̇ + V′ (locked velocities zero).
