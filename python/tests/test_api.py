@@ -332,7 +332,19 @@ def test_progress_false_prints_nothing(capfd):
     assert out == "" and err == ""
 
 
-def test_ctrl_c_raises_keyboard_interrupt_at_once():
+@pytest.fixture
+def python_sigint():
+    """Python's own SIGINT handler for the test. A process started in the background by a
+    non-interactive shell (`bash -c '... &'`) inherits SIGINT ignored, and Python then installs
+    no handler: a Ctrl-C test would see its signal vanish rather than test gaitlab."""
+    import signal
+
+    before = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, before)
+
+
+def test_ctrl_c_raises_keyboard_interrupt_at_once(python_sigint):
     """A real SIGINT during a long study raises KeyboardInterrupt within a fraction of a
     second, and the study's own Ctrl-C handler (which would stop studies for good and exit on a
     second Ctrl-C) never sees it; gaitlab works afterwards."""
@@ -373,7 +385,7 @@ LONG_SWEEP = dict(method="brute", steps=300, R=0, threads=1, progress=False)
 LONG_VARY = "gamma=4deg:5.6deg:2000"
 
 
-def test_ctrl_c_cancels_the_study_and_writes_nothing(tmp_path):
+def test_ctrl_c_cancels_the_study_and_writes_nothing(tmp_path, python_sigint):
     """KeyboardInterrupt cancels the running study: its thread ends within about one task
     (well before the minutes the whole sweep needs) and leaves no CSV or manifest in `out`
     that could pass for a finished run."""
