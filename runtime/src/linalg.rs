@@ -19,7 +19,11 @@ pub struct Singular {
 /// the hot loop it would be a call per evaluation.
 #[inline(always)]
 pub fn copy<T: Copy>(dst: &mut [T], src: &[T]) {
-    assert_eq!(dst.len(), src.len(), "copy between slices of different lengths");
+    assert_eq!(
+        dst.len(),
+        src.len(),
+        "copy between slices of different lengths"
+    );
     let src = &src[..dst.len()];
     for i in 0..dst.len() {
         dst[i] = src[i];
