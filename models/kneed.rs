@@ -2710,10 +2710,7 @@ pub mod kneed {
             *r = -*r;
         }
         ::gaitlab_runtime::linalg::ldlt_solve_inline(&mut m_ff, 3, &mut rhs)?;
-        let qdd_f = &mut qdd_f[..3];
-        for i in 0..3 {
-            qdd_f[i] = rhs[i];
-        }
+        ::gaitlab_runtime::linalg::copy(&mut qdd_f[..3], &rhs);
         Ok(())
     }
     /// Mode `knee_locked`: free coordinates ["theta1", "theta2"]; writes the free-free block of M and the free part of N q̇ + V′ (locked velocities zero).
@@ -2828,10 +2825,7 @@ pub mod kneed {
             *r = -*r;
         }
         ::gaitlab_runtime::linalg::ldlt_solve_inline(&mut m_ff, 2, &mut rhs)?;
-        let qdd_f = &mut qdd_f[..2];
-        for i in 0..2 {
-            qdd_f[i] = rhs[i];
-        }
+        ::gaitlab_runtime::linalg::copy(&mut qdd_f[..2], &rhs);
         Ok(())
     }
     pub fn constraint_knee<S: Scalar>(b: &Bound, q: &[S], out: &mut [S]) {

@@ -1340,10 +1340,7 @@ pub mod roundfoot {
             *r = -*r;
         }
         ::gaitlab_runtime::linalg::ldlt_solve_inline(&mut m_ff, 2, &mut rhs)?;
-        let qdd_f = &mut qdd_f[..2];
-        for i in 0..2 {
-            qdd_f[i] = rhs[i];
-        }
+        ::gaitlab_runtime::linalg::copy(&mut qdd_f[..2], &rhs);
         Ok(())
     }
     fn guard_0<S: Scalar>(b: &Bound, q: &[S], qd: &[S]) -> S {

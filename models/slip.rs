@@ -1039,10 +1039,7 @@ pub mod slip {
             *r = -*r;
         }
         ::gaitlab_runtime::linalg::ldlt_solve_inline(&mut m_ff, 2, &mut rhs)?;
-        let qdd_f = &mut qdd_f[..2];
-        for i in 0..2 {
-            qdd_f[i] = rhs[i];
-        }
+        ::gaitlab_runtime::linalg::copy(&mut qdd_f[..2], &rhs);
         Ok(())
     }
     /// Mode `double_support`: free coordinates ["theta1", "r1", "theta2", "r2"]; writes the free-free block of M and the free part of N q̇ + V′ (locked velocities zero).

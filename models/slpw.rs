@@ -2115,10 +2115,7 @@ pub mod slpw {
             *r = -*r;
         }
         ::gaitlab_runtime::linalg::ldlt_solve_inline(&mut m_ff, 3, &mut rhs)?;
-        let qdd_f = &mut qdd_f[..3];
-        for i in 0..3 {
-            qdd_f[i] = rhs[i];
-        }
+        ::gaitlab_runtime::linalg::copy(&mut qdd_f[..3], &rhs);
         Ok(())
     }
     /// Mode `double_support`: free coordinates ["theta1", "theta2", "r1", "r2"]; writes the free-free block of M and the free part of N q̇ + V′ (locked velocities zero).

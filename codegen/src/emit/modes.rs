@@ -148,10 +148,7 @@ fn fused_accelerations(
                 *r = -*r;
             }
             ::gaitlab_runtime::linalg::ldlt_solve_inline(&mut m_ff, #n, &mut rhs)?;
-            let qdd_f = &mut qdd_f[..#n];
-            for i in 0..#n {
-                qdd_f[i] = rhs[i];
-            }
+            ::gaitlab_runtime::linalg::copy(&mut qdd_f[..#n], &rhs);
             Ok(())
         }
     }
