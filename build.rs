@@ -138,7 +138,7 @@ fn write_registry(names: &[String], dir: &Path, path: &Path) {
     for n in names {
         let _ = writeln!(
             s,
-            "    crate::registry::Entry {{ ops: &{n}::{}, rust: include_str!({:?}), doc: include_str!({:?}) }},",
+            "    crate::registry::Entry {{ ops: &crate::registry::DynModel::new(&{n}::{}), rust: include_str!({:?}), doc: include_str!({:?}) }},",
             type_name(n),
             dir.join(format!("{n}.rs")).display().to_string(),
             dir.join(format!("{n}.md")).display().to_string()
@@ -147,7 +147,11 @@ fn write_registry(names: &[String], dir: &Path, path: &Path) {
     s.push_str("];\n\n/// Every bundled model by name, as the commands use it.\n");
     s.push_str("pub static MODELS: &[(&str, &'static dyn crate::model_ops::ModelOps)] = &[\n");
     for n in names {
-        let _ = writeln!(s, "    ({n:?}, &{n}::{}),", type_name(n));
+        let _ = writeln!(
+            s,
+            "    ({n:?}, &crate::registry::DynModel::new(&{n}::{})),",
+            type_name(n)
+        );
     }
     s.push_str("];\n\n/// The bundled model named `name`.\n");
     s.push_str("pub fn model(name: &str) -> Option<&'static dyn crate::model_ops::ModelOps> {\n");

@@ -418,7 +418,9 @@ pub fn bench_studies(
 ) -> Result<(), AppError> {
     // Baseline: one step map of pw at its gait (DOP853, tol 1e-10).
     let info = pw_info()?;
-    let walker = Walker::new(crate::models::pw::Pw, info.default_params())?;
+    // As the studies use it: erased (crate::registry::DynModel), not pw's own type.
+    let pw = crate::registry::DynModel::new(&crate::models::pw::Pw);
+    let walker = Walker::new(pw, info.default_params())?;
     let wo = WalkOptions::default();
     let gait = app::find_gait(&walker, &wo)?;
     let p = gait.fixed_point.point.clone();

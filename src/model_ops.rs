@@ -1,11 +1,13 @@
 //! The one interface through which the commands use a bundled model, whatever its type:
 //! [`ModelOps`], object-safe, implemented for every [`Model`] by a blanket impl whose methods
-//! are the commands' cores monomorphised for that model (the hot loops stay generic). The
-//! registry ([`crate::registry`]; the bundled one is written by build.rs) hands out `&'static dyn ModelOps`.
+//! are the commands' cores monomorphised for that model. The registry ([`crate::registry`];
+//! the bundled one is written by build.rs) hands out `&'static dyn ModelOps`, each a
+//! [`crate::registry::DynModel`]: one model type for all models, so that every command is
+//! compiled once, not once per model, and a spec edit recompiles only that model's equations
+//! ([`gaitlab_runtime::erased`]; docs/build.md, "One model type for the commands").
 //!
 //! Each method takes its command's request (the settings and the output) and runs it on this
-//! model. The trait names nothing of the CLI's argument parsing, so that it can later move
-//! into the runtime next to [`Model`], and each model into its own compile unit.
+//! model. The trait names nothing of the CLI's argument parsing.
 
 use gaitlab_runtime::error::ParamError;
 use gaitlab_runtime::model::{Model, ModelInfo};

@@ -16,9 +16,15 @@ use gaitlab_runtime::model::ModelInfo;
 
 use crate::model_ops::ModelOps;
 
+/// The type every model of a registry is used as: its commands are compiled once for it
+/// rather than once per model ([`gaitlab_runtime::erased`]).
+pub use gaitlab_runtime::erased::DynModel;
+
 /// One model of a registry: its code and its generated sources.
 pub struct Entry {
-    /// The model, as the commands use it.
+    /// The model, as the commands use it: usually a [`DynModel`], so that the commands are
+    /// compiled once for all the models of the registry (any [`gaitlab_runtime::model::Model`]
+    /// is a [`ModelOps`], compiling every command for it).
     pub ops: &'static dyn ModelOps,
     /// The generated Rust module (`OUT_DIR/NAME.rs`).
     pub rust: &'static str,
@@ -130,7 +136,7 @@ macro_rules! derived_models {
         pub static $registry: $crate::registry::Registry = $crate::registry::Registry {
             models: &[$(
                 $crate::registry::Entry {
-                    ops: &$module::$ty,
+                    ops: &$crate::registry::DynModel::new(&$module::$ty),
                     rust: include_str!(concat!(env!("OUT_DIR"), "/", stringify!($module), ".rs")),
                     doc: include_str!(concat!(env!("OUT_DIR"), "/", stringify!($module), ".md")),
                 }

@@ -107,6 +107,7 @@ impl<const L: usize> Neg for Lanes<L> {
 }
 
 impl<const L: usize> Scalar for Lanes<L> {
+    const LANES: bool = true;
     #[inline(always)]
     fn cst(v: f64) -> Self {
         Lanes::splat(v)

@@ -6,6 +6,7 @@
 pub mod arclength;
 pub mod batch;
 pub mod continuation;
+pub mod erased;
 pub mod error;
 pub mod gait;
 pub mod grf;

@@ -302,7 +302,7 @@ impl ModelInfo {
 /// are row-major `nq × nq`. `B` is the parameter set bound to a leg assignment.
 pub trait Model: Clone + Send + Sync + 'static {
     /// Parameters bound to a leg assignment, with every derived parameter evaluated.
-    type Bound: Clone + Send + Sync + std::fmt::Debug;
+    type Bound: Clone + Send + Sync + std::fmt::Debug + 'static;
 
     fn info(&self) -> &'static ModelInfo;
 

@@ -31,6 +31,11 @@ pub trait Scalar:
     + SubAssign
     + MulAssign
 {
+    /// Whether this is a dual number ([`Dual`]). With [`Scalar::LANES`], what
+    /// [`crate::erased`] compiles a model's functions for.
+    const DUAL: bool = false;
+    /// Whether this is a vector of lanes ([`crate::lanes::Lanes`]).
+    const LANES: bool = false;
     /// A constant (all derivative parts zero).
     fn cst(v: f64) -> Self;
     /// The real (value) part.
@@ -226,6 +231,7 @@ impl<const K: usize> MulAssign for Dual<K> {
 }
 
 impl<const K: usize> Scalar for Dual<K> {
+    const DUAL: bool = true;
     #[inline(always)]
     fn cst(v: f64) -> Self {
         Dual {
