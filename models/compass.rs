@@ -1672,6 +1672,7 @@ pub mod compass {
     pub struct Compass;
     impl Model for Compass {
         type Bound = Bound;
+        const MAX_FREE: usize = 2;
         fn info(&self) -> &'static ModelInfo {
             &INFO
         }

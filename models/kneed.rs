@@ -3762,6 +3762,7 @@ pub mod kneed {
     pub struct Kneed;
     impl Model for Kneed {
         type Bound = Bound;
+        const MAX_FREE: usize = 3;
         fn info(&self) -> &'static ModelInfo {
             &INFO
         }

@@ -2384,6 +2384,7 @@ pub mod pw {
     pub struct Pw;
     impl Model for Pw {
         type Bound = Bound;
+        const MAX_FREE: usize = 2;
         fn info(&self) -> &'static ModelInfo {
             &INFO
         }

@@ -1992,6 +1992,7 @@ pub mod roundfoot {
     pub struct Roundfoot;
     impl Model for Roundfoot {
         type Bound = Bound;
+        const MAX_FREE: usize = 2;
         fn info(&self) -> &'static ModelInfo {
             &INFO
         }

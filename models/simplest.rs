@@ -1032,6 +1032,7 @@ pub mod simplest {
     pub struct Simplest;
     impl Model for Simplest {
         type Bound = Bound;
+        const MAX_FREE: usize = 2;
         fn info(&self) -> &'static ModelInfo {
             &INFO
         }

@@ -1804,6 +1804,7 @@ pub mod slip {
     pub struct Slip;
     impl Model for Slip {
         type Bound = Bound;
+        const MAX_FREE: usize = 4;
         fn info(&self) -> &'static ModelInfo {
             &INFO
         }

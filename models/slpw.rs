@@ -3186,6 +3186,7 @@ pub mod slpw {
     pub struct Slpw;
     impl Model for Slpw {
         type Bound = Bound;
+        const MAX_FREE: usize = 4;
         fn info(&self) -> &'static ModelInfo {
             &INFO
         }

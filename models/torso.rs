@@ -2213,6 +2213,7 @@ pub mod torso {
     pub struct Torso;
     impl Model for Torso {
         type Bound = Bound;
+        const MAX_FREE: usize = 2;
         fn info(&self) -> &'static ModelInfo {
             &INFO
         }

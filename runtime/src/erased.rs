@@ -138,9 +138,13 @@ macro_rules! erased_model {
                             { Model::$name(self, $($pre,)* bound_of::<M>(b), $($arg),*) };
                             { unsupported_method(stringify!($name), std::any::type_name::<S>()) })
                     } else if S::DUAL {
-                        if_group!(Dual; [$($group)*];
-                            { Model::$name(self, $($pre,)* bound_of::<M>(b), $($arg),*) };
-                            { unsupported_method(stringify!($name), std::any::type_name::<S>()) })
+                        if DualFits::<M, S>::OK {
+                            if_group!(Dual; [$($group)*];
+                                { Model::$name(self, $($pre,)* bound_of::<M>(b), $($arg),*) };
+                                { unsupported_method(stringify!($name), std::any::type_name::<S>()) })
+                        } else {
+                            dual_too_large::<M, S>()
+                        }
                     } else {
                         if_group!(F64; [$($group)*];
                             { Model::$name(self, $($pre,)* bound_of::<M>(b), $($arg),*) };
@@ -215,6 +219,28 @@ erased_model! {
     [F64] fn com(; b; q: &[S], out: &mut [S; 2]);
     [F64] fn com_jacobian(; b; q: &[S], out: &mut [S]);
     [F64] fn com_bias(; b; q: &[S], qd: &[S], out: &mut [S; 2]);
+}
+
+/// Whether the model's variational equations use dual numbers of the scalar `S`'s size: at
+/// most twice [`Model::MAX_FREE`] parts. A constant, so that the model's functions are not
+/// compiled for larger dual numbers.
+struct DualFits<M, S>(std::marker::PhantomData<(M, S)>);
+
+impl<M: Model, S: Scalar> DualFits<M, S> {
+    const OK: bool = S::DUAL_PARTS <= 2 * M::MAX_FREE;
+}
+
+/// A model function called through a [`DynModel`] in dual numbers larger than the model's
+/// modes need ([`DualFits`]).
+#[cold]
+#[inline(never)]
+fn dual_too_large<M: Model, S>() -> ! {
+    panic!(
+        "a DynModel of {} (at most {} free coordinates) does not evaluate in {}",
+        std::any::type_name::<M>(),
+        M::MAX_FREE,
+        std::any::type_name::<S>()
+    )
 }
 
 /// A model function called through a [`DynModel`] in a scalar type that the runtime does not
@@ -394,7 +420,7 @@ mod tests {
     }
 
     /// Every supported scalar reaches the concrete model's function: the mass matrix in dual
-    /// numbers of several sizes and the reduced dynamics in lanes, against `f64`.
+    /// numbers and the reduced dynamics in lanes, against `f64`.
     #[test]
     fn every_supported_scalar_evaluates_the_model() {
         let b = WHEEL.bind(&testing::INFO.default_params(), LegAssignment::A_STANCE);
@@ -410,9 +436,8 @@ mod tests {
             Model::mass_matrix(&WHEEL, b, &qd, &mut out);
             assert!(out.iter().zip(want).all(|(d, w)| d.re == *w), "Dual<{K}>");
         }
+        // The wheel has one free coordinate, so only `Dual<2>` (see the next test).
         dual::<2>(&b, &q, &want);
-        dual::<10>(&b, &q, &want);
-        dual::<16>(&b, &q, &want);
         let qd = [0.0, 0.0, 1.3];
         let (mut m, mut h) = ([0.0; 1], [0.0; 1]);
         Model::mode_dynamics(&RimlessWheel, 0, &testing::wheel(), &q, &qd, &mut m, &mut h);
@@ -420,6 +445,19 @@ mod tests {
         let (mut ml, mut hl) = ([Lanes::<4>::splat(0.0); 1], [Lanes::<4>::splat(0.0); 1]);
         Model::mode_dynamics(&WHEEL, 0, &b, &ql, &qdl, &mut ml, &mut hl);
         assert_eq!((ml[0].0, hl[0].0), ([m[0]; 4], [h[0]; 4]));
+    }
+
+    /// Dual numbers larger than twice the model's free coordinates are refused: the model's
+    /// functions are not compiled for them.
+    #[test]
+    #[should_panic(
+        expected = "(at most 1 free coordinates) does not evaluate in gaitlab_runtime::scalar::Dual<4>"
+    )]
+    fn dual_numbers_larger_than_the_model_needs_panic() {
+        let b = WHEEL.bind(&testing::INFO.default_params(), LegAssignment::A_STANCE);
+        let q = [Dual::<4>::cst(0.1); 3];
+        let mut out = [Dual::<4>::cst(0.0); 9];
+        Model::mass_matrix(&WHEEL, &b, &q, &mut out);
     }
 
     /// A method outside its scalar groups is refused by name (the batch evaluates only the

@@ -306,6 +306,13 @@ pub trait Model: Clone + Send + Sync + 'static {
 
     fn info(&self) -> &'static ModelInfo;
 
+    /// The largest number of free coordinates of any mode ([`ModeInfo::free`]). The
+    /// variational equations of a mode with `nf` free coordinates evaluate the model in dual
+    /// numbers with `2 nf` parts, so a [`crate::erased::DynModel`] compiles the model's
+    /// functions for dual numbers of at most `2 MAX_FREE` parts. The default, 8, is the most
+    /// the runtime supports; generated models give their own.
+    const MAX_FREE: usize = 8;
+
     /// Bind raw parameter values (in [`ModelInfo::parameters`] order) to a leg assignment.
     fn bind(&self, params: &[f64], legs: LegAssignment) -> Self::Bound;
 

@@ -34,6 +34,8 @@ pub trait Scalar:
     /// Whether this is a dual number ([`Dual`]). With [`Scalar::LANES`], what
     /// [`crate::erased`] compiles a model's functions for.
     const DUAL: bool = false;
+    /// The number of infinitesimal parts of a dual number (`K` of [`Dual<K>`]); 0 otherwise.
+    const DUAL_PARTS: usize = 0;
     /// Whether this is a vector of lanes ([`crate::lanes::Lanes`]).
     const LANES: bool = false;
     /// A constant (all derivative parts zero).
@@ -232,6 +234,7 @@ impl<const K: usize> MulAssign for Dual<K> {
 
 impl<const K: usize> Scalar for Dual<K> {
     const DUAL: bool = true;
+    const DUAL_PARTS: usize = K;
     #[inline(always)]
     fn cst(v: f64) -> Self {
         Dual {

@@ -283,6 +283,7 @@ impl RimlessWheel {
 
 impl Model for RimlessWheel {
     type Bound = Wheel;
+    const MAX_FREE: usize = 1;
 
     fn info(&self) -> &'static ModelInfo {
         &INFO

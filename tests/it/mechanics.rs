@@ -284,3 +284,23 @@ fn every_bundled_model_has_a_consistent_structure() {
         gaitlab::models::visit(name, Structure).unwrap();
     }
 }
+
+struct MaxFree;
+impl ModelVisitor for MaxFree {
+    type Output = (usize, usize);
+    fn visit<M: Model>(self, m: M) -> (usize, usize) {
+        let most = m.info().modes.iter().map(|md| md.free.len()).max();
+        (M::MAX_FREE, most.unwrap_or(0))
+    }
+}
+
+/// `Model::MAX_FREE` of every bundled model is its modes' largest number of free
+/// coordinates: a `DynModel` compiles the model for dual numbers of at most twice that size,
+/// so a smaller value would make the variational equations of the largest mode panic.
+#[test]
+fn every_bundled_model_declares_its_largest_free_set() {
+    for (name, _, _) in gaitlab::models::SOURCES {
+        let (declared, most) = gaitlab::models::visit(name, MaxFree).unwrap();
+        assert_eq!(declared, most, "{name}");
+    }
+}

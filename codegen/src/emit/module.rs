@@ -67,6 +67,13 @@ pub(super) fn module(m: &Model, source_name: &str, parts: Parts) -> TokenStream 
     let model_doc = format!(" {} (generated from `{}`).", m.title, source_name);
     let mod_name = ident(&m.name);
     let nqv = Literal::usize_unsuffixed(m.nq());
+    let max_free = m
+        .modes
+        .iter()
+        .map(|md| md.free(m.nq()).len())
+        .max()
+        .unwrap_or(0);
+    let max_free = Literal::usize_unsuffixed(max_free);
     let radius_arms = super::feet::radius_arms(m);
     let guess = super::gait::guess_method(m);
     quote! {
@@ -93,6 +100,7 @@ pub(super) fn module(m: &Model, source_name: &str, parts: Parts) -> TokenStream 
 
             impl Model for #model_ty {
                 type Bound = Bound;
+                const MAX_FREE: usize = #max_free;
                 fn info(&self) -> &'static ModelInfo { &INFO }
                 fn bind(&self, params: &[f64], legs: LegAssignment) -> Bound { Bound::new(params, legs) }
                 fn check(&self, i: usize, params: &[f64]) -> f64 {
