@@ -447,6 +447,14 @@ mod tests {
         assert_eq!((ml[0].0, hl[0].0), ([m[0]; 4], [h[0]; 4]));
     }
 
+    /// The erased wheel's mass matrix with every coordinate `x`.
+    fn erased_mass_matrix_in<S: Scalar>(x: S) -> [S; 9] {
+        let b = WHEEL.bind(&testing::INFO.default_params(), LegAssignment::A_STANCE);
+        let mut out = [S::zero(); 9];
+        Model::mass_matrix(&WHEEL, &b, &[x; 3], &mut out);
+        out
+    }
+
     /// Dual numbers larger than twice the model's free coordinates are refused: the model's
     /// functions are not compiled for them.
     #[test]
@@ -454,10 +462,7 @@ mod tests {
         expected = "(at most 1 free coordinates) does not evaluate in gaitlab_runtime::scalar::Dual<4>"
     )]
     fn dual_numbers_larger_than_the_model_needs_panic() {
-        let b = WHEEL.bind(&testing::INFO.default_params(), LegAssignment::A_STANCE);
-        let q = [Dual::<4>::cst(0.1); 3];
-        let mut out = [Dual::<4>::cst(0.0); 9];
-        Model::mass_matrix(&WHEEL, &b, &q, &mut out);
+        erased_mass_matrix_in(Dual::<4>::cst(0.1));
     }
 
     /// A method outside its scalar groups is refused by name (the batch evaluates only the
@@ -465,20 +470,14 @@ mod tests {
     #[test]
     #[should_panic(expected = "does not evaluate mass_matrix in gaitlab_runtime::lanes::Lanes<8>")]
     fn a_method_outside_its_groups_panics_naming_it() {
-        let b = WHEEL.bind(&testing::INFO.default_params(), LegAssignment::A_STANCE);
-        let q = [Lanes::<8>::splat(0.1); 3];
-        let mut out = [Lanes::<8>::splat(0.0); 9];
-        Model::mass_matrix(&WHEEL, &b, &q, &mut out);
+        erased_mass_matrix_in(Lanes::<8>::splat(0.1));
     }
 
     /// A scalar type outside the set is refused by name, not evaluated wrongly.
     #[test]
     #[should_panic(expected = "not in gaitlab_runtime::scalar::Dual<3>")]
     fn an_unsupported_scalar_panics_naming_it() {
-        let b = WHEEL.bind(&testing::INFO.default_params(), LegAssignment::A_STANCE);
-        let q = [Dual::<3>::cst(0.1); 3];
-        let mut out = [Dual::<3>::cst(0.0); 9];
-        Model::mass_matrix(&WHEEL, &b, &q, &mut out);
+        erased_mass_matrix_in(Dual::<3>::cst(0.1));
     }
 
     /// Parameters bound by one model are not read as another's.
