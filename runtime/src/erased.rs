@@ -30,8 +30,16 @@ use crate::scalar::{Dual, Scalar};
 #[derive(Clone)]
 pub struct DynBound {
     type_id: TypeId,
+    /// The address of `value`'s data, kept so that [`DynBound::get`] need not compute it from
+    /// the vtable's alignment at every evaluation.
+    data: *const (),
     value: Arc<dyn BoundValue>,
 }
+
+// SAFETY: `data` points into `value`, which is `Send + Sync` (`BoundValue`) and lives as long as
+// the `DynBound` (and its clones, which share the `Arc`); it is only read through `get`.
+unsafe impl Send for DynBound {}
+unsafe impl Sync for DynBound {}
 
 /// What a [`Model::Bound`] is: shareable between threads and printable.
 trait BoundValue: fmt::Debug + Send + Sync + 'static {}
@@ -40,9 +48,11 @@ impl<T: fmt::Debug + Send + Sync + 'static> BoundValue for T {}
 impl DynBound {
     /// `bound`, erased.
     pub fn new<B: fmt::Debug + Send + Sync + 'static>(bound: B) -> DynBound {
+        let value: Arc<dyn BoundValue> = Arc::new(bound);
         DynBound {
             type_id: TypeId::of::<B>(),
-            value: Arc::new(bound),
+            data: Arc::as_ptr(&value) as *const (),
+            value,
         }
     }
 
@@ -51,8 +61,8 @@ impl DynBound {
     pub fn get<B: 'static>(&self) -> Option<&B> {
         if self.type_id == TypeId::of::<B>() {
             // SAFETY: `value` was made from an `Arc<B>` (`new`, the only constructor), as
-            // `type_id` records, so the data pointer points to a live `B`.
-            Some(unsafe { &*(Arc::as_ptr(&self.value) as *const B) })
+            // `type_id` records, and `data` is its data pointer, so it points to a live `B`.
+            Some(unsafe { &*(self.data as *const B) })
         } else {
             None
         }
