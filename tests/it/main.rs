@@ -11,6 +11,7 @@ mod cli;
 mod energy;
 mod equations_doc;
 mod equations_python;
+mod erased;
 mod fuzz;
 mod gaits;
 mod impact;
