@@ -276,9 +276,5 @@ fn every_derived_expression_of_every_spec_simplifies() {
              printed length {before} -> {after} characters",
             atoms.len()
         );
-        assert!(
-            seconds < 2.0,
-            "{name}: simplification took {seconds:.2} s (limit 2 s)"
-        );
     }
 }
