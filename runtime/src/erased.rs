@@ -5,7 +5,9 @@
 //! Each generated model is an [`ErasedModel`] (a blanket impl): an object-safe copy of
 //! [`Model`] whose scalar-generic methods are instantiated for the scalar types the runtime
 //! evaluates models in ([`ErasedEval`] for `f64`, [`Dual<K>`] with `K = 2, 4, …, 16` and
-//! [`Lanes<L>`] with `L = 4, 8`). [`DynModel`] implements [`Model`] by calling them through
+//! [`Lanes<L>`] with `L = 4, 8`). A model function is compiled only for the scalars its method
+//! is used in (its groups in the list of methods in this module's source), and for dual numbers of at most
+//! `2 ·` [`Model::MAX_FREE`] parts. [`DynModel`] implements [`Model`] by calling them through
 //! the vtable, and its [`DynBound`] carries the model's own bound parameters.
 //!
 //! What stays per model is the generated equations (their instances for those scalars); the
@@ -106,7 +108,7 @@ fn same_type<A: 'static, B: 'static>(value: A) -> B {
 }
 
 /// `$yes` when the scalar group `$g` is one of the list, else `$no` (the groups of a method
-/// in [`erased_model!`]'s list).
+/// in the list of methods below).
 macro_rules! if_group {
     ($g:ident; []; $yes:block; $no:block) => { $no };
     (F64; [F64 $($rest:ident)*]; $yes:block; $no:block) => { $yes };
@@ -118,12 +120,13 @@ macro_rules! if_group {
 }
 
 /// Writes [`ErasedEval`] (the scalar-generic methods of [`Model`], for one scalar type), its
-/// impl for every model, and [`DynModel`]'s [`Model`] impl, from one
-/// list of the methods. Each entry is the scalar groups, then `name(args before the bound; b;
-/// args after it) -> return`; the groups are those the runtime evaluates it in: `F64`, `Dual` (the variational
-/// equations and saltation matrices: [`crate::variational`]) and `Lanes` (the batch:
-/// [`crate::batch`]). In the other groups the method panics, and its model function is not
-/// compiled for those scalars.
+/// impl for every model, and [`DynModel`]'s [`Model`] impl, from one list of the methods.
+/// Each entry is the scalar groups, then `name(args before the bound; b; args after it) ->
+/// return`. The groups are those the runtime evaluates the method in: `F64`, `Dual` (the
+/// variational equations and saltation matrices: [`crate::variational`]) and `Lanes` (the
+/// batch: [`crate::batch`]). In the other groups the method panics, and its model function is
+/// not compiled for those scalars. The three branches of the impl repeat the call: each must
+/// be a branch on a constant of `S` of its own for rustc to leave the others uncompiled.
 macro_rules! erased_model {
     ($(
         [$($group:ident)*] fn $name:ident($($pre:ident: $pty:ty),* ; b ; $($arg:ident: $aty:ty),*) $(-> $ret:ty)?;
@@ -254,7 +257,7 @@ fn dual_too_large<M: Model, S>() -> ! {
 }
 
 /// A model function called through a [`DynModel`] in a scalar type that the runtime does not
-/// evaluate it in (the groups of [`erased_model!`]'s list).
+/// evaluate it in (the groups of the list of methods).
 #[cold]
 #[inline(never)]
 fn unsupported_method(method: &str, scalar: &str) -> ! {
