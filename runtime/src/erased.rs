@@ -5,10 +5,11 @@
 //! Each generated model is an [`ErasedModel`] (a blanket impl): an object-safe copy of
 //! [`Model`] whose scalar-generic methods are instantiated for the scalar types the runtime
 //! evaluates models in ([`ErasedEval`] for `f64`, [`Dual<K>`] with `K = 2, 4, …, 16` and
-//! [`Lanes<L>`] with `L = 4, 8`). A model function is compiled only for the scalars its method
-//! is used in (its groups in the list of methods in this module's source), and for dual numbers of at most
-//! `2 ·` [`Model::MAX_FREE`] parts. [`DynModel`] implements [`Model`] by calling them through
-//! the vtable, and its [`DynBound`] carries the model's own bound parameters.
+//! [`Lanes<L>`] with `L = 4, 8`). A model function is compiled only for the scalars its
+//! method is used in (its groups in the list of methods in this module's source), and for
+//! dual numbers of at most `2 ·` [`Model::MAX_FREE`] parts. [`DynModel`] implements [`Model`]
+//! by calling them through the vtable, and its [`DynBound`] carries the model's own bound
+//! parameters.
 //!
 //! What stays per model is the generated equations (their instances for those scalars); the
 //! integrators, the hybrid executor and everything above them are instantiated for
