@@ -29,13 +29,13 @@ fn generate(name: &str) -> gaitlab_codegen::Generated {
 
 /// Every spec derives, simplifies and checks its document, and the document is the committed
 /// models/NAME.md. The time per spec is printed: a benchmark figure, not a test (a wall-clock
-/// limit here failed CI on a loaded machine, kneed in 2.01 s against 2 s, on 2026-12-21).
-/// Derivation times are measured in docs/build.md and docs/performance.md. The specs are derived here in the reverse of
-/// the build script's (alphabetical) order, from which the committed copies come: a document
-/// that depended on which specs were derived before it in the process (symbolica orders
-/// printed terms by symbol creation) would differ.
+/// limit here failed CI on a loaded machine, kneed in 2.01 s against 2 s, on 2026-12-21);
+/// derivation times are measured in docs/build.md and docs/performance.md. The specs are
+/// derived here in the reverse of the build script's (alphabetical) order, from which the
+/// committed copies come: a document that depended on which specs were derived before it in
+/// the process (symbolica orders printed terms by symbol creation) would differ.
 #[test]
-fn every_spec_generates_its_document_within_budget() {
+fn every_spec_generates_its_committed_document() {
     let models = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../models");
     let mut names = SPECS.to_vec();
     names.sort_unstable();

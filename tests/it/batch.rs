@@ -13,11 +13,11 @@ use gaitlab_runtime::model::{LegAssignment, Model};
 use gaitlab_runtime::walker::Walker;
 
 /// Per step the section state `(t, q, q̇)`, and the error that ended the run.
-type Trace = (Vec<Vec<f64>>, Option<SimError>);
+pub(crate) type Trace = (Vec<Vec<f64>>, Option<SimError>);
 
 /// Starts near the spec's guess: component 0 of the section's free state (the stance angle)
 /// shifted by each of `shifts`.
-fn starts<M: Model>(w: &Walker<M>, shifts: &[f64]) -> Vec<HybridState> {
+pub(crate) fn starts<M: Model>(w: &Walker<M>, shifts: &[f64]) -> Vec<HybridState> {
     let info = w.info;
     let free = info.modes[info.gait.unwrap().start_mode].free;
     let x: Vec<f64> = free
@@ -46,7 +46,7 @@ fn flat(st: &HybridState) -> Vec<f64> {
         .collect()
 }
 
-fn scalar<M: Model>(w: &Walker<M>, s: &HybridState, steps: usize) -> Trace {
+pub(crate) fn scalar<M: Model>(w: &Walker<M>, s: &HybridState, steps: usize) -> Trace {
     let mut sim = Simulator::new(w, SimOptions::default());
     let mut st = s.clone();
     let mut out = vec![];
@@ -59,7 +59,11 @@ fn scalar<M: Model>(w: &Walker<M>, s: &HybridState, steps: usize) -> Trace {
     (out, None)
 }
 
-fn batch<M: Model, const L: usize>(w: &Walker<M>, s: &[HybridState], steps: usize) -> Vec<Trace> {
+pub(crate) fn batch<M: Model, const L: usize>(
+    w: &Walker<M>,
+    s: &[HybridState],
+    steps: usize,
+) -> Vec<Trace> {
     let mut sim = BatchSimulator::<_, L>::new(w, SimOptions::default()).unwrap();
     let mut seen = vec![vec![]; s.len()];
     let ends = sim.run(s, |task, st| {
@@ -113,7 +117,7 @@ fn compare<M: Model>(
     worst
 }
 
-fn bits(t: &Trace) -> (Vec<Vec<u64>>, &'static str) {
+pub(crate) fn bits(t: &Trace) -> (Vec<Vec<u64>>, &'static str) {
     let steps =
         t.0.iter()
             .map(|x| x.iter().map(|v| v.to_bits()).collect())

@@ -4,78 +4,44 @@
 //! batch (`Lanes<8>`). A scalar group or a `Model::MAX_FREE` too small for a model makes the
 //! erased side panic here.
 
+use crate::batch::{Trace, batch, bits, scalar, starts};
 use gaitlab::models::ModelVisitor;
-use gaitlab_runtime::batch::{BatchSimulator, Flow};
 use gaitlab_runtime::erased::DynModel;
-use gaitlab_runtime::gait::{SectionPoint, section_state};
-use gaitlab_runtime::hybrid::{HybridState, Quiet, SimOptions, Simulator};
+use gaitlab_runtime::gait::section_state;
+use gaitlab_runtime::hybrid::SimOptions;
 use gaitlab_runtime::model::Model;
 use gaitlab_runtime::search;
 use gaitlab_runtime::variational::step_with_jacobian;
 use gaitlab_runtime::walker::Walker;
 
-/// What one walker computes from the spec's guess, as bits: three steps' section states (or
-/// the error that ended them), the first step's Jacobian (or its error), and eight lanes of
-/// the batch from starts around the guess for three steps each.
+/// What one walker computes from the spec's guess, as bits (and the errors as printed): three
+/// scalar steps, the first step's Jacobian, and eight lanes of the batch from starts around
+/// the guess for three steps each (the traces of tests/it/batch.rs).
 #[derive(Debug, PartialEq)]
 struct Run {
-    steps: Result<Vec<Vec<u64>>, String>,
+    steps: ((Vec<Vec<u64>>, &'static str), String),
     jacobian: Result<Vec<u64>, String>,
-    batch: Vec<(Vec<Vec<u64>>, Option<String>)>,
+    batch: Vec<((Vec<Vec<u64>>, &'static str), String)>,
 }
 
-fn bits(st: &HybridState) -> Vec<u64> {
-    std::iter::once(st.t)
-        .chain(st.q.iter().copied())
-        .chain(st.qd.iter().copied())
-        .map(f64::to_bits)
-        .collect()
+fn traced(t: &Trace) -> ((Vec<Vec<u64>>, &'static str), String) {
+    (bits(t), format!("{:?}", t.1))
 }
 
 fn run<M: Model>(w: &Walker<M>) -> Run {
-    let opts = SimOptions::default();
     let start = search::guess_point(w).expect("the spec's guess");
     let st0 = section_state(w, &start, &w.guess_q);
-    let mut sim = Simulator::new(w, opts.clone());
-    let mut st = st0.clone();
-    let steps = (0..3)
-        .map(|_| sim.step(&mut st, &mut Quiet).map(|_| bits(&st)))
-        .collect::<Result<Vec<_>, _>>()
-        .map_err(|e| format!("{e:?}"));
-    let jacobian = step_with_jacobian(w, &st0, &opts)
+    let jacobian = step_with_jacobian(w, &st0, &SimOptions::default())
         .map(|r| r.jacobian.iter().map(|v| v.to_bits()).collect())
         .map_err(|e| format!("{e:?}"));
-    let starts: Vec<HybridState> = (0..8)
-        .map(|k| {
-            let mut x = start.x.clone();
-            x[0] += 0.002 * (k as f64 - 3.5);
-            let p = SectionPoint {
-                x,
-                legs: start.legs,
-            };
-            section_state(w, &p, &w.guess_q)
-        })
-        .collect();
-    let mut seen = vec![vec![]; starts.len()];
-    let ends = BatchSimulator::<_, 8>::new(w, opts)
-        .expect("a batch of the model")
-        .run(&starts, |task, st| {
-            seen[task].push(bits(st));
-            if seen[task].len() == 3 {
-                Flow::Stop
-            } else {
-                Flow::Continue
-            }
-        });
-    let batch = seen
-        .into_iter()
-        .zip(ends)
-        .map(|(v, e)| (v, e.error.map(|e| format!("{e:?}"))))
-        .collect();
+    let shifts: Vec<f64> = (0..8).map(|k| 0.002 * (k as f64 - 3.5)).collect();
     Run {
-        steps,
+        steps: traced(&scalar(w, &st0, 3)),
         jacobian,
-        batch,
+        batch: batch::<_, 8>(w, &starts(w, &shifts), 3)
+            .iter()
+            .map(traced)
+            .collect(),
     }
 }
 
@@ -101,7 +67,7 @@ fn every_bundled_model_computes_the_same_bits_through_dyn_model() {
         }
         let (own, erased) = gaitlab::models::visit(name, OwnAndErased).unwrap();
         assert_eq!(own, erased, "{name}");
-        walked += own.steps.is_ok() as usize;
+        walked += (own.steps.0.0.len() == 3) as usize;
     }
     // Most bundled walkers take three steps from their guess: the comparison is not only of
     // errors.
