@@ -158,19 +158,8 @@ const SHIFT: f64 = 6755399441055744.0;
 /// Largest |x| reduced by Cody–Waite (|n| < 2²⁰); larger, infinite and NaN lanes call libm.
 const REDUCE_MAX: f64 = 1.6e6;
 
-// fdlibm's minimax polynomials on [−π/4, π/4] (k_sin.c, k_cos.c; |error| < 2^-58).
-const S1: f64 = -1.66666666666666324348e-01;
-const S2: f64 = 8.33333333332248946124e-03;
-const S3: f64 = -1.98412698298579493134e-04;
-const S4: f64 = 2.75573137070700676789e-06;
-const S5: f64 = -2.50507602534068634195e-08;
-const S6: f64 = 1.58969099521155010221e-10;
-const C1: f64 = 4.16666666666666019037e-02;
-const C2: f64 = -1.38888888888741095749e-03;
-const C3: f64 = 2.48015872894767294178e-05;
-const C4: f64 = -2.75573143513906633035e-07;
-const C5: f64 = 2.08757232129817482790e-09;
-const C6: f64 = -1.13596475577881948265e-11;
+// fdlibm's minimax polynomials on [−π/4, π/4], shared with the scalar functions.
+use crate::trig::{C1, C2, C3, C4, C5, C6, S1, S2, S3, S4, S5, S6};
 
 /// Every lane `v` (short for [`Lanes::splat`]).
 #[inline(always)]

@@ -21,6 +21,7 @@ pub mod section;
 pub mod splitmix;
 #[cfg(test)]
 pub(crate) mod testing;
+pub mod trig;
 pub mod variational;
 pub mod walker;
 

@@ -71,11 +71,11 @@ impl Scalar for f64 {
     }
     #[inline(always)]
     fn sin(self) -> Self {
-        f64::sin(self)
+        crate::trig::sin(self)
     }
     #[inline(always)]
     fn cos(self) -> Self {
-        f64::cos(self)
+        crate::trig::cos(self)
     }
     #[inline(always)]
     fn tan(self) -> Self {
@@ -248,12 +248,12 @@ impl<const K: usize> Scalar for Dual<K> {
     }
     #[inline]
     fn sin(self) -> Self {
-        let (s, c) = self.re.sin_cos();
+        let (s, c) = crate::trig::sin_cos(self.re);
         self.chain(s, c)
     }
     #[inline]
     fn cos(self) -> Self {
-        let (s, c) = self.re.sin_cos();
+        let (s, c) = crate::trig::sin_cos(self.re);
         self.chain(c, -s)
     }
     #[inline]
