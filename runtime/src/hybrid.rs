@@ -2,7 +2,7 @@
 //! continue; one *step* runs from the gait's section event to the next.
 
 use crate::error::{DynamicsError, SimError};
-use crate::model::{GuardAction, GuardInfo, LegAssignment, Model, ModelInfo};
+use crate::model::{GuardAction, GuardInfo, LegAssignment, ModeInfo, Model, ModelInfo};
 use crate::ode::{self, DenseStep, Direction, EventSet, OdeRhs, Solver};
 use crate::scalar::Scalar;
 use crate::walker::{Walker, Work};
@@ -78,6 +78,11 @@ pub struct ModeRhs<'w, M: Model, S: Scalar = f64> {
     pub walker: &'w Walker<M>,
     pub mode: usize,
     pub legs: LegAssignment,
+    /// `walker.info.modes[mode]`, looked up once.
+    md: &'static ModeInfo,
+    /// Whether the free coordinates are the first `nf` ones (`free = [0, 1, …]`), so that
+    /// [`ModeRhs::load`] copies the free state as two contiguous runs.
+    free_prefix: bool,
     /// Full coordinates: locked entries hold their values (set with [`ModeRhs::set_locked`]).
     q_locked: Vec<f64>,
     /// Whether `work` holds the locked coordinates (and their zero velocities) of `q_locked`:
@@ -88,10 +93,13 @@ pub struct ModeRhs<'w, M: Model, S: Scalar = f64> {
 
 impl<'w, M: Model, S: Scalar> ModeRhs<'w, M, S> {
     pub fn new(walker: &'w Walker<M>, mode: usize, legs: LegAssignment, q_locked: &[f64]) -> Self {
+        let md = &walker.info.modes[mode];
         ModeRhs {
             walker,
             mode,
             legs,
+            md,
+            free_prefix: md.free.iter().enumerate().all(|(k, &i)| k == i),
             q_locked: q_locked.to_vec(),
             locked_loaded: false,
             work: Work::new(walker.info),
@@ -110,16 +118,18 @@ impl<'w, M: Model, S: Scalar> ModeRhs<'w, M, S> {
         self.locked_loaded = false;
     }
 
+    #[inline]
     pub fn nf(&self) -> usize {
-        self.walker.info.modes[self.mode].free.len()
+        self.md.free.len()
     }
 
     /// Loads the full state from a free state (generic scalar).
     ///
     /// Free coordinates come from `y = [q_f, q̇_f]`; locked ones from the values set by
     /// [`ModeRhs::set_locked`], with zero velocity, written only after they were set.
+    #[inline]
     pub fn load(&mut self, y: &[S]) {
-        let md = &self.walker.info.modes[self.mode];
+        let md = self.md;
         let nf = md.free.len();
         let (q, qd) = (&mut self.work.q, &mut self.work.qd);
         if !self.locked_loaded {
@@ -132,6 +142,11 @@ impl<'w, M: Model, S: Scalar> ModeRhs<'w, M, S> {
         // Index loops, not `zip`: the root crate is built without LTO (docs/build.md), and
         // `Zip::new` is not `#[inline]`, so a zip here would be a call per evaluation.
         let (yq, yv) = (&y[..nf], &y[nf..2 * nf]);
+        if self.free_prefix {
+            crate::linalg::copy_short(&mut q[..nf], yq);
+            crate::linalg::copy_short(&mut qd[..nf], yv);
+            return;
+        }
         for (k, &i) in md.free.iter().enumerate() {
             q[i] = yq[k];
             qd[i] = yv[k];
@@ -139,13 +154,14 @@ impl<'w, M: Model, S: Scalar> ModeRhs<'w, M, S> {
     }
 
     /// dy = f(y) for a generic scalar ([`Walker::free_accelerations`]).
+    #[inline]
     pub fn eval(&mut self, y: &[S], dy: &mut [S]) -> Result<(), DynamicsError> {
         self.load(y);
-        let nf = self.walker.info.modes[self.mode].free.len();
+        let nf = self.md.free.len();
         let (dq, dv) = dy[..2 * nf].split_at_mut(nf);
         self.walker
             .free_accelerations(self.mode, self.legs, &mut self.work, dv)?;
-        crate::linalg::copy(dq, &y[nf..2 * nf]);
+        crate::linalg::copy_short(dq, &y[nf..2 * nf]);
         Ok(())
     }
 }
@@ -175,7 +191,7 @@ impl<M: Model> ModeGuarded for ModeRhs<'_, M, f64> {
     fn guard_values(&mut self, y: &[f64], out: &mut [f64]) {
         self.load(y);
         let b = self.walker.bound(self.legs);
-        for (k, g) in self.walker.info.modes[self.mode].guards.iter().enumerate() {
+        for (k, g) in self.md.guards.iter().enumerate() {
             out[k] = self
                 .walker
                 .model
@@ -185,7 +201,7 @@ impl<M: Model> ModeGuarded for ModeRhs<'_, M, f64> {
     fn conditions_hold(&mut self, i: usize, y: &[f64]) -> bool {
         self.load(y);
         let b = self.walker.bound(self.legs);
-        let g = &self.walker.info.modes[self.mode].guards[i];
+        let g = &self.md.guards[i];
         g.conditions.iter().all(|&c| {
             self.walker
                 .model

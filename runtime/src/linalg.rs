@@ -30,6 +30,33 @@ pub fn copy<T: Copy>(dst: &mut [T], src: &[T]) {
     }
 }
 
+/// [`copy`] for the short vectors of a walker's state: lengths up to 8 are copied element by
+/// element with the length a constant, longer ones by the loop. The loop alone, with a length
+/// known only at run time, is turned into a call of `memcpy` by the compiler, which costs more
+/// than the copy of a few numbers.
+#[inline(always)]
+pub fn copy_short<T: Copy>(dst: &mut [T], src: &[T]) {
+    assert_eq!(
+        dst.len(),
+        src.len(),
+        "copy between slices of different lengths"
+    );
+    macro_rules! fixed {
+        ($($n:literal)*) => {
+            match dst.len() {
+                $($n => {
+                    let (d, s) = (&mut dst[..$n], &src[..$n]);
+                    for i in 0..$n {
+                        d[i] = s[i];
+                    }
+                })*
+                _ => copy(dst, src),
+            }
+        };
+    }
+    fixed!(0 1 2 3 4 5 6 7 8);
+}
+
 /// Solves `A X = B` in place: `a` is row-major `n × n` (destroyed), `b` is row-major `n × m`
 /// (overwritten by `X`).
 pub fn solve<S: Scalar>(a: &mut [S], n: usize, b: &mut [S], m: usize) -> Result<(), Singular> {

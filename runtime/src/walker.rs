@@ -172,11 +172,12 @@ impl<M: Model> Walker<M> {
         w: &mut Work<S>,
         qdd_f: &mut [S],
     ) -> Result<(), DynamicsError> {
-        let md = &self.info.modes[mode];
         let b = self.bound(legs);
         match self.model.mode_accelerations(mode, b, &w.q, &w.qd, qdd_f) {
-            Some(r) => r.map_err(|s| singular_mass_matrix(md, s)),
+            Some(Ok(())) => Ok(()),
+            Some(Err(s)) => Err(singular_mass_matrix(&self.info.modes[mode], s)),
             None => {
+                let md = &self.info.modes[mode];
                 self.accelerations(mode, legs, w)?;
                 for (k, &i) in md.free.iter().enumerate() {
                     qdd_f[k] = w.qdd[i];

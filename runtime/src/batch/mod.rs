@@ -612,7 +612,7 @@ impl<'w, M: Model, const L: usize> BatchSimulator<'w, M, L> {
         let rhs = &mut self.rhs[st.mode];
         rhs.set_locked(&st.q, st.legs);
         let mut dense_ready = false;
-        let hit = ode::step_events::<Dop853, _, _>(
+        let hit = ode::step_events::<Dop853, _, _, 0>(
             rhs,
             &mut self.guards[st.mode],
             &lane.setup,

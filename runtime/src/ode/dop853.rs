@@ -14,7 +14,7 @@
 // The literals are the published 30-digit values; f64 rounds them.
 #![allow(clippy::excessive_precision)]
 
-use super::{IntegrateError, Method, OdeRhs, Scheme, Tol, combine, eval_stage};
+use super::{IntegrateError, Method, OdeRhs, Scheme, Tol, combine, dim, eval_stage};
 
 /// The DOP853 scheme (zero-sized; see the module docs).
 pub(crate) struct Dop853;
@@ -255,7 +255,7 @@ impl Scheme for Dop853 {
     }
 
     #[inline]
-    fn attempt<R: OdeRhs>(
+    fn attempt<R: OdeRhs, const N: usize>(
         rhs: &mut R,
         t: f64,
         t1: f64,
@@ -267,7 +267,11 @@ impl Scheme for Dop853 {
         tol: &Tol,
         evals: &mut usize,
     ) -> Result<f64, IntegrateError<R::Error>> {
-        let n = y.len();
+        let n = dim::<N>(y.len());
+        // Cut to the dimension, so that with `N` a constant every index below is known to be
+        // in bounds.
+        let (y, y1, ytmp) = (&y[..n], &mut y1[..n], &mut ytmp[..n]);
+        let k = &mut k[..Self::STAGES * n];
         // Unrolled so that every row is a constant the compiler can fold into the loops.
         macro_rules! stage {
             ($s:expr) => {
@@ -316,17 +320,17 @@ impl Scheme for Dop853 {
     }
 
     #[inline]
-    fn finish<R: OdeRhs>(
+    fn finish<R: OdeRhs, const N: usize>(
         rhs: &mut R,
         t1: f64,
         y1: &[f64],
         k: &mut [f64],
         evals: &mut usize,
     ) -> Result<(), IntegrateError<R::Error>> {
-        eval_stage(rhs, t1, y1, k, 12, y1.len(), evals)
+        eval_stage(rhs, t1, y1, k, 12, dim::<N>(y1.len()), evals)
     }
 
-    fn dense<R: OdeRhs>(
+    fn dense<R: OdeRhs, const N: usize>(
         rhs: &mut R,
         t: f64,
         h: f64,
@@ -337,7 +341,10 @@ impl Scheme for Dop853 {
         cont: &mut [f64],
         evals: &mut usize,
     ) -> Result<(), IntegrateError<R::Error>> {
-        let n = y.len();
+        let n = dim::<N>(y.len());
+        let (y, y1) = (&y[..n], &y1[..n]);
+        let k = &mut k[..Self::STAGES * n];
+        let cont = &mut cont[..Self::NCONT * n];
         for s in 13..16 {
             combine(ytmp, y, h, A[s], k, n);
             eval_stage(rhs, t + C[s] * h, ytmp, k, s, n, evals)?;

@@ -5,7 +5,7 @@
 //! (section II.5) and the code `dopri5.f` (`CDOPRI`, dense output `CONTD5`, section II.6),
 //! including Hairer's defaults for the controller: fac_min = 0.2, fac_max = 10, β = 0.04.
 
-use super::{IntegrateError, Method, OdeRhs, Scheme, Tol, combine, eval_stage};
+use super::{IntegrateError, Method, OdeRhs, Scheme, Tol, combine, dim, eval_stage};
 
 /// The DOPRI5 scheme (zero-sized; see the module docs).
 pub(super) struct Dopri5;
@@ -83,7 +83,7 @@ impl Scheme for Dopri5 {
     }
 
     #[inline]
-    fn attempt<R: OdeRhs>(
+    fn attempt<R: OdeRhs, const N: usize>(
         rhs: &mut R,
         t: f64,
         t1: f64,
@@ -95,7 +95,11 @@ impl Scheme for Dopri5 {
         tol: &Tol,
         evals: &mut usize,
     ) -> Result<f64, IntegrateError<R::Error>> {
-        let n = y.len();
+        let n = dim::<N>(y.len());
+        // Cut to the dimension, so that with `N` a constant every index below is known to be
+        // in bounds.
+        let (y, y1, ytmp) = (&y[..n], &mut y1[..n], &mut ytmp[..n]);
+        let k = &mut k[..Self::STAGES * n];
         // Unrolled so that every row is a constant the compiler can fold into the loops.
         macro_rules! stage {
             ($s:expr) => {
@@ -128,7 +132,7 @@ impl Scheme for Dopri5 {
     }
 
     #[inline]
-    fn finish<R: OdeRhs>(
+    fn finish<R: OdeRhs, const N: usize>(
         _rhs: &mut R,
         _t1: f64,
         _y1: &[f64],
@@ -139,7 +143,7 @@ impl Scheme for Dopri5 {
         Ok(())
     }
 
-    fn dense<R: OdeRhs>(
+    fn dense<R: OdeRhs, const N: usize>(
         _rhs: &mut R,
         _t: f64,
         h: f64,
@@ -150,7 +154,10 @@ impl Scheme for Dopri5 {
         cont: &mut [f64],
         _evals: &mut usize,
     ) -> Result<(), IntegrateError<R::Error>> {
-        let n = y.len();
+        let n = dim::<N>(y.len());
+        let (y, y1) = (&y[..n], &y1[..n]);
+        let k = &mut k[..Self::STAGES * n];
+        let cont = &mut cont[..Self::NCONT * n];
         for i in 0..n {
             let ydiff = y1[i] - y[i];
             let bspl = h * k[i] - ydiff;

@@ -308,7 +308,7 @@ pub(crate) trait Scheme {
     /// `k[..n]`), the new state into `y1`, and returns the scaled error norm. `t1` is the
     /// step end (exactly `t + h` up to the clipping of the last step).
     #[allow(clippy::too_many_arguments)]
-    fn attempt<R: OdeRhs>(
+    fn attempt<R: OdeRhs, const N: usize>(
         rhs: &mut R,
         t: f64,
         t1: f64,
@@ -322,7 +322,7 @@ pub(crate) trait Scheme {
     ) -> Result<f64, IntegrateError<R::Error>>;
 
     /// After the error test passed: make `k[FSAL]` hold f(t1, y1).
-    fn finish<R: OdeRhs>(
+    fn finish<R: OdeRhs, const N: usize>(
         rhs: &mut R,
         t1: f64,
         y1: &[f64],
@@ -332,7 +332,7 @@ pub(crate) trait Scheme {
 
     /// Coefficients of the continuous extension of an accepted step into `cont`.
     #[allow(clippy::too_many_arguments)]
-    fn dense<R: OdeRhs>(
+    fn dense<R: OdeRhs, const N: usize>(
         rhs: &mut R,
         t: f64,
         h: f64,
@@ -354,6 +354,19 @@ const SAFE: f64 = 0.9;
 const UROUND: f64 = 2.3e-16;
 /// Consecutive non-finite trial steps after which the integration gives up.
 const MAX_NONFINITE: usize = 50;
+
+/// The state dimension of a call: `N` when the driver was compiled for it (the loops over
+/// the components then have a constant length the compiler unrolls and vectorises, and the
+/// buffers' bounds checks fold away), the run-time `n` for `N = 0`.
+#[inline(always)]
+pub(crate) fn dim<const N: usize>(n: usize) -> usize {
+    if N == 0 {
+        n
+    } else {
+        debug_assert_eq!(n, N, "a driver compiled for dimension {N} called with {n}");
+        N
+    }
+}
 
 /// `dst = y + h * Σ a_j k_j` over the nonzero entries `(j, a_j)` of a tableau row.
 #[inline(always)]
@@ -501,8 +514,19 @@ impl Solver {
         observer: Option<&mut dyn FnMut(&DenseStep)>,
     ) -> Result<Outcome, IntegrateError<R::Error>> {
         match opts.method {
-            Method::Dopri5 => self.run::<Dopri5, R, E>(rhs, events, t0, y0, t_end, opts, observer),
-            Method::Dop853 => self.run::<Dop853, R, E>(rhs, events, t0, y0, t_end, opts, observer),
+            Method::Dopri5 => {
+                self.run::<Dopri5, R, E, 0>(rhs, events, t0, y0, t_end, opts, observer)
+            }
+            // DOP853's driver is compiled for the dimensions of a walker's free state with one
+            // to four free coordinates; other dimensions, and Dormand–Prince 5, run the driver
+            // with the dimension a run-time value.
+            Method::Dop853 => match rhs.dim() {
+                2 => self.run::<Dop853, R, E, 2>(rhs, events, t0, y0, t_end, opts, observer),
+                4 => self.run::<Dop853, R, E, 4>(rhs, events, t0, y0, t_end, opts, observer),
+                6 => self.run::<Dop853, R, E, 6>(rhs, events, t0, y0, t_end, opts, observer),
+                8 => self.run::<Dop853, R, E, 8>(rhs, events, t0, y0, t_end, opts, observer),
+                _ => self.run::<Dop853, R, E, 0>(rhs, events, t0, y0, t_end, opts, observer),
+            },
         }
     }
 
@@ -522,7 +546,7 @@ impl Solver {
     /// rejected trial step per iteration ([`Control::next_trial`], [`trial`], [`Control::accept`],
     /// [`step_events`], [`observe`]).
     #[allow(clippy::too_many_arguments)]
-    fn run<S: Scheme, R: OdeRhs, E: EventSet<R>>(
+    fn run<S: Scheme, R: OdeRhs, E: EventSet<R>, const N: usize>(
         &mut self,
         rhs: &mut R,
         events: &mut E,
@@ -532,7 +556,7 @@ impl Solver {
         opts: &Options,
         mut observer: Option<&mut dyn FnMut(&DenseStep)>,
     ) -> Result<Outcome, IntegrateError<R::Error>> {
-        let n = rhs.dim();
+        let n = dim::<N>(rhs.dim());
         assert_eq!(
             y0.len(),
             n,
@@ -553,7 +577,8 @@ impl Solver {
         let mut ctl = Control::new::<S>(t0, h);
         loop {
             let (t1, last) = ctl.next_trial(&setup, opts.max_steps)?;
-            let Some((err, fac11)) = trial::<S, R>(rhs, &setup, &mut b, &mut ctl, t1, &mut stats)?
+            let Some((err, fac11)) =
+                trial::<S, R, N>(rhs, &setup, &mut b, &mut ctl, t1, &mut stats)?
             else {
                 continue;
             };
@@ -563,7 +588,7 @@ impl Solver {
             let (t, h) = (ctl.t, ctl.h);
             let mut dense_ready = false;
             if ne > 0 {
-                let hit = step_events::<S, R, E>(
+                let hit = step_events::<S, R, E, N>(
                     rhs,
                     events,
                     &setup,
@@ -584,7 +609,7 @@ impl Solver {
                 }
             }
             if let Some(obs) = observer.as_mut() {
-                observe::<S, R>(rhs, &mut b, (t, t1, h), dense_ready, obs, &mut stats)?;
+                observe::<S, R, N>(rhs, &mut b, (t, t1, h), dense_ready, obs, &mut stats)?;
             }
             crate::linalg::copy(b.y, b.y1);
             b.k.copy_within(S::FSAL * n..(S::FSAL + 1) * n, 0);
@@ -597,6 +622,7 @@ impl Solver {
     }
 
     /// The work buffers cut to a call's dimensions (state `n`, `ne` guards, `ns` samples).
+    #[inline(always)]
     pub(crate) fn buffers<S: Scheme>(&mut self, n: usize, ne: usize, ns: usize) -> Buffers<'_> {
         let Solver {
             y,
@@ -869,7 +895,7 @@ pub(crate) fn start<S: Scheme, R: OdeRhs, E: EventSet<R>>(
 /// test passed (y1 and the FSAL stage hold the new state and its derivative), `None` after a
 /// rejection, with `ctl.h` reduced (by 0.1 after a non-finite trial, else by the controller).
 #[inline(always)]
-fn trial<S: Scheme, R: OdeRhs>(
+fn trial<S: Scheme, R: OdeRhs, const N: usize>(
     rhs: &mut R,
     s: &Setup,
     b: &mut Buffers,
@@ -877,9 +903,9 @@ fn trial<S: Scheme, R: OdeRhs>(
     t1: f64,
     stats: &mut Stats,
 ) -> Result<Option<(f64, f64)>, IntegrateError<R::Error>> {
-    let n = s.n;
+    let n = dim::<N>(s.n);
     let (t, h) = (ctl.t, ctl.h);
-    let mut err = S::attempt(
+    let mut err = S::attempt::<R, N>(
         rhs,
         t,
         t1,
@@ -892,7 +918,7 @@ fn trial<S: Scheme, R: OdeRhs>(
         &mut stats.rhs_evals,
     )?;
     if err.is_finite() && err <= 1.0 {
-        S::finish(rhs, t1, b.y1, b.k, &mut stats.rhs_evals)?;
+        S::finish::<R, N>(rhs, t1, b.y1, b.k, &mut stats.rhs_evals)?;
         if b.k[S::FSAL * n..(S::FSAL + 1) * n]
             .iter()
             .any(|v| !v.is_finite())
@@ -913,7 +939,7 @@ fn trial<S: Scheme, R: OdeRhs>(
 /// step's continuous extension.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-pub(crate) fn step_events<S: Scheme, R: OdeRhs, E: EventSet<R>>(
+pub(crate) fn step_events<S: Scheme, R: OdeRhs, E: EventSet<R>, const N: usize>(
     rhs: &mut R,
     events: &mut E,
     s: &Setup,
@@ -923,9 +949,9 @@ pub(crate) fn step_events<S: Scheme, R: OdeRhs, E: EventSet<R>>(
     dense_ready: &mut bool,
     stats: &mut Stats,
 ) -> Result<Option<(usize, f64)>, IntegrateError<R::Error>> {
-    let (n, ne, ns, m) = (s.n, s.ne, s.ns, s.m);
+    let (n, ne, ns, m) = (dim::<N>(s.n), s.ne, s.ns, s.m);
     if m > 0 {
-        S::dense(
+        S::dense::<R, N>(
             rhs,
             t,
             h,
@@ -948,7 +974,7 @@ pub(crate) fn step_events<S: Scheme, R: OdeRhs, E: EventSet<R>>(
     stats.guard_evals += 1;
     if events::any_bracket(b.g, ne, ns, b.sign, |i| events.direction(i)) {
         if !*dense_ready {
-            S::dense(
+            S::dense::<R, N>(
                 rhs,
                 t,
                 h,
@@ -987,7 +1013,7 @@ pub(crate) fn step_events<S: Scheme, R: OdeRhs, E: EventSet<R>>(
 /// Hands the accepted step `(t, t1, h)` to the observer (computing its dense output unless
 /// `dense_ready`).
 #[inline(always)]
-fn observe<S: Scheme, R: OdeRhs>(
+fn observe<S: Scheme, R: OdeRhs, const N: usize>(
     rhs: &mut R,
     b: &mut Buffers,
     (t, t1, h): (f64, f64, f64),
@@ -996,7 +1022,7 @@ fn observe<S: Scheme, R: OdeRhs>(
     stats: &mut Stats,
 ) -> Result<(), IntegrateError<R::Error>> {
     if !dense_ready {
-        S::dense(
+        S::dense::<R, N>(
             rhs,
             t,
             h,
