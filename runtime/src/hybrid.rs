@@ -129,35 +129,58 @@ impl<'w, M: Model, S: Scalar> ModeRhs<'w, M, S> {
     /// [`ModeRhs::set_locked`], with zero velocity, written only after they were set.
     #[inline]
     pub fn load(&mut self, y: &[S]) {
-        let md = self.md;
-        let nf = md.free.len();
-        let (q, qd) = (&mut self.work.q, &mut self.work.qd);
+        self.load_free(y, self.md.free.len());
+    }
+
+    /// [`ModeRhs::load`] with `nf` the mode's number of free coordinates (a constant where
+    /// the caller's dimension is: [`OdeRhs::rhs_fixed`]).
+    #[inline(always)]
+    fn load_free(&mut self, y: &[S], nf: usize) {
         if !self.locked_loaded {
-            for &i in md.locked {
-                q[i] = S::cst(self.q_locked[i]);
-                qd[i] = S::zero();
-            }
-            self.locked_loaded = true;
+            self.load_locked();
         }
+        let (yq, yv) = (&y[..nf], &y[nf..2 * nf]);
         // Index loops, not `zip`: the root crate is built without LTO (docs/build.md), and
         // `Zip::new` is not `#[inline]`, so a zip here would be a call per evaluation.
-        let (yq, yv) = (&y[..nf], &y[nf..2 * nf]);
         if self.free_prefix {
-            crate::linalg::copy_short(&mut q[..nf], yq);
-            crate::linalg::copy_short(&mut qd[..nf], yv);
+            let (q, qd) = (&mut self.work.q[..nf], &mut self.work.qd[..nf]);
+            for k in 0..nf {
+                q[k] = yq[k];
+                qd[k] = yv[k];
+            }
             return;
         }
-        for (k, &i) in md.free.iter().enumerate() {
-            q[i] = yq[k];
-            qd[i] = yv[k];
+        let (q, qd) = (&mut self.work.q, &mut self.work.qd);
+        let free = &self.md.free[..nf];
+        for k in 0..nf {
+            q[free[k]] = yq[k];
+            qd[free[k]] = yv[k];
         }
+    }
+
+    /// The locked coordinates (and their zero velocities) into the work buffers, once after
+    /// they were set.
+    #[cold]
+    #[inline(never)]
+    fn load_locked(&mut self) {
+        let (q, qd) = (&mut self.work.q, &mut self.work.qd);
+        for &i in self.md.locked {
+            q[i] = S::cst(self.q_locked[i]);
+            qd[i] = S::zero();
+        }
+        self.locked_loaded = true;
     }
 
     /// dy = f(y) for a generic scalar ([`Walker::free_accelerations`]).
     #[inline]
     pub fn eval(&mut self, y: &[S], dy: &mut [S]) -> Result<(), DynamicsError> {
-        self.load(y);
-        let nf = self.md.free.len();
+        self.eval_free(y, dy, self.md.free.len())
+    }
+
+    /// [`ModeRhs::eval`] with `nf` the mode's number of free coordinates.
+    #[inline(always)]
+    fn eval_free(&mut self, y: &[S], dy: &mut [S], nf: usize) -> Result<(), DynamicsError> {
+        self.load_free(y, nf);
         let (dq, dv) = dy[..2 * nf].split_at_mut(nf);
         self.walker
             .free_accelerations(self.mode, self.legs, &mut self.work, dv)?;
@@ -173,6 +196,26 @@ impl<M: Model> OdeRhs for ModeRhs<'_, M, f64> {
     }
     fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), DynamicsError> {
         self.eval(y, dy)
+    }
+    /// With `N` the driver's constant dimension, `nf = N / 2` is a constant too, and the
+    /// copies of the free state are unrolled.
+    #[inline]
+    fn rhs_fixed<const N: usize>(
+        &mut self,
+        _t: f64,
+        y: &[f64],
+        dy: &mut [f64],
+    ) -> Result<(), DynamicsError> {
+        if N == 0 {
+            return self.eval(y, dy);
+        }
+        debug_assert_eq!(
+            N,
+            2 * self.nf(),
+            "a driver of dimension {N} on mode {}",
+            self.mode
+        );
+        self.eval_free(y, dy, N / 2)
     }
 }
 

@@ -164,7 +164,7 @@ impl<M: Model> Walker<M> {
     /// The accelerations `q̈_f` of the free coordinates of `mode` at the full state in `w`,
     /// into `qdd_f`: the model's fused [`Model::mode_accelerations`] where it has one for the
     /// mode (no buffers of `w` but `q`, `q̇` are touched), else [`Walker::accelerations`].
-    #[inline]
+    #[inline(always)]
     pub fn free_accelerations<S: Scalar>(
         &self,
         mode: usize,
@@ -176,15 +176,25 @@ impl<M: Model> Walker<M> {
         match self.model.mode_accelerations(mode, b, &w.q, &w.qd, qdd_f) {
             Some(Ok(())) => Ok(()),
             Some(Err(s)) => Err(singular_mass_matrix(&self.info.modes[mode], s)),
-            None => {
-                let md = &self.info.modes[mode];
-                self.accelerations(mode, legs, w)?;
-                for (k, &i) in md.free.iter().enumerate() {
-                    qdd_f[k] = w.qdd[i];
-                }
-                Ok(())
-            }
+            None => self.general_free_accelerations(mode, legs, w, qdd_f),
         }
+    }
+
+    /// [`Walker::free_accelerations`] of a mode without the fused form: [`Walker::accelerations`]
+    /// and the free entries of its result.
+    #[inline(never)]
+    fn general_free_accelerations<S: Scalar>(
+        &self,
+        mode: usize,
+        legs: LegAssignment,
+        w: &mut Work<S>,
+        qdd_f: &mut [S],
+    ) -> Result<(), DynamicsError> {
+        self.accelerations(mode, legs, w)?;
+        for (k, &i) in self.info.modes[mode].free.iter().enumerate() {
+            qdd_f[k] = w.qdd[i];
+        }
+        Ok(())
     }
 
     /// Accelerations of the free coordinates of `mode` and the multipliers λ of its active

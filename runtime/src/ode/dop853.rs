@@ -277,7 +277,7 @@ impl Scheme for Dop853 {
             ($s:expr) => {
                 combine(ytmp, y, h, A[$s], k, n);
                 let ts = if C[$s] == 1.0 { t1 } else { t + C[$s] * h };
-                eval_stage(rhs, ts, ytmp, k, $s, n, evals)?;
+                eval_stage::<R, N>(rhs, ts, ytmp, k, $s, n, evals)?;
             };
         }
         stage!(1);
@@ -327,7 +327,7 @@ impl Scheme for Dop853 {
         k: &mut [f64],
         evals: &mut usize,
     ) -> Result<(), IntegrateError<R::Error>> {
-        eval_stage(rhs, t1, y1, k, 12, dim::<N>(y1.len()), evals)
+        eval_stage::<R, N>(rhs, t1, y1, k, 12, dim::<N>(y1.len()), evals)
     }
 
     fn dense<R: OdeRhs, const N: usize>(
@@ -347,7 +347,7 @@ impl Scheme for Dop853 {
         let cont = &mut cont[..Self::NCONT * n];
         for s in 13..16 {
             combine(ytmp, y, h, A[s], k, n);
-            eval_stage(rhs, t + C[s] * h, ytmp, k, s, n, evals)?;
+            eval_stage::<R, N>(rhs, t + C[s] * h, ytmp, k, s, n, evals)?;
         }
         for i in 0..n {
             let ydiff = y1[i] - y[i];

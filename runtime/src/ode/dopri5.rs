@@ -105,7 +105,7 @@ impl Scheme for Dopri5 {
             ($s:expr) => {
                 combine(ytmp, y, h, A[$s], k, n);
                 let ts = if C[$s] == 1.0 { t1 } else { t + C[$s] * h };
-                eval_stage(rhs, ts, ytmp, k, $s, n, evals)?;
+                eval_stage::<R, N>(rhs, ts, ytmp, k, $s, n, evals)?;
             };
         }
         stage!(1);
@@ -114,7 +114,7 @@ impl Scheme for Dopri5 {
         stage!(4);
         stage!(5);
         combine(y1, y, h, A[6], k, n);
-        eval_stage(rhs, t1, y1, k, 6, n, evals)?;
+        eval_stage::<R, N>(rhs, t1, y1, k, 6, n, evals)?;
         let mut err = 0.0;
         for i in 0..tol.nerr {
             let mut e = 0.0;

@@ -61,6 +61,18 @@ pub trait OdeRhs {
     fn dim(&self) -> usize;
     /// dy = f(t, y)
     fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), Self::Error>;
+    /// [`OdeRhs::rhs`] as the driver compiled for the state dimension `N` calls it
+    /// (`y.len() == dy.len() == N`; `N = 0`: a run-time dimension): a right-hand side whose
+    /// loops run over the state can give them a constant length. The default calls `rhs`.
+    #[inline(always)]
+    fn rhs_fixed<const N: usize>(
+        &mut self,
+        t: f64,
+        y: &[f64],
+        dy: &mut [f64],
+    ) -> Result<(), Self::Error> {
+        self.rhs(t, y, dy)
+    }
 }
 
 /// The crossing direction an event reacts to, along the direction of integration.
@@ -382,7 +394,7 @@ fn combine(dst: &mut [f64], y: &[f64], h: f64, row: &[(usize, f64)], k: &[f64], 
 
 /// Evaluates the right-hand side into stage `s` of `k`.
 #[inline(always)]
-fn eval_stage<R: OdeRhs>(
+fn eval_stage<R: OdeRhs, const N: usize>(
     rhs: &mut R,
     t: f64,
     y: &[f64],
@@ -392,7 +404,7 @@ fn eval_stage<R: OdeRhs>(
     evals: &mut usize,
 ) -> Result<(), IntegrateError<R::Error>> {
     *evals += 1;
-    rhs.rhs(t, y, &mut k[s * n..(s + 1) * n])
+    rhs.rhs_fixed::<N>(t, y, &mut k[s * n..(s + 1) * n])
         .map_err(|source| IntegrateError::Rhs { t, source })
 }
 
@@ -859,7 +871,7 @@ pub(crate) fn start<S: Scheme, R: OdeRhs, E: EventSet<R>>(
 ) -> Result<f64, IntegrateError<R::Error>> {
     let (n, ne) = (s.n, s.ne);
     b.y.copy_from_slice(y0);
-    eval_stage(rhs, t0, b.y, b.k, 0, n, &mut stats.rhs_evals)?;
+    eval_stage::<R, 0>(rhs, t0, b.y, b.k, 0, n, &mut stats.rhs_evals)?;
     if b.k[..n].iter().any(|v| !v.is_finite()) {
         return Err(IntegrateError::NonFinite { t: t0 });
     }
