@@ -247,10 +247,32 @@ pub fn cos_lanes<const L: usize>(x: Lanes<L>) -> Lanes<L> {
     trig::<L, true>(x)
 }
 
-/// Branch-free: the kernel is chosen by a mask from the quadrant's low bit, the sign flipped
-/// by its second bit (bit operations SSE2 has).
+/// When every lane is within π/4 (a walker's angles mostly are), the reduction would give
+/// `n = 0` and `(y0, y1) = (x, 0)` exactly: the one kernel is evaluated on `x` directly, with
+/// the same operations and so the same bits as the general path (a test checks this).
+/// Otherwise branch-free: the kernel is chosen by a mask from the quadrant's low bit, the sign
+/// flipped by its second bit (bit operations SSE2 has).
 #[inline(always)]
 fn trig<const L: usize, const COS: bool>(x: Lanes<L>) -> Lanes<L> {
+    if x.0.iter().all(|&v| v.abs() <= std::f64::consts::FRAC_PI_4) {
+        if COS {
+            return kernel_cos(x, c(0.0));
+        }
+        let mut out = kernel_sin(x, c(0.0)).0;
+        // sin(±0) = ±0, as below.
+        for l in 0..L {
+            if x.0[l] == 0.0 {
+                out[l] = x.0[l];
+            }
+        }
+        return Lanes(out);
+    }
+    trig_reduced::<L, COS>(x)
+}
+
+/// [`trig`] by the reduction, whatever the arguments.
+#[inline(always)]
+fn trig_reduced<const L: usize, const COS: bool>(x: Lanes<L>) -> Lanes<L> {
     let (y0, y1, shifted) = reduce(x);
     let (s, co) = (kernel_sin(y0, y1), kernel_cos(y0, y1));
     let mut out = [0.0; L];
@@ -324,6 +346,25 @@ mod tests {
             let e = max_error(&uniform(seed, 100_000, -hi, hi));
             assert!(e <= 2.0, "|x| ≤ {hi}: {e} ulps");
             eprintln!("|x| ≤ {hi}: at most {e} ulps from libm");
+        }
+    }
+
+    /// Within π/4 the kernels alone give the bits of the reduction's path.
+    #[test]
+    fn small_arguments_skip_the_reduction_bit_for_bit() {
+        let pio4 = std::f64::consts::FRAC_PI_4;
+        let mut xs = vec![0.0, -0.0, 1e-300, -5e-324, 0.3, 0.78125, pio4, -pio4];
+        xs.extend(uniform(7, 40_000, -pio4, pio4));
+        for w in xs.chunks_exact(4) {
+            let x = Lanes([w[0], w[1], w[2], w[3]]);
+            for (fast, reduced) in [
+                (trig::<4, false>(x), trig_reduced::<4, false>(x)),
+                (trig::<4, true>(x), trig_reduced::<4, true>(x)),
+            ] {
+                for l in 0..4 {
+                    assert_eq!(fast.0[l].to_bits(), reduced.0[l].to_bits(), "at {}", x.0[l]);
+                }
+            }
         }
     }
 
