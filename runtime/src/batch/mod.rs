@@ -44,7 +44,9 @@ use crate::hybrid::{
 use crate::lanes::Lanes;
 use crate::model::{LegAssignment, Model};
 use crate::ode::dop853::{A, BHH, C, ER};
-use crate::ode::{self, Control, Dop853, IntegrateError, Method, Scheme, Setup, Solver, Stats};
+use crate::ode::{
+    self, Control, Dop853, IntegrateError, Method, Scheme, Setup, Solver, Stats, dim,
+};
 use crate::walker::Walker;
 
 /// What the caller wants after a completed step of a task.
@@ -342,25 +344,42 @@ impl<'w, M: Model, const L: usize> BatchSimulator<'w, M, L> {
                 }
             }
         }
-        let dim = self.dim;
+        // Compiled for the dimensions of one to four free coordinates, as the scalar driver
+        // (`ode::Solver::integrate`).
+        match self.dim {
+            2 => self.stages::<2>(busy),
+            4 => self.stages::<4>(busy),
+            6 => self.stages::<6>(busy),
+            8 => self.stages::<8>(busy),
+            _ => self.stages::<0>(busy),
+        }
+    }
+
+    /// [`BatchSimulator::trial`]'s stages, error norms and FSAL stage for the largest state
+    /// dimension `D` over the modes (0: a run-time value).
+    #[inline(always)]
+    fn stages<const D: usize>(&mut self, mut busy: [bool; L]) {
+        let dim = dim::<D>(self.dim);
         for s in 1..12 {
             combine(&mut self.ytmp, &self.y, self.h, A[s], &self.k, dim);
-            self.eval_stage(s, Src::Ytmp, &mut busy);
+            self.eval_stage::<D>(s, Src::Ytmp, &mut busy);
         }
         combine(&mut self.y1, &self.y, self.h, A[12], &self.k, dim);
-        self.error_norms(&busy);
+        self.error_norms::<D>(&busy);
         for (l, b) in busy.iter_mut().enumerate() {
             let lane = self.slots[l].as_ref();
             *b = *b && lane.is_some_and(|ln| ln.err.is_finite() && ln.err <= 1.0);
         }
-        self.eval_stage(12, Src::Y1, &mut busy);
+        self.eval_stage::<D>(12, Src::Y1, &mut busy);
     }
 
     /// The scaled error norm of each busy lane's trial (`Dop853::attempt`'s, lane-wise over
     /// the lane's own error-controlled components), into the lane.
     #[allow(clippy::needless_range_loop)] // the index is the stage, component or lane
-    fn error_norms(&mut self, busy: &[bool; L]) {
-        let dim = self.dim;
+    #[inline(always)]
+    fn error_norms<const D: usize>(&mut self, busy: &[bool; L]) {
+        let dim = dim::<D>(self.dim);
+        let (y, y1, k) = (&self.y[..dim], &self.y1[..dim], &self.k[..13 * dim]);
         let (mut err5, mut err3) = (Lanes::<L>::splat(0.0), Lanes::<L>::splat(0.0));
         let mut nerr = [0usize; L];
         for (l, slot) in self.slots.iter().enumerate() {
@@ -370,17 +389,17 @@ impl<'w, M: Model, const L: usize> BatchSimulator<'w, M, L> {
         }
         let (atol, rtol) = (self.opts.ode.atol, self.opts.ode.rtol);
         for i in 0..dim {
-            let sk = self.y[i].zip(self.y1[i], |a, b| atol + rtol * a.abs().max(b.abs()));
+            let sk = y[i].zip(y1[i], |a, b| atol + rtol * a.abs().max(b.abs()));
             let mut e3 = Lanes::splat(0.0);
             for &(j, b) in A[12] {
-                e3 += self.k[j * dim + i] * b;
+                e3 += k[j * dim + i] * b;
             }
             for &(j, w) in &BHH {
-                e3 -= self.k[j * dim + i] * w;
+                e3 -= k[j * dim + i] * w;
             }
             let mut e5 = Lanes::splat(0.0);
             for &(j, w) in &ER {
-                e5 += self.k[j * dim + i] * w;
+                e5 += k[j * dim + i] * w;
             }
             let (r3, r5) = (e3 / sk, e5 / sk);
             for l in 0..L {
@@ -410,7 +429,8 @@ impl<'w, M: Model, const L: usize> BatchSimulator<'w, M, L> {
     /// Stage `s` of every busy lane from the state `src`, grouped by mode (and leg assignment
     /// where the legs' parameters differ). A lane whose evaluation fails records the error
     /// and leaves `busy`.
-    fn eval_stage(&mut self, s: usize, src: Src, busy: &mut [bool; L]) {
+    #[inline(always)]
+    fn eval_stage<const D: usize>(&mut self, s: usize, src: Src, busy: &mut [bool; L]) {
         let mut done = [false; L];
         for l in 0..L {
             if !busy[l] || done[l] {
@@ -432,7 +452,7 @@ impl<'w, M: Model, const L: usize> BatchSimulator<'w, M, L> {
             }
             self.stats.rhs_evals += group.iter().filter(|&&g| g).count();
             if self.walker.info.modes[mode].constraints.is_empty() {
-                self.eval_group(s, src, mode, legs, &group, busy);
+                self.eval_group::<D>(s, src, mode, legs, &group, busy);
             } else {
                 self.eval_scalar(s, src, mode, &group, busy);
             }
@@ -442,7 +462,8 @@ impl<'w, M: Model, const L: usize> BatchSimulator<'w, M, L> {
     /// Stage `s` of the lanes in `group` (an unconstrained `mode`) through
     /// the generated reduced dynamics in lanes and the lane-wise solve.
     #[allow(clippy::too_many_arguments)]
-    fn eval_group(
+    #[inline(always)]
+    fn eval_group<const D: usize>(
         &mut self,
         s: usize,
         src: Src,
@@ -453,8 +474,14 @@ impl<'w, M: Model, const L: usize> BatchSimulator<'w, M, L> {
     ) {
         let w = self.walker;
         let md = &w.info.modes[mode];
-        let nf = md.free.len();
-        let dim = self.dim;
+        let dim = dim::<D>(self.dim);
+        // A constant where the mode's free state has the largest dimension (every mode of a
+        // compass-like walker).
+        let nf = if D != 0 && 2 * md.free.len() == D {
+            D / 2
+        } else {
+            md.free.len()
+        };
         let yin = match src {
             Src::Ytmp => &self.ytmp,
             Src::Y1 => &self.y1,
@@ -703,6 +730,7 @@ fn combine<const L: usize>(
     k: &[Lanes<L>],
     n: usize,
 ) {
+    let (dst, y, k) = (&mut dst[..n], &y[..n], &k[..13 * n]);
     for i in 0..n {
         let mut acc = Lanes::splat(0.0);
         for &(j, a) in row {
