@@ -225,6 +225,8 @@ impl<M: Model> OdeRhs for ModeRhs<'_, M, f64> {
 pub trait ModeGuarded {
     /// The mode's guard functions `h_k(q, q̇)` at the free state leading `y`, into `out`.
     fn guard_values(&mut self, y: &[f64], out: &mut [f64]);
+    /// The mode's guard `i` alone at the free state leading `y`.
+    fn guard_value(&mut self, i: usize, y: &[f64]) -> f64;
     /// Whether every side condition of guard `i` holds (is positive) at the free state leading
     /// `y`.
     fn conditions_hold(&mut self, i: usize, y: &[f64]) -> bool;
@@ -240,6 +242,14 @@ impl<M: Model> ModeGuarded for ModeRhs<'_, M, f64> {
                 .model
                 .guard(g.function, b, &self.work.q, &self.work.qd);
         }
+    }
+    fn guard_value(&mut self, i: usize, y: &[f64]) -> f64 {
+        self.load(y);
+        let b = self.walker.bound(self.legs);
+        let g = &self.md.guards[i];
+        self.walker
+            .model
+            .guard(g.function, b, &self.work.q, &self.work.qd)
     }
     fn conditions_hold(&mut self, i: usize, y: &[f64]) -> bool {
         self.load(y);
@@ -277,6 +287,9 @@ impl<R: OdeRhs + ModeGuarded> EventSet<R> for Guards {
     }
     fn guards(&mut self, rhs: &mut R, _t: f64, y: &[f64], out: &mut [f64]) {
         rhs.guard_values(y, out);
+    }
+    fn guard(&mut self, rhs: &mut R, i: usize, _t: f64, y: &[f64], _scratch: &mut [f64]) -> f64 {
+        rhs.guard_value(i, y)
     }
     fn accept(&mut self, rhs: &mut R, i: usize, _t: f64, y: &[f64]) -> bool {
         rhs.conditions_hold(i, y)

@@ -185,6 +185,9 @@ impl<M: Model, const K: usize> ModeGuarded for VarRhs<'_, M, K> {
     fn guard_values(&mut self, y: &[f64], out: &mut [f64]) {
         self.f64rhs.guard_values(&y[..K], out);
     }
+    fn guard_value(&mut self, i: usize, y: &[f64]) -> f64 {
+        self.f64rhs.guard_value(i, &y[..K])
+    }
     fn conditions_hold(&mut self, i: usize, y: &[f64]) -> bool {
         self.f64rhs.conditions_hold(i, &y[..K])
     }

@@ -183,9 +183,8 @@ impl StepCtx<'_> {
         brent(
             |t| {
                 state_at::<S>(t0, h, y0, cont, t, ytmp);
-                events.guards(rhs, t, ytmp, gtmp);
                 *guard_evals += 1;
-                gtmp[i]
+                events.guard(rhs, i, t, ytmp, gtmp)
             },
             (ta, ga),
             (tb, gb),

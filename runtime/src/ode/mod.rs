@@ -106,6 +106,13 @@ pub trait EventSet<R: OdeRhs + ?Sized> {
     fn direction(&self, i: usize) -> Direction;
     /// all guard values at (t, y) into out[..count()]
     fn guards(&mut self, rhs: &mut R, t: f64, y: &[f64], out: &mut [f64]);
+    /// The value of guard `i` alone at (t, y), what root location needs; the default
+    /// evaluates them all (into `scratch`, of length `count()`).
+    #[inline]
+    fn guard(&mut self, rhs: &mut R, i: usize, t: f64, y: &[f64], scratch: &mut [f64]) -> f64 {
+        self.guards(rhs, t, y, scratch);
+        scratch[i]
+    }
     /// side conditions at a located crossing of guard i; false = ignore this crossing
     fn accept(&mut self, rhs: &mut R, i: usize, t: f64, y: &[f64]) -> bool;
 }
