@@ -179,7 +179,13 @@ impl<'w, M: Model, S: Scalar> ModeRhs<'w, M, S> {
 
     /// [`ModeRhs::eval`] with `nf` the mode's number of free coordinates.
     #[inline(always)]
-    fn eval_free(&mut self, y: &[S], dy: &mut [S], nf: usize) -> Result<(), DynamicsError> {
+    pub(crate) fn eval_free(
+        &mut self,
+        y: &[S],
+        dy: &mut [S],
+        nf: usize,
+    ) -> Result<(), DynamicsError> {
+        debug_assert_eq!(nf, self.nf());
         self.load_free(y, nf);
         let (dq, dv) = dy[..2 * nf].split_at_mut(nf);
         self.walker

@@ -108,7 +108,8 @@ impl<'w, M: Model, const K: usize> VarRhs<'w, M, K> {
         for i in 0..K {
             self.yd[i] = Dual::var(y[i], i);
         }
-        self.dual.eval(&self.yd, &mut self.dy)?;
+        // K = 2 n_f is a constant: the free-state copies unroll.
+        self.dual.eval_free(&self.yd, &mut self.dy, K / 2)?;
         for (i, d) in self.dy.iter().enumerate() {
             self.f[i] = d.re;
             crate::linalg::copy(&mut self.jac[i * K..(i + 1) * K], &d.eps);
@@ -136,6 +137,34 @@ impl<M: Model, const K: usize> OdeRhs for VarRhs<'_, M, K> {
                     s += j * phi[k * nc + c];
                 }
                 *o = s;
+            }
+        }
+        Ok(())
+    }
+
+    /// [`OdeRhs::rhs`] for the driver of dimension `N`: with Φ square (`N = K + K²`, the
+    /// step map's Jacobian) the product `(∂f/∂y) Φ` runs over constant sizes.
+    #[inline]
+    fn rhs_fixed<const N: usize>(
+        &mut self,
+        t: f64,
+        y: &[f64],
+        dy: &mut [f64],
+    ) -> Result<(), DynamicsError> {
+        if N == 0 || N != K + K * K || self.ncols != K {
+            return self.rhs(t, y, dy);
+        }
+        self.jacobian(&y[..K])?;
+        crate::linalg::copy(&mut dy[..K], &self.f);
+        let (phi, out) = (&y[K..K + K * K], &mut dy[K..K + K * K]);
+        let jac = &self.jac[..K * K];
+        for i in 0..K {
+            for c in 0..K {
+                let mut s = 0.0;
+                for k in 0..K {
+                    s += jac[i * K + k] * phi[k * K + c];
+                }
+                out[i * K + c] = s;
             }
         }
         Ok(())

@@ -537,13 +537,15 @@ impl Solver {
                 self.run::<Dopri5, R, E, 0>(rhs, events, t0, y0, t_end, opts, observer)
             }
             // DOP853's driver is compiled for the dimensions of a walker's free state with one
-            // to four free coordinates; other dimensions, and Dormand–Prince 5, run the driver
-            // with the dimension a run-time value.
+            // to four free coordinates, and for 20, the variational system [y; Φ] of two
+            // (`variational::VarRhs`, 4 + 4²); other dimensions, and Dormand–Prince 5, run the
+            // driver with the dimension a run-time value.
             Method::Dop853 => match rhs.dim() {
                 2 => self.run::<Dop853, R, E, 2>(rhs, events, t0, y0, t_end, opts, observer),
                 4 => self.run::<Dop853, R, E, 4>(rhs, events, t0, y0, t_end, opts, observer),
                 6 => self.run::<Dop853, R, E, 6>(rhs, events, t0, y0, t_end, opts, observer),
                 8 => self.run::<Dop853, R, E, 8>(rhs, events, t0, y0, t_end, opts, observer),
+                20 => self.run::<Dop853, R, E, 20>(rhs, events, t0, y0, t_end, opts, observer),
                 _ => self.run::<Dop853, R, E, 0>(rhs, events, t0, y0, t_end, opts, observer),
             },
         }
