@@ -1071,3 +1071,86 @@ fn dense_step<S: Scheme>(t0: f64, t1: f64, h: f64, dim: usize, cont: &[f64]) -> 
         cont,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `p` pendulums in a ring, each coupled to the next by a spring: q̈ᵢ = −sin qᵢ +
+    /// 0.3 (qᵢ₊₁ − 2qᵢ + qᵢ₋₁); state `[q; q̇]` of dimension `2p`.
+    struct Ring(usize);
+
+    impl OdeRhs for Ring {
+        type Error = std::convert::Infallible;
+        fn dim(&self) -> usize {
+            2 * self.0
+        }
+        fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), Self::Error> {
+            let p = self.0;
+            for i in 0..p {
+                let (prev, next) = (y[(i + p - 1) % p], y[(i + 1) % p]);
+                dy[i] = y[p + i];
+                dy[p + i] = -y[i].sin() + 0.3 * (next - 2.0 * y[i] + prev);
+            }
+            Ok(())
+        }
+    }
+
+    /// The first pendulum swinging through zero, downwards.
+    struct FirstDown;
+
+    impl EventSet<Ring> for FirstDown {
+        fn count(&self) -> usize {
+            1
+        }
+        fn direction(&self, _i: usize) -> Direction {
+            Direction::Falling
+        }
+        fn guards(&mut self, _rhs: &mut Ring, _t: f64, y: &[f64], out: &mut [f64]) {
+            out[0] = y[0];
+        }
+        fn accept(&mut self, _rhs: &mut Ring, _i: usize, _t: f64, _y: &[f64]) -> bool {
+            true
+        }
+    }
+
+    /// The driver compiled for a constant dimension computes the bits of the one with the
+    /// dimension a run-time value: the same steps, evaluations, event and end state, in every
+    /// dimension `integrate` has a constant driver for (and one it has not).
+    #[test]
+    fn the_driver_of_a_constant_dimension_gives_the_same_bits() {
+        for p in [1, 2, 3, 4, 5, 10] {
+            let n = 2 * p;
+            let y0: Vec<f64> = (0..n).map(|i| 0.9 - 0.17 * i as f64).collect();
+            let opts = Options::default();
+            let (mut a, mut b) = (Solver::new(n), Solver::new(n));
+            let fixed = a
+                .integrate(&mut Ring(p), &mut FirstDown, 0.0, &y0, 20.0, &opts, None)
+                .unwrap();
+            let dynamic = b
+                .run::<Dop853, Ring, FirstDown, 0>(
+                    &mut Ring(p),
+                    &mut FirstDown,
+                    0.0,
+                    &y0,
+                    20.0,
+                    &opts,
+                    None,
+                )
+                .unwrap();
+            let bits = |o: &Outcome| -> Vec<u64> {
+                let mut v: Vec<u64> = o.y.iter().map(|x| x.to_bits()).collect();
+                v.extend([o.t.to_bits(), o.h_next.to_bits()]);
+                v
+            };
+            assert_eq!(bits(&fixed), bits(&dynamic), "dimension {n}");
+            assert_eq!(fixed.stats, dynamic.stats, "dimension {n}");
+            let hit = fixed.event.as_ref().map(|e| (e.index, e.t.to_bits()));
+            assert!(
+                hit.is_some(),
+                "dimension {n}: the pendulum swings through zero"
+            );
+            assert_eq!(hit, dynamic.event.map(|e| (e.index, e.t.to_bits())));
+        }
+    }
+}
