@@ -76,6 +76,8 @@ impl SimOptions {
 /// The ODE of one mode in the free state `y = [q_f, q̇_f]`.
 pub struct ModeRhs<'w, M: Model, S: Scalar = f64> {
     pub walker: &'w Walker<M>,
+    /// The mode, fixed at construction ([`ModeRhs::new`] for another one): its
+    /// [`ModeInfo`] is looked up once.
     pub mode: usize,
     pub legs: LegAssignment,
     /// `walker.info.modes[mode]`, looked up once.
@@ -136,6 +138,10 @@ impl<'w, M: Model, S: Scalar> ModeRhs<'w, M, S> {
     /// the caller's dimension is: [`OdeRhs::rhs_fixed`]).
     #[inline(always)]
     fn load_free(&mut self, y: &[S], nf: usize) {
+        debug_assert!(
+            std::ptr::eq(self.md, &self.walker.info.modes[self.mode]),
+            "ModeRhs::mode changed after construction"
+        );
         if !self.locked_loaded {
             self.load_locked();
         }
