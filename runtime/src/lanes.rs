@@ -259,15 +259,21 @@ fn trig<const L: usize, const COS: bool>(x: Lanes<L>) -> Lanes<L> {
             return kernel_cos(x, c(0.0));
         }
         let mut out = kernel_sin(x, c(0.0)).0;
-        // sin(±0) = ±0, as below.
-        for l in 0..L {
-            if x.0[l] == 0.0 {
-                out[l] = x.0[l];
-            }
-        }
+        keep_signed_zeros(x, &mut out);
         return Lanes(out);
     }
     trig_reduced::<L, COS>(x)
+}
+
+/// sin(±0) = ±0: the lanes where `x` is a zero get it back (the kernel's and the reduction's
+/// sums would lose the sign of zero).
+#[inline(always)]
+fn keep_signed_zeros<const L: usize>(x: Lanes<L>, out: &mut [f64; L]) {
+    for l in 0..L {
+        if x.0[l] == 0.0 {
+            out[l] = x.0[l];
+        }
+    }
 }
 
 /// [`trig`] by the reduction, whatever the arguments.
@@ -283,12 +289,7 @@ fn trig_reduced<const L: usize, const COS: bool>(x: Lanes<L>) -> Lanes<L> {
         *o = f64::from_bits(m ^ ((q & 2) << 62));
     }
     if !COS {
-        // sin(±0) = ±0 (the reduction's sums would lose the sign of zero).
-        for l in 0..L {
-            if x.0[l] == 0.0 {
-                out[l] = x.0[l];
-            }
-        }
+        keep_signed_zeros(x, &mut out);
     }
     if !x.0.iter().all(|&v| reducible(v)) {
         for l in 0..L {

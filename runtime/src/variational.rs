@@ -125,21 +125,7 @@ impl<M: Model, const K: usize> OdeRhs for VarRhs<'_, M, K> {
     }
     /// `[f(y); (∂f/∂y) Φ]`.
     fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), DynamicsError> {
-        self.jacobian(&y[..K])?;
-        crate::linalg::copy(&mut dy[..K], &self.f);
-        let nc = self.ncols;
-        let phi = &y[K..K + K * nc];
-        for (i, out) in dy[K..K + K * nc].chunks_exact_mut(nc).enumerate() {
-            let row = &self.jac[i * K..(i + 1) * K];
-            for (c, o) in out.iter_mut().enumerate() {
-                let mut s = 0.0;
-                for (k, &j) in row.iter().enumerate() {
-                    s += j * phi[k * nc + c];
-                }
-                *o = s;
-            }
-        }
-        Ok(())
+        self.eval_with_columns(y, dy, self.ncols)
     }
 
     /// [`OdeRhs::rhs`] for the driver of dimension `N`: with Φ square (`N = K + K²`, the
@@ -147,24 +133,39 @@ impl<M: Model, const K: usize> OdeRhs for VarRhs<'_, M, K> {
     #[inline]
     fn rhs_fixed<const N: usize>(
         &mut self,
-        t: f64,
+        _t: f64,
         y: &[f64],
         dy: &mut [f64],
     ) -> Result<(), DynamicsError> {
-        if N == 0 || N != K + K * K || self.ncols != K {
-            return self.rhs(t, y, dy);
+        if N != 0 && N == K + K * K && self.ncols == K {
+            self.eval_with_columns(y, dy, K)
+        } else {
+            self.eval_with_columns(y, dy, self.ncols)
         }
+    }
+}
+
+impl<M: Model, const K: usize> VarRhs<'_, M, K> {
+    /// `[f(y); (∂f/∂y) Φ]` with `nc = self.ncols` columns of Φ (a constant where the caller's
+    /// is).
+    #[inline(always)]
+    fn eval_with_columns(
+        &mut self,
+        y: &[f64],
+        dy: &mut [f64],
+        nc: usize,
+    ) -> Result<(), DynamicsError> {
         self.jacobian(&y[..K])?;
         crate::linalg::copy(&mut dy[..K], &self.f);
-        let (phi, out) = (&y[K..K + K * K], &mut dy[K..K + K * K]);
+        let (phi, out) = (&y[K..K + K * nc], &mut dy[K..K + K * nc]);
         let jac = &self.jac[..K * K];
         for i in 0..K {
-            for c in 0..K {
+            for c in 0..nc {
                 let mut s = 0.0;
                 for k in 0..K {
-                    s += jac[i * K + k] * phi[k * K + c];
+                    s += jac[i * K + k] * phi[k * nc + c];
                 }
-                out[i * K + c] = s;
+                out[i * nc + c] = s;
             }
         }
         Ok(())
