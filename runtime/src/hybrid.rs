@@ -221,12 +221,7 @@ impl<M: Model> OdeRhs for ModeRhs<'_, M, f64> {
         if N == 0 {
             return self.eval(y, dy);
         }
-        debug_assert_eq!(
-            N,
-            2 * self.nf(),
-            "a driver of dimension {N} on mode {}",
-            self.mode
-        );
+        // `eval_free` checks that N / 2 is the mode's number of free coordinates.
         self.eval_free(y, dy, N / 2)
     }
 }

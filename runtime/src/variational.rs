@@ -137,7 +137,7 @@ impl<M: Model, const K: usize> OdeRhs for VarRhs<'_, M, K> {
         y: &[f64],
         dy: &mut [f64],
     ) -> Result<(), DynamicsError> {
-        if N != 0 && N == K + K * K && self.ncols == K {
+        if N == K + K * K && self.ncols == K {
             self.eval_with_columns(y, dy, K)
         } else {
             self.eval_with_columns(y, dy, self.ncols)
