@@ -117,10 +117,18 @@ impl Bench<'_> {
                     blocks,
                     n,
                 );
+                let fresh_evals = {
+                    let mut fresh = Simulator::new(&walker, so.clone());
+                    let mut st = st0.clone();
+                    fresh
+                        .step(&mut st, &mut Quiet)
+                        .map_err(|e| AppError::Gait(e.into()))?;
+                    fresh.stats.rhs_evals
+                };
                 rows.push((
                     "step map, DOP853, fresh simulator each call".into(),
                     t,
-                    None,
+                    Some(fresh_evals),
                 ));
                 let t = time(
                     || {
@@ -277,6 +285,12 @@ fn step_map_record<M: Model>(
     sim.step(&mut end, &mut Quiet)
         .map_err(|e| AppError::Gait(e.into()))?;
     let evals = sim.stats.rhs_evals - before;
+    // The timed calls start with the step size the previous call's controller proposed (the
+    // simulator's hint), so their count can differ from the first call's.
+    let before = sim.stats.rhs_evals;
+    sim.step(&mut start.clone(), &mut Quiet)
+        .map_err(|e| AppError::Gait(e.into()))?;
+    let evals_warm = sim.stats.rhs_evals - before;
     let (min, median) = time(
         || {
             let mut st = start.clone();
@@ -290,6 +304,7 @@ fn step_map_record<M: Model>(
         "min_us": min * 1e6,
         "median_us": median * 1e6,
         "rhs_evals": evals,
+        "rhs_evals_warm": evals_warm,
         "step_time": end.t - start.t,
         "legs": end.legs.0,
         "q": end.q,

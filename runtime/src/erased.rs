@@ -222,7 +222,7 @@ erased_model! {
     [F64] fn constraint(c: usize; b; q: &[S], out: &mut [S]);
     [F64 Dual] fn constraint_jacobian(c: usize; b; q: &[S], out: &mut [S]);
     [F64 Dual] fn constraint_bias(c: usize; b; q: &[S], qd: &[S], out: &mut [S]);
-    [F64 Dual] fn guard(g: usize; b; q: &[S], qd: &[S]) -> S;
+    [F64 Dual Lanes] fn guard(g: usize; b; q: &[S], qd: &[S]) -> S;
     [F64 Dual] fn reset_set(r: usize; b; q: &[S], out: &mut [S]);
     [F64 Dual] fn reset_map(r: usize; b; q: &[S], out: &mut [S]);
     [F64 Dual] fn reset_map_jacobian(r: usize; b; q: &[S], out: &mut [S]);

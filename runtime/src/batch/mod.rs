@@ -16,12 +16,15 @@
 //! scalar [`ModeRhs`] (the KKT system, thesis 5.23–5.24). Lanes outside a group hold a copy
 //! of a member's state during the group's evaluation, and their results are discarded.
 //!
-//! Everything that happens once per segment or per accepted step is the scalar code path,
-//! per lane: the start of a mode (f(t₀, y₀), the guards' initial signs, the step-size hint or
-//! Hairer's initial step), and after each accepted step the guards at the step end, the
-//! bracket test, the dense output of a bracketing step, Brent's method and
-//! [`EventSet::accept`](crate::ode::EventSet::accept) (the scalar `step_events`), the reset
-//! and the transition ([`Walker::transition`]).
+//! The guards at a trial's end are evaluated in lanes too, with its FSAL stage (the state is
+//! loaded for it already), and each lane's accepted step tests them for a sign change; a step
+//! without one never leaves the lanes. Everything else that happens once per segment or per
+//! bracketing step is the scalar code path, per lane: the start of a mode (f(t₀, y₀), the
+//! guards' initial signs, the step-size hint or Hairer's initial step), the dense output of a
+//! bracketing step, Brent's method and
+//! [`EventSet::accept`](crate::ode::EventSet::accept) (the scalar `locate_in_step`; the
+//! whole `step_events` in a constrained mode or with interior guard samples), the reset and
+//! the transition ([`Walker::transition`]).
 //!
 //! A queue feeds the lanes: a lane whose task finished (the caller said stop after a step,
 //! or the walker fell or failed) takes the next task at once. Each task starts with the
@@ -45,7 +48,7 @@ use crate::lanes::Lanes;
 use crate::model::{LegAssignment, Model};
 use crate::ode::dop853::{A, BHH, C, ER};
 use crate::ode::{
-    self, Control, Dop853, IntegrateError, Method, Scheme, Setup, Solver, Stats, dim,
+    self, Control, Dop853, IntegrateError, Method, Scheme, Setup, Solver, Stats, dim, events,
 };
 use crate::walker::Walker;
 
@@ -125,6 +128,10 @@ pub struct BatchSimulator<'w, M: Model, const L: usize> {
     ql: Vec<Lanes<L>>,
     m: Vec<Lanes<L>>,
     hf: Vec<Lanes<L>>,
+    /// The guards of each lane's mode at the end of its accepted trial, evaluated in lanes
+    /// with the FSAL stage (`g_end[k]`: the mode's guard `k`), where `g_ready` says so.
+    g_end: Vec<Lanes<L>>,
+    g_ready: [bool; L],
     /// Scratch free states of one lane.
     ys: Vec<f64>,
     dys: Vec<f64>,
@@ -159,6 +166,7 @@ impl<'w, M: Model, const L: usize> BatchSimulator<'w, M, L> {
             .max()
             .unwrap_or(0);
         let z = Lanes::splat(0.0);
+        let max_guards = info.modes.iter().map(|m| m.guards.len()).max().unwrap_or(0);
         let same_bound = format!("{:?}", walker.bound(LegAssignment::A_STANCE))
             == format!("{:?}", walker.bound(LegAssignment::B_STANCE));
         Ok(BatchSimulator {
@@ -183,6 +191,8 @@ impl<'w, M: Model, const L: usize> BatchSimulator<'w, M, L> {
             ql: vec![z; nq],
             m: vec![z; nq * nq],
             hf: vec![z; nq],
+            g_end: vec![z; max_guards],
+            g_ready: [false; L],
             ys: vec![0.0; dim],
             dys: vec![0.0; dim],
             stats: Stats::default(),
@@ -326,6 +336,7 @@ impl<'w, M: Model, const L: usize> BatchSimulator<'w, M, L> {
     #[allow(clippy::needless_range_loop)] // the index is the stage, component or lane
     fn trial(&mut self) {
         let mut busy = [false; L];
+        self.g_ready = [false; L];
         for (l, slot) in self.slots.iter_mut().enumerate() {
             if let Some(lane) = slot {
                 lane.failed = None;
@@ -505,6 +516,13 @@ impl<'w, M: Model, const L: usize> BatchSimulator<'w, M, L> {
             &mut self.m[..nf * nf],
             &mut self.hf[..nf],
         );
+        if let Src::Y1 = src {
+            let end = EndGuards {
+                values: &mut self.g_end,
+                ready: &mut self.g_ready,
+            };
+            end.evaluate(w, mode, b, &self.q, &self.qd, group);
+        }
         for h in &mut self.hf[..nf] {
             *h = -*h;
         }
@@ -629,38 +647,60 @@ impl<'w, M: Model, const L: usize> BatchSimulator<'w, M, L> {
         let (t, h, t1) = (ctl.t, ctl.h, lane.t1);
         let (ne, ns) = (lane.setup.ne, lane.setup.ns);
         let st = &lane.state;
+        let guards = &mut self.guards[st.mode];
         let mut b = lane.solver.buffers::<Dop853>(n, ne, ns);
-        for i in 0..n {
-            b.y1[i] = self.y1[i].0[l];
-            for s in 1..13 {
-                b.k[s * n + i] = self.k[s * dim + i].0[l];
+        // The step end's guards from the lanes (no interior samples asked for): a step
+        // without a sign change stays in the lanes; one with a sign change, or without the
+        // lanes' values (a constrained mode), goes to the scalar event search.
+        let sampled = self.g_ready[l] && lane.setup.m == 0;
+        if sampled {
+            for (k, g) in b.g[(ns - 1) * ne..ns * ne].iter_mut().enumerate() {
+                *g = self.g_end[k].0[l];
             }
+            self.stats.guard_evals += 1;
         }
-        let rhs = &mut self.rhs[st.mode];
-        rhs.set_locked(&st.q, st.legs);
-        let mut dense_ready = false;
-        let hit = ode::step_events::<Dop853, _, _, 0>(
-            rhs,
-            &mut self.guards[st.mode],
-            &lane.setup,
-            &mut b,
-            (t, t1, h),
-            self.opts.ode.event_tol,
-            &mut dense_ready,
-            &mut self.stats,
-        )
-        .map_err(|e| fail(t_start, e))?;
+        let dir = |i| ode::EventSet::<ModeRhs<'w, M, f64>>::direction(&*guards, i);
+        let hit = if sampled && !events::any_bracket(b.g, ne, ns, b.sign, dir) {
+            events::update_signs(b.g, ne, ns, b.sign);
+            b.g.copy_within((ns - 1) * ne..ns * ne, 0);
+            None
+        } else {
+            for i in 0..n {
+                b.y[i] = self.y[i].0[l];
+                b.y1[i] = self.y1[i].0[l];
+                for s in 0..13 {
+                    b.k[s * n + i] = self.k[s * dim + i].0[l];
+                }
+            }
+            let rhs = &mut self.rhs[st.mode];
+            rhs.set_locked(&st.q, st.legs);
+            let mut dense_ready = false;
+            let located = if sampled {
+                ode::locate_in_step::<Dop853, _, _, 0>
+            } else {
+                ode::step_events::<Dop853, _, _, 0>
+            };
+            located(
+                rhs,
+                guards,
+                &lane.setup,
+                &mut b,
+                (t, t1, h),
+                self.opts.ode.event_tol,
+                &mut dense_ready,
+                &mut self.stats,
+            )
+            .map_err(|e| fail(t_start, e))?
+        };
         if hit.is_some() {
             if hnew.is_finite() && hnew != 0.0 {
                 lane.h_hint[st.mode] = hnew.abs();
             }
             return Ok(hit);
         }
-        b.y.copy_from_slice(b.y1);
-        b.k.copy_within(Dop853::FSAL * n..(Dop853::FSAL + 1) * n, 0);
         for i in 0..n {
-            self.y[i].0[l] = b.y[i];
-            self.k[i].0[l] = b.k[i];
+            self.y[i].0[l] = self.y1[i].0[l];
+            self.k[i].0[l] = self.k[Dop853::FSAL * dim + i].0[l];
         }
         lane.ctl.t = t1;
         if lane.last {
@@ -704,6 +744,41 @@ impl<'w, M: Model, const L: usize> BatchSimulator<'w, M, L> {
         match self.start_segment(l) {
             Ok(()) => None,
             Err(e) => Some(self.end(l, Some(e))),
+        }
+    }
+}
+
+/// Where the lanes' guard values at their trials' ends go ([`BatchSimulator`]'s `g_end`,
+/// `g_ready`).
+struct EndGuards<'a, const L: usize> {
+    values: &'a mut [Lanes<L>],
+    ready: &'a mut [bool; L],
+}
+
+impl<const L: usize> EndGuards<'_, L> {
+    /// The guards of `mode` at `(q, q̇)` (the trial's end) for the lanes in `group`, in
+    /// lanes: what the scalar [`Guards`] would give at the same state, with the lanes' sines.
+    #[allow(clippy::needless_range_loop)] // the index is the lane
+    #[inline(always)]
+    fn evaluate<M: Model>(
+        self,
+        w: &Walker<M>,
+        mode: usize,
+        b: &M::Bound,
+        q: &[Lanes<L>],
+        qd: &[Lanes<L>],
+        group: &[bool; L],
+    ) {
+        for (k, g) in w.info.modes[mode].guards.iter().enumerate() {
+            let v = w.model.guard(g.function, b, q, qd);
+            for l in 0..L {
+                if group[l] {
+                    self.values[k].0[l] = v.0[l];
+                }
+            }
+        }
+        for l in 0..L {
+            self.ready[l] |= group[l];
         }
     }
 }

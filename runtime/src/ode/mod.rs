@@ -955,7 +955,7 @@ fn trial<S: Scheme, R: OdeRhs, const N: usize>(
 
 /// The guards over the accepted step `(t, t1, h)`: sampled at the step end (and at `m`
 /// interior points of the dense output), then the earliest accepted crossing located
-/// ([`events::search`]); `Some((guard, time))` with the state there in `ytmp`. Without one the
+/// ([`locate_in_step`]); `Some((guard, time))` with the state there in `ytmp`. Without one the
 /// signs move on to the step end. `dense_ready` tells (and is set when) `cont` holds the
 /// step's continuous extension.
 #[allow(clippy::too_many_arguments)]
@@ -993,6 +993,26 @@ pub(crate) fn step_events<S: Scheme, R: OdeRhs, E: EventSet<R>, const N: usize>(
     }
     events.guards(rhs, t1, b.y1, &mut b.g[(ns - 1) * ne..ns * ne]);
     stats.guard_evals += 1;
+    locate_in_step::<S, R, E, N>(rhs, events, s, b, (t, t1, h), event_tol, dense_ready, stats)
+}
+
+/// [`step_events`] once the guards' samples of the accepted step `(t, t1, h)` are in
+/// `b.g` (its last row the step end): a bracketed crossing is located on the dense output
+/// (computed here unless `dense_ready`), and the first accepted one returned; without one the
+/// signs and the step end's samples move on to the next step.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub(crate) fn locate_in_step<S: Scheme, R: OdeRhs, E: EventSet<R>, const N: usize>(
+    rhs: &mut R,
+    events: &mut E,
+    s: &Setup,
+    b: &mut Buffers,
+    (t, t1, h): (f64, f64, f64),
+    event_tol: f64,
+    dense_ready: &mut bool,
+    stats: &mut Stats,
+) -> Result<Option<(usize, f64)>, IntegrateError<R::Error>> {
+    let (ne, ns) = (s.ne, s.ns);
     if events::any_bracket(b.g, ne, ns, b.sign, |i| events.direction(i)) {
         if !*dense_ready {
             S::dense::<R, N>(
