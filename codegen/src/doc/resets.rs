@@ -2,9 +2,19 @@
 
 use std::fmt::Write;
 
+use symbolica::atom::{AtomCore, AtomView};
+
 use super::Sections;
-use crate::impact::impact_matrices;
+use crate::impact::{ImpactMatrices, impact_matrices};
 use crate::resolve::ImpactLaw;
+
+/// Terms of a transition's expanded `Q⁻` and `Q⁺` entries (together) above which the document
+/// prints the matrices as the product they are, `(M(q⁺) ∂q⁺/∂q⁻)`, with the relabelling's
+/// Jacobian simplified, instead of simplifying every entry: in relative link angles the
+/// relabelled first angle is a sum of every link's, and the simplified entries of a
+/// multi-segment walker would take most of its derivation (and be too long to read). The
+/// bundled walkers' matrices have a few hundred terms.
+pub(super) const IMPACT_TERMS: usize = 2000;
 
 /// Every reset: its impact law (thesis 3.28–3.29), contact, leg swap and assignments.
 pub(super) fn resets(d: &mut String, s: &Sections) {
@@ -57,11 +67,10 @@ pub(super) fn resets(d: &mut String, s: &Sections) {
 /// The matrices $Q^-$, $Q^+$ of $\dot q^+ = (Q^+)^{-1} Q^- \dot q^-$ (thesis 3.34) of reset `ri`
 /// for every transition through it, where the reset has that form ([`crate::impact`]).
 fn impact(d: &mut String, s: &Sections, ri: usize) {
-    let (m, q, r) = (s.m, &s.q, &s.r);
+    let (m, q) = (s.m, &s.q);
     let Some(all) = impact_matrices(m, s.eq, s.br, ri) else {
         return;
     };
-    let name = &m.resets[ri].name;
     for im in all {
         let vel = |set: &[usize], sign: &str| {
             set.iter()
@@ -85,26 +94,97 @@ fn impact(d: &mut String, s: &Sections, ri: usize) {
                 ""
             }
         );
-        for (label, mat, cols) in [
-            ("-", &im.q_minus, &im.free_before),
-            ("+", &im.q_plus, &im.free_after),
-        ] {
-            for (a, &i) in im.free_after.iter().enumerate() {
-                for (b, &j) in cols.iter().enumerate() {
-                    let what = format!("reset {name} Q{label}[{a},{b}]");
-                    let simplified = r.simplified(&what, &mat[a][b]);
-                    if !simplified.is_zero() {
-                        let _ = writeln!(
-                            d,
-                            "$$Q^{{{label}}}_{{{},{}}} = {}$$",
-                            q[i],
-                            q[j],
-                            r.render(&what, &simplified)
-                        );
-                    }
-                }
-            }
+        if expanded_terms_exceed(&im, IMPACT_TERMS) {
+            as_product(d, s, ri, &im);
+        } else {
+            entries(d, s, ri, &im);
         }
         d.push('\n');
     }
+}
+
+/// Every nonzero entry of `Q⁻` and `Q⁺`, simplified.
+fn entries(d: &mut String, s: &Sections, ri: usize, im: &ImpactMatrices) {
+    let (q, r) = (&s.q, &s.r);
+    let name = &s.m.resets[ri].name;
+    for (label, mat, cols) in [
+        ("-", &im.q_minus, &im.free_before),
+        ("+", &im.q_plus, &im.free_after),
+    ] {
+        for (a, &i) in im.free_after.iter().enumerate() {
+            for (b, &j) in cols.iter().enumerate() {
+                let what = format!("reset {name} Q{label}[{a},{b}]");
+                let simplified = r.simplified(&what, &mat[a][b]);
+                if !simplified.is_zero() {
+                    let _ = writeln!(
+                        d,
+                        "$$Q^{{{label}}}_{{{},{}}} = {}$$",
+                        q[i],
+                        q[j],
+                        r.render(&what, &simplified)
+                    );
+                }
+            }
+        }
+    }
+}
+
+/// `Q⁻` and `Q⁺` as products of what the document prints elsewhere: the mass matrix (section
+/// "Equations of motion") at the relabelled configuration (the map above), and the nonzero
+/// entries of the relabelling's Jacobian ∂q⁺/∂q⁻ in the columns `P`, simplified.
+fn as_product(d: &mut String, s: &Sections, ri: usize, im: &ImpactMatrices) {
+    let (m, q, r) = (s.m, &s.q, &s.r);
+    let reset = &m.resets[ri];
+    let n = m.nq();
+    let _ = writeln!(
+        d,
+        "Expanded, the entries of $Q^-$ and $Q^+$ have more than {IMPACT_TERMS} terms together, \
+         more than this document simplifies, so they are given as the products they are: \
+         $Q^+_{{ij}} = M_{{ij}}(q^+)$ for $i, j \\in F$ and \
+         $Q^-_{{ij}} = \\sum_k M_{{ik}}(q^+)\\, \\partial q^+_k/\\partial q^-_j$ for $i \\in F$, \
+         $j \\in P$, with $M$ the mass matrix above evaluated at $q^+$ (the map above{}). \
+         The nonzero entries of $\\partial q^+/\\partial q^-$ in the columns $P$:\n",
+        if reset.swap_legs {
+            ", the legs' parameters exchanged"
+        } else {
+            ""
+        }
+    );
+    let Some(jac) = s.eq.resets[ri].map_jac.as_ref() else {
+        return;
+    };
+    for k in 0..n {
+        for &p in &im.free_before {
+            let what = format!(
+                "reset {} d{}+/d{}-",
+                reset.name, m.coords[k].name, m.coords[p].name
+            );
+            let simplified = r.simplified(&what, &jac[k * n + p]);
+            if !simplified.is_zero() {
+                let _ = writeln!(
+                    d,
+                    "$$\\frac{{\\partial {}^{{+}}}}{{\\partial {}^{{-}}}} = {}$$",
+                    q[k],
+                    q[p],
+                    r.render(&what, &simplified)
+                );
+            }
+        }
+    }
+}
+
+/// Whether the expanded entries of `Q⁻` and `Q⁺` add up to more than `limit` terms (the
+/// entries after the one that crosses it are not expanded).
+fn expanded_terms_exceed(im: &ImpactMatrices, limit: usize) -> bool {
+    let mut total = 0;
+    for a in im.q_minus.iter().chain(&im.q_plus).flatten() {
+        total += match a.expand().as_view() {
+            AtomView::Add(sum) => sum.iter().count(),
+            _ => 1,
+        };
+        if total > limit {
+            return true;
+        }
+    }
+    false
 }
