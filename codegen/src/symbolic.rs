@@ -210,10 +210,38 @@ impl Bridge {
         }
     }
 
+    /// Drops the pairs of terms of a signed sum that cancel, `t` and `−t` (the same atom with
+    /// opposite signs; the survivors keep their order). A frame's absolute angle is its
+    /// parent's plus its own, so in absolute link angles it reads `φ₁ + (φ₂ − φ₁) + (φ₃ − φ₂)`:
+    /// the addition theorems on every term would multiply out a product of 2ᵏ factors for
+    /// terms that sum to `φ₃` (a 6-link walker's swing contact had 4.5 million characters in
+    /// its J̇ q̇). A sum without opposite terms is unchanged.
+    fn cancel_opposite_terms(&self, terms: &mut Vec<(bool, Expr)>) {
+        let atoms: Vec<Atom> = terms.iter().map(|(_, t)| self.atom(t)).collect();
+        let mut keep = vec![true; terms.len()];
+        for i in 0..terms.len() {
+            for j in i + 1..terms.len() {
+                if keep[i] && keep[j] && terms[i].0 != terms[j].0 && atoms[i] == atoms[j] {
+                    keep[i] = false;
+                    keep[j] = false;
+                }
+            }
+        }
+        let mut k = 0;
+        terms.retain(|_| {
+            k += 1;
+            keep[k - 1]
+        });
+    }
+
     /// sin/cos of a signed sum of terms, by the addition theorems.
     fn trig(&self, is_sin: bool, x: &Expr) -> Atom {
         let mut terms = Vec::new();
         split_sum(x, false, &mut terms);
+        self.cancel_opposite_terms(&mut terms);
+        if terms.is_empty() {
+            return Atom::num(if is_sin { 0 } else { 1 });
+        }
         if terms.len() == 1 {
             let (neg, t) = &terms[0];
             let base = if is_sin {
