@@ -224,11 +224,20 @@ fn profile(out: &Path, spec: &Path, name: &str) -> Result<String, Error> {
         eq.points.iter().flat_map(point).collect(),
     ));
     groups.push(("com (value, J, J'q')", point(&eq.com)));
-    let impact: Vec<Atom> = gaitlab_codegen::impact::impact_matrices(&model, &eq, &br, 0)
+    // What the document simplifies: the entries of Q⁻ and Q⁺, or above its size limit the
+    // relabelling's Jacobian (the matrices printed as products).
+    let mut impact: Vec<Atom> = Vec::new();
+    for im in gaitlab_codegen::impact::impact_matrices(&model, &eq, &br, 0)
         .into_iter()
         .flatten()
-        .flat_map(|im| im.q_minus.into_iter().chain(im.q_plus).flatten())
-        .collect();
+    {
+        if im.expanded_terms_exceed(gaitlab_codegen::doc::IMPACT_TERMS) {
+            let jac = eq.resets[0].map_jac.as_deref().unwrap_or_default();
+            impact.extend(jac.iter().filter(|a| !a.is_zero()).cloned());
+        } else {
+            impact.extend(im.q_minus.into_iter().chain(im.q_plus).flatten());
+        }
+    }
     groups.push(("impact matrices Q-, Q+ (document)", impact));
     let terms = |a: &Atom| match a.expand().as_view() {
         AtomView::Add(s) => s.iter().count(),

@@ -17,7 +17,7 @@
 //! A reset has this form when its law is plastic, it has a `map`, no `set` and no `contact`
 //! constraints (impulses through constraints need the multiplier solve instead).
 
-use symbolica::atom::{Atom, AtomCore};
+use symbolica::atom::{Atom, AtomCore, AtomView};
 use symbolica::symbol;
 
 use crate::derive::Equations;
@@ -35,6 +35,24 @@ pub struct ImpactMatrices {
     pub free_after: Vec<usize>,
     pub q_minus: Vec<Vec<Atom>>,
     pub q_plus: Vec<Vec<Atom>>,
+}
+
+impl ImpactMatrices {
+    /// Whether the expanded entries of `Q⁻` and `Q⁺` add up to more than `limit` terms (the
+    /// entries after the one that crosses it are not expanded).
+    pub fn expanded_terms_exceed(&self, limit: usize) -> bool {
+        let mut total = 0;
+        for a in self.q_minus.iter().chain(&self.q_plus).flatten() {
+            total += match a.expand().as_view() {
+                AtomView::Add(sum) => sum.iter().count(),
+                _ => 1,
+            };
+            if total > limit {
+                return true;
+            }
+        }
+        false
+    }
 }
 
 /// The matrices of reset `r` for every transition through it (`None` when the reset is not of

@@ -169,8 +169,8 @@ impl Bridge {
         Atom::var(self.vels[i])
     }
 
-    /// Converts a resolved expression into an atom. `sin`/`cos` of sums are expanded with the
-    /// angle-addition formulas so that trigonometric reduction sees products of single angles.
+    /// Converts a resolved expression into an atom (`sin`/`cos` of a sum stay harmonics of the
+    /// sum: [`Bridge::trig`]).
     pub fn atom(&self, e: &Expr) -> Atom {
         match e {
             Expr::Num(r) => Atom::num((r.num, r.den)),
@@ -210,72 +210,36 @@ impl Bridge {
         }
     }
 
-    /// Drops the pairs of terms of a signed sum that cancel, `t` and `−t` (the same atom with
-    /// opposite signs; the survivors keep their order). A frame's absolute angle is its
-    /// parent's plus its own, so in absolute link angles it reads `φ₁ + (φ₂ − φ₁) + (φ₃ − φ₂)`:
-    /// the addition theorems on every term would multiply out a product of 2ᵏ factors for
-    /// terms that sum to `φ₃` (a 6-link walker's swing contact had 4.5 million characters in
-    /// its J̇ q̇). A sum without opposite terms is unchanged.
-    fn cancel_opposite_terms(&self, terms: &mut Vec<(bool, Expr)>) {
-        let atoms: Vec<Atom> = terms.iter().map(|(_, t)| self.atom(t)).collect();
-        let mut keep = vec![true; terms.len()];
-        for i in 0..terms.len() {
-            for j in i + 1..terms.len() {
-                if keep[i] && keep[j] && terms[i].0 != terms[j].0 && atoms[i] == atoms[j] {
-                    keep[i] = false;
-                    keep[j] = false;
-                }
-            }
-        }
-        let mut k = 0;
-        terms.retain(|_| {
-            k += 1;
-            keep[k - 1]
-        });
-    }
-
-    /// sin/cos of a signed sum of terms, by the addition theorems.
+    /// sin/cos of `x`, its argument in symbolica's normal form: the harmonic of a linear
+    /// angle combination stays one function, `cos(θ₁ + θ₂ + θ₃)`, and terms that cancel are
+    /// gone (a frame's absolute angle `φ₁ + (φ₂ − φ₁)` in absolute link angles is `φ₂`). The
+    /// simplifier's Fourier form works with such harmonics directly (product to sum), and the
+    /// code forms write them out in single-angle sines and cosines ([`crate::simplify::code`]).
+    ///
+    /// Until 2026-12-21 the bridge expanded every sum here by the addition theorems, term by
+    /// term: 2ᵏ⁻¹ products for an angle of k terms, before anything could combine them. A
+    /// 6-link walker in relative angles had 15 257 expanded terms in N and derived in 100 s, in
+    /// absolute angles its swing contact's J̇ q̇ had 4.5 million characters (170 s); now 7.3 s
+    /// and 1.3 s. Every bundled model's generated code and document stayed byte for byte the
+    /// same (docs/performance.md, "Cost as the model grows").
     fn trig(&self, is_sin: bool, x: &Expr) -> Atom {
+        // The signed terms of the sum added up, so that `−(θ₁ + θ₂)` is the linear combination
+        // `−θ₁ − θ₂` the simplifier recognises as an angle (a product of −1 and a sum would be
+        // an opaque argument); the terms themselves as written (`2 (θ₁ + θ₂)` stays a product,
+        // as before, so that the bundled models' code is unchanged).
         let mut terms = Vec::new();
         split_sum(x, false, &mut terms);
-        self.cancel_opposite_terms(&mut terms);
-        if terms.is_empty() {
+        let arg = terms.iter().fold(Atom::num(0), |sum, (negative, t)| {
+            if *negative {
+                sum - self.atom(t)
+            } else {
+                sum + self.atom(t)
+            }
+        });
+        if arg.is_zero() {
             return Atom::num(if is_sin { 0 } else { 1 });
         }
-        if terms.len() == 1 {
-            let (neg, t) = &terms[0];
-            let base = if is_sin {
-                fun(Symbol::SIN, self.atom(t))
-            } else {
-                fun(Symbol::COS, self.atom(t))
-            };
-            return if *neg && is_sin { -base } else { base };
-        }
-        // Split into the first term a and the rest b: sin(a+b) = sin a cos b + cos a sin b.
-        let (neg, a) = terms[0].clone();
-        let a = if neg { Expr::neg(a) } else { a };
-        let rest = terms[1..]
-            .iter()
-            .cloned()
-            .fold(None::<Expr>, |acc, (n, t)| {
-                let t = if n { Expr::neg(t) } else { t };
-                Some(match acc {
-                    None => t,
-                    Some(s) => Expr::add(s, t),
-                })
-            });
-        let b = rest.unwrap();
-        let (sa, ca, sb, cb) = (
-            self.trig(true, &a),
-            self.trig(false, &a),
-            self.trig(true, &b),
-            self.trig(false, &b),
-        );
-        if is_sin {
-            &sa * &cb + &ca * &sb
-        } else {
-            &ca * &cb - &sa * &sb
-        }
+        fun(if is_sin { Symbol::SIN } else { Symbol::COS }, arg)
     }
 
     /// ∂a/∂q_i.

@@ -153,15 +153,15 @@ mod pw_impact {
     }
 }
 
-/// A walker whose impact matrices are long (legs of two segments in relative link angles:
-/// the relabelled first angle is a sum of four) gets them as the product `M(q⁺) ∂q⁺/∂q⁻`
-/// with the relabelling's Jacobian simplified, instead of simplified entries; the bundled
-/// walkers keep their entries (the committed documents above).
+/// A walker whose impact matrices are long (legs of three segments in relative link angles:
+/// 2 946 terms expanded, against 658 for two segments) gets them as the product
+/// `M(q⁺) ∂q⁺/∂q⁻` with the relabelling's Jacobian simplified, instead of simplified entries;
+/// the bundled walkers keep their entries (the committed documents above).
 #[test]
 fn long_impact_matrices_are_printed_as_products() {
     let spec =
-        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../bench/nlink/specs/nlink4.toml");
-    let g = gaitlab_codegen::generate(&spec, "bench/nlink/specs/nlink4.toml").unwrap();
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../bench/nlink/specs/nlink6.toml");
+    let g = gaitlab_codegen::generate(&spec, "bench/nlink/specs/nlink6.toml").unwrap();
     let resets = &g.doc[g.doc.find("## Resets").expect("a resets section")..];
     assert!(
         resets.contains("so they are given as the products they are"),
@@ -170,6 +170,6 @@ fn long_impact_matrices_are_printed_as_products() {
     assert!(!resets.contains("$$Q^{-}_"), "{resets}");
     // The swing contact becomes the stance contact: x⁺ depends on every link angle.
     let jacobian_entries = resets.matches("$$\\frac{\\partial x^{+}}").count();
-    assert_eq!(jacobian_entries, 4, "{resets}");
-    eprintln!("nlink4: derived in {:.3} s", g.seconds);
+    assert_eq!(jacobian_entries, 6, "{resets}");
+    eprintln!("nlink6: derived in {:.3} s", g.seconds);
 }

@@ -25,6 +25,8 @@ mod render;
 mod resets;
 mod scalars;
 
+pub use resets::IMPACT_TERMS;
+
 /// What every section of the document is written from.
 struct Sections<'a> {
     m: &'a Model,

@@ -2,8 +2,6 @@
 
 use std::fmt::Write;
 
-use symbolica::atom::{AtomCore, AtomView};
-
 use super::Sections;
 use crate::impact::{ImpactMatrices, impact_matrices};
 use crate::resolve::ImpactLaw;
@@ -14,7 +12,7 @@ use crate::resolve::ImpactLaw;
 /// relabelled first angle is a sum of every link's, and the simplified entries of a
 /// multi-segment walker would take most of its derivation (and be too long to read). The
 /// bundled walkers' matrices have a few hundred terms.
-pub(super) const IMPACT_TERMS: usize = 2000;
+pub const IMPACT_TERMS: usize = 2000;
 
 /// Every reset: its impact law (thesis 3.28–3.29), contact, leg swap and assignments.
 pub(super) fn resets(d: &mut String, s: &Sections) {
@@ -94,7 +92,7 @@ fn impact(d: &mut String, s: &Sections, ri: usize) {
                 ""
             }
         );
-        if expanded_terms_exceed(&im, IMPACT_TERMS) {
+        if im.expanded_terms_exceed(IMPACT_TERMS) {
             as_product(d, s, ri, &im);
         } else {
             entries(d, s, ri, &im);
@@ -171,20 +169,4 @@ fn as_product(d: &mut String, s: &Sections, ri: usize, im: &ImpactMatrices) {
             }
         }
     }
-}
-
-/// Whether the expanded entries of `Q⁻` and `Q⁺` add up to more than `limit` terms (the
-/// entries after the one that crosses it are not expanded).
-fn expanded_terms_exceed(im: &ImpactMatrices, limit: usize) -> bool {
-    let mut total = 0;
-    for a in im.q_minus.iter().chain(&im.q_plus).flatten() {
-        total += match a.expand().as_view() {
-            AtomView::Add(sum) => sum.iter().count(),
-            _ => 1,
-        };
-        if total > limit {
-            return true;
-        }
-    }
-    false
 }
