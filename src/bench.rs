@@ -85,13 +85,16 @@ impl Bench<'_> {
             let mut so: SimOptions = wo.sim.clone();
             so.ode.method = method;
             let mut sim = Simulator::new(&walker, so.clone());
+            // The evaluations of a timed call: the second one, which (like every timed call)
+            // starts with the step size the previous call's controller proposed; the first
+            // call's count is the row "fresh simulator each call".
             let mut evals = 0;
-            {
+            for _ in 0..2 {
                 let mut st = st0.clone();
                 let before = sim.stats.rhs_evals;
                 sim.step(&mut st, &mut Quiet)
                     .map_err(|e| AppError::Gait(e.into()))?;
-                evals = evals.max(sim.stats.rhs_evals - before);
+                evals = sim.stats.rhs_evals - before;
             }
             let t = time(
                 || {

@@ -173,3 +173,44 @@ fn long_impact_matrices_are_printed_as_products() {
     assert_eq!(jacobian_entries, 6, "{resets}");
     eprintln!("nlink6: derived in {:.3} s", g.seconds);
 }
+
+/// The bridge keeps sin and cos of a sum as one harmonic of the normalised linear combination
+/// (`Bridge::trig`): a chain's frame angles, `φ₁ + (φ₂ − φ₁) + …` in absolute link angles and
+/// `θ₁ + … + θₖ` in relative ones, used to be expanded by the addition theorems term by term
+/// (the 6-link swing contact's x had 44 078 characters in absolute angles, its J̇ q̇ 4.5
+/// million). The swing contact of either 6-link walker is its base plus one sine per link, and
+/// its J̇ q̇ at most one term per pair of rates and link.
+#[test]
+fn chain_kinematics_keep_one_harmonic_per_link() {
+    use gaitlab_codegen::derive::derive;
+    use gaitlab_codegen::symbolic::Bridge;
+    use symbolica::atom::{AtomCore, AtomView};
+    let terms = |a: &symbolica::atom::Atom| match a.expand().as_view() {
+        AtomView::Add(s) => s.iter().count(),
+        _ => 1,
+    };
+    for name in ["nlink6a", "nlink6"] {
+        let spec = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+            .join(format!("../../bench/nlink/specs/{name}.toml"));
+        let m = gaitlab_codegen::load(&spec).unwrap();
+        let br = Bridge::new(&m);
+        let eq = derive(&m, &br);
+        let p = m
+            .points
+            .iter()
+            .position(|p| p.name == "swing_contact")
+            .unwrap();
+        let contact = &eq.points[p];
+        assert_eq!(
+            terms(&contact.value[0]),
+            7,
+            "{name}: x = {}",
+            contact.value[0]
+        );
+        assert!(
+            terms(&contact.bias[0]) <= 6 * 6 * 6,
+            "{name}: {} terms",
+            terms(&contact.bias[0])
+        );
+    }
+}
