@@ -219,9 +219,10 @@ impl Bridge {
     /// Until 2026-12-21 the bridge expanded every sum here by the addition theorems, term by
     /// term: 2ᵏ⁻¹ products for an angle of k terms, before anything could combine them. A
     /// 6-link walker in relative angles had 15 257 expanded terms in N and derived in 100 s, in
-    /// absolute angles its swing contact's J̇ q̇ had 4.5 million characters (170 s); now 7.3 s
-    /// and 1.3 s. Every bundled model's generated code and document stayed byte for byte the
-    /// same (docs/performance.md, "Cost as the model grows").
+    /// absolute angles its swing contact's J̇ q̇ had 4.5 million characters (170 s); now 14 s
+    /// and 1.2 s (the n-link benchmark, both in one process). Every bundled model's generated
+    /// code and document stayed byte for byte the same (docs/performance.md, "Cost as the
+    /// model grows").
     fn trig(&self, is_sin: bool, x: &Expr) -> Atom {
         // The signed terms of the sum added up, so that `−(θ₁ + θ₂)` is the linear combination
         // `−θ₁ − θ₂` the simplifier recognises as an angle (a product of −1 and a sum would be

@@ -310,9 +310,10 @@ def test_walk_releases_the_gil():
         time.sleep(0.05)
         t0 = time.perf_counter()
         # A slow walk: the thesis's random search on the SLPW, which finds no stable gait in
-        # 100 attempts (about 0.7 s).
+        # 400 attempts (0.45 s on the project's machine on 2026-12-21; 100 attempts took
+        # 0.7 s when this test was written, 0.08 s since the step map got faster).
         with pytest.raises(gaitlab.NoGaitError, match="random search"):
-            gaitlab.walk("slpw", search="random", seed=3, attempts=100)
+            gaitlab.walk("slpw", search="random", seed=3, attempts=400)
         t1 = time.perf_counter()
     finally:
         stop.set()
@@ -359,8 +360,9 @@ def test_ctrl_c_raises_keyboard_interrupt_at_once(python_sigint):
     t0 = time.perf_counter()
     th.start()
     with pytest.raises(KeyboardInterrupt):
-        # Several seconds of work on one thread (cancelled by the interrupt).
-        gaitlab.sweep("pw", "gamma=4deg:5.6deg:110", method="brute", steps=300, R=0,
+        # Seconds of work on one thread (cancelled by the interrupt): 110 values took 0.65 s on
+        # the project's machine on 2026-12-21, too close to the interrupt at 0.5 s.
+        gaitlab.sweep("pw", "gamma=4deg:5.6deg:440", method="brute", steps=300, R=0,
                       threads=1, progress=False)
     dt = time.perf_counter() - t0
     th.join()
