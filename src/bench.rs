@@ -85,17 +85,11 @@ impl Bench<'_> {
             let mut so: SimOptions = wo.sim.clone();
             so.ode.method = method;
             let mut sim = Simulator::new(&walker, so.clone());
-            // The evaluations of a timed call: the second one, which (like every timed call)
-            // starts with the step size the previous call's controller proposed; the first
-            // call's count is the row "fresh simulator each call".
-            let mut evals = 0;
-            for _ in 0..2 {
-                let mut st = st0.clone();
-                let before = sim.stats.rhs_evals;
-                sim.step(&mut st, &mut Quiet)
-                    .map_err(|e| AppError::Gait(e.into()))?;
-                evals = sim.stats.rhs_evals - before;
-            }
+            // The first call is a fresh simulator's (the row "fresh simulator each call"); the
+            // second, like every timed call, starts with the step size the previous call's
+            // controller proposed.
+            let fresh_evals = step_evals(&mut sim, &st0)?;
+            let evals = step_evals(&mut sim, &st0)?;
             let t = time(
                 || {
                     let mut st = st0.clone();
@@ -120,14 +114,6 @@ impl Bench<'_> {
                     blocks,
                     n,
                 );
-                let fresh_evals = {
-                    let mut fresh = Simulator::new(&walker, so.clone());
-                    let mut st = st0.clone();
-                    fresh
-                        .step(&mut st, &mut Quiet)
-                        .map_err(|e| AppError::Gait(e.into()))?;
-                    fresh.stats.rhs_evals
-                };
                 rows.push((
                     "step map, DOP853, fresh simulator each call".into(),
                     t,
@@ -186,6 +172,17 @@ impl Bench<'_> {
         }
         Ok(())
     }
+}
+
+/// The right-hand-side evaluations of one step map of `sim` from `start`.
+fn step_evals<M: Model>(
+    sim: &mut Simulator<'_, M>,
+    start: &HybridState,
+) -> Result<usize, AppError> {
+    let before = sim.stats.rhs_evals;
+    sim.step(&mut start.clone(), &mut Quiet)
+        .map_err(|e| AppError::Gait(e.into()))?;
+    Ok(sim.stats.rhs_evals - before)
 }
 
 /// A row of the `gaitlab bench` table: what, (minimum, median) seconds per call, evaluations.
@@ -290,10 +287,7 @@ fn step_map_record<M: Model>(
     let evals = sim.stats.rhs_evals - before;
     // The timed calls start with the step size the previous call's controller proposed (the
     // simulator's hint), so their count can differ from the first call's.
-    let before = sim.stats.rhs_evals;
-    sim.step(&mut start.clone(), &mut Quiet)
-        .map_err(|e| AppError::Gait(e.into()))?;
-    let evals_warm = sim.stats.rhs_evals - before;
+    let evals_warm = step_evals(&mut sim, start)?;
     let (min, median) = time(
         || {
             let mut st = start.clone();

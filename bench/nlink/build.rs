@@ -232,8 +232,11 @@ fn profile(out: &Path, spec: &Path, name: &str) -> Result<String, Error> {
         .flatten()
     {
         if im.expanded_terms_exceed(gaitlab_codegen::doc::IMPACT_TERMS) {
+            // The columns P, as the document prints them.
             let jac = eq.resets[0].map_jac.as_deref().unwrap_or_default();
-            impact.extend(jac.iter().filter(|a| !a.is_zero()).cloned());
+            for k in 0..n {
+                impact.extend(im.free_before.iter().map(|&p| jac[k * n + p].clone()));
+            }
         } else {
             impact.extend(im.q_minus.into_iter().chain(im.q_plus).flatten());
         }

@@ -2,6 +2,8 @@
 
 use std::fmt::Write;
 
+use symbolica::atom::Atom;
+
 use super::Sections;
 use crate::impact::{ImpactMatrices, impact_matrices};
 use crate::resolve::ImpactLaw;
@@ -103,7 +105,7 @@ fn impact(d: &mut String, s: &Sections, ri: usize) {
 
 /// Every nonzero entry of `Q⁻` and `Q⁺`, simplified.
 fn entries(d: &mut String, s: &Sections, ri: usize, im: &ImpactMatrices) {
-    let (q, r) = (&s.q, &s.r);
+    let q = &s.q;
     let name = &s.m.resets[ri].name;
     for (label, mat, cols) in [
         ("-", &im.q_minus, &im.free_before),
@@ -112,16 +114,8 @@ fn entries(d: &mut String, s: &Sections, ri: usize, im: &ImpactMatrices) {
         for (a, &i) in im.free_after.iter().enumerate() {
             for (b, &j) in cols.iter().enumerate() {
                 let what = format!("reset {name} Q{label}[{a},{b}]");
-                let simplified = r.simplified(&what, &mat[a][b]);
-                if !simplified.is_zero() {
-                    let _ = writeln!(
-                        d,
-                        "$$Q^{{{label}}}_{{{},{}}} = {}$$",
-                        q[i],
-                        q[j],
-                        r.render(&what, &simplified)
-                    );
-                }
+                let lhs = format!("Q^{{{label}}}_{{{},{}}}", q[i], q[j]);
+                display_nonzero(d, s, &what, &lhs, &mat[a][b]);
             }
         }
     }
@@ -131,7 +125,7 @@ fn entries(d: &mut String, s: &Sections, ri: usize, im: &ImpactMatrices) {
 /// "Equations of motion") at the relabelled configuration (the map above), and the nonzero
 /// entries of the relabelling's Jacobian ∂q⁺/∂q⁻ in the columns `P`, simplified.
 fn as_product(d: &mut String, s: &Sections, ri: usize, im: &ImpactMatrices) {
-    let (m, q, r) = (s.m, &s.q, &s.r);
+    let (m, q) = (s.m, &s.q);
     let reset = &m.resets[ri];
     let n = m.nq();
     let _ = writeln!(
@@ -157,16 +151,19 @@ fn as_product(d: &mut String, s: &Sections, ri: usize, im: &ImpactMatrices) {
                 "reset {} d{}+/d{}-",
                 reset.name, m.coords[k].name, m.coords[p].name
             );
-            let simplified = r.simplified(&what, &jac[k * n + p]);
-            if !simplified.is_zero() {
-                let _ = writeln!(
-                    d,
-                    "$$\\frac{{\\partial {}^{{+}}}}{{\\partial {}^{{-}}}} = {}$$",
-                    q[k],
-                    q[p],
-                    r.render(&what, &simplified)
-                );
-            }
+            let lhs = format!(
+                "\\frac{{\\partial {}^{{+}}}}{{\\partial {}^{{-}}}}",
+                q[k], q[p]
+            );
+            display_nonzero(d, s, &what, &lhs, &jac[k * n + p]);
         }
+    }
+}
+
+/// `$$lhs = a$$` with `a` simplified (checked, recorded under `what`), unless it is zero.
+fn display_nonzero(d: &mut String, s: &Sections, what: &str, lhs: &str, a: &Atom) {
+    let simplified = s.r.simplified(what, a);
+    if !simplified.is_zero() {
+        let _ = writeln!(d, "$${lhs} = {}$$", s.r.render(what, &simplified));
     }
 }
