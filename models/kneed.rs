@@ -2849,11 +2849,13 @@ pub mod kneed {
         let o0: f64 = 0.0;
         out[0] = S::cst(o0);
     }
+    #[inline(always)]
     fn guard_0<S: Scalar>(b: &Bound, q: &[S], qd: &[S]) -> S {
         let theta3: S = q[2];
         let o0: S = theta3;
         o0
     }
+    #[inline(always)]
     fn guard_1<S: Scalar>(b: &Bound, q: &[S], qd: &[S]) -> S {
         let theta1: S = q[0];
         let theta2: S = q[1];
@@ -2886,6 +2888,7 @@ pub mod kneed {
         let o0: S = y + t5 + t3;
         o0
     }
+    #[inline(always)]
     fn guard_2<S: Scalar>(b: &Bound, q: &[S], qd: &[S]) -> S {
         let theta1: S = q[0];
         let y: S = q[4];
@@ -2894,6 +2897,7 @@ pub mod kneed {
         let o0: S = y + t0;
         o0
     }
+    #[inline(always)]
     fn guard_3<S: Scalar>(b: &Bound, q: &[S], qd: &[S]) -> S {
         let theta1: S = q[0];
         let theta2: S = q[1];
@@ -2926,6 +2930,7 @@ pub mod kneed {
         let o0: S = y + t5 + t3;
         o0
     }
+    #[inline(always)]
     fn guard_4<S: Scalar>(b: &Bound, q: &[S], qd: &[S]) -> S {
         let theta1: S = q[0];
         let y: S = q[4];
@@ -3757,6 +3762,53 @@ pub mod kneed {
         let o0: S = theta3;
         o0
     }
+    /// Mode `mode`'s free-free block of M and free part of N q̇ + V′ (the trait's
+    /// `mode_dynamics`), inlined into its lane callers: the batch's copies of the lane
+    /// code for wider vector instructions compile it (runtime `simd`).
+    #[inline(always)]
+    fn mode_dynamics_inlined<S: Scalar>(
+        mode: usize,
+        b: &Bound,
+        q: &[S],
+        qd: &[S],
+        m_out: &mut [S],
+        h_out: &mut [S],
+    ) {
+        match mode {
+            0 => mode_knee_free(b, q, qd, m_out, h_out),
+            1 => mode_knee_locked(b, q, qd, m_out, h_out),
+            _ => panic!("no mode {}", mode),
+        }
+    }
+    /// [`mode_dynamics_inlined`] as one function per scalar type (every scalar but
+    /// lanes calls it).
+    fn mode_dynamics_called<S: Scalar>(
+        mode: usize,
+        b: &Bound,
+        q: &[S],
+        qd: &[S],
+        m_out: &mut [S],
+        h_out: &mut [S],
+    ) {
+        mode_dynamics_inlined(mode, b, q, qd, m_out, h_out)
+    }
+    /// Guard `g` (the trait's `guard`), inlined into its lane callers as
+    /// [`mode_dynamics_inlined`].
+    #[inline(always)]
+    fn guard_inlined<S: Scalar>(g: usize, b: &Bound, q: &[S], qd: &[S]) -> S {
+        match g {
+            0 => guard_0(b, q, qd),
+            1 => guard_1(b, q, qd),
+            2 => guard_2(b, q, qd),
+            3 => guard_3(b, q, qd),
+            4 => guard_4(b, q, qd),
+            _ => panic!("no guard {}", g),
+        }
+    }
+    /// [`guard_inlined`] as one function per scalar type.
+    fn guard_called<S: Scalar>(g: usize, b: &Bound, q: &[S], qd: &[S]) -> S {
+        guard_inlined(g, b, q, qd)
+    }
     /// The generated model.
     #[derive(Clone, Copy, Debug, Default)]
     pub struct Kneed;
@@ -3853,6 +3905,7 @@ pub mod kneed {
         fn potential_energy<S: Scalar>(&self, b: &Bound, q: &[S]) -> S {
             potential_energy(b, q)
         }
+        #[inline(always)]
         fn mode_dynamics<S: Scalar>(
             &self,
             mode: usize,
@@ -3862,10 +3915,10 @@ pub mod kneed {
             m_out: &mut [S],
             h_out: &mut [S],
         ) {
-            match mode {
-                0 => mode_knee_free(b, q, qd, m_out, h_out),
-                1 => mode_knee_locked(b, q, qd, m_out, h_out),
-                _ => panic!("no mode {}", mode),
+            if S::LANES {
+                mode_dynamics_inlined(mode, b, q, qd, m_out, h_out)
+            } else {
+                mode_dynamics_called(mode, b, q, qd, m_out, h_out)
             }
         }
         fn mode_accelerations<S: Scalar>(
@@ -3913,15 +3966,9 @@ pub mod kneed {
                 _ => panic!("no constraint {}", c),
             }
         }
+        #[inline(always)]
         fn guard<S: Scalar>(&self, g: usize, b: &Bound, q: &[S], qd: &[S]) -> S {
-            match g {
-                0 => guard_0(b, q, qd),
-                1 => guard_1(b, q, qd),
-                2 => guard_2(b, q, qd),
-                3 => guard_3(b, q, qd),
-                4 => guard_4(b, q, qd),
-                _ => panic!("no guard {}", g),
-            }
+            if S::LANES { guard_inlined(g, b, q, qd) } else { guard_called(g, b, q, qd) }
         }
         fn condition(&self, c: usize, b: &Bound, q: &[f64], qd: &[f64]) -> f64 {
             match c {

@@ -1801,6 +1801,7 @@ pub mod pw {
         ::gaitlab_runtime::linalg::copy(&mut qdd_f[..2], &rhs);
         Ok(())
     }
+    #[inline(always)]
     fn guard_0<S: Scalar>(b: &Bound, q: &[S], qd: &[S]) -> S {
         let theta1: S = q[0];
         let theta2: S = q[1];
@@ -1819,6 +1820,7 @@ pub mod pw {
         let o0: S = y + t0 + t2 + b.R_1;
         o0
     }
+    #[inline(always)]
     fn guard_1<S: Scalar>(b: &Bound, q: &[S], qd: &[S]) -> S {
         let theta1: S = q[0];
         let y: S = q[3];
@@ -2379,6 +2381,49 @@ pub mod pw {
         let o0: S = -theta2;
         o0
     }
+    /// Mode `mode`'s free-free block of M and free part of N q̇ + V′ (the trait's
+    /// `mode_dynamics`), inlined into its lane callers: the batch's copies of the lane
+    /// code for wider vector instructions compile it (runtime `simd`).
+    #[inline(always)]
+    fn mode_dynamics_inlined<S: Scalar>(
+        mode: usize,
+        b: &Bound,
+        q: &[S],
+        qd: &[S],
+        m_out: &mut [S],
+        h_out: &mut [S],
+    ) {
+        match mode {
+            0 => mode_single_support(b, q, qd, m_out, h_out),
+            _ => panic!("no mode {}", mode),
+        }
+    }
+    /// [`mode_dynamics_inlined`] as one function per scalar type (every scalar but
+    /// lanes calls it).
+    fn mode_dynamics_called<S: Scalar>(
+        mode: usize,
+        b: &Bound,
+        q: &[S],
+        qd: &[S],
+        m_out: &mut [S],
+        h_out: &mut [S],
+    ) {
+        mode_dynamics_inlined(mode, b, q, qd, m_out, h_out)
+    }
+    /// Guard `g` (the trait's `guard`), inlined into its lane callers as
+    /// [`mode_dynamics_inlined`].
+    #[inline(always)]
+    fn guard_inlined<S: Scalar>(g: usize, b: &Bound, q: &[S], qd: &[S]) -> S {
+        match g {
+            0 => guard_0(b, q, qd),
+            1 => guard_1(b, q, qd),
+            _ => panic!("no guard {}", g),
+        }
+    }
+    /// [`guard_inlined`] as one function per scalar type.
+    fn guard_called<S: Scalar>(g: usize, b: &Bound, q: &[S], qd: &[S]) -> S {
+        guard_inlined(g, b, q, qd)
+    }
     /// The generated model.
     #[derive(Clone, Copy, Debug, Default)]
     pub struct Pw;
@@ -2489,6 +2534,7 @@ pub mod pw {
         fn potential_energy<S: Scalar>(&self, b: &Bound, q: &[S]) -> S {
             potential_energy(b, q)
         }
+        #[inline(always)]
         fn mode_dynamics<S: Scalar>(
             &self,
             mode: usize,
@@ -2498,9 +2544,10 @@ pub mod pw {
             m_out: &mut [S],
             h_out: &mut [S],
         ) {
-            match mode {
-                0 => mode_single_support(b, q, qd, m_out, h_out),
-                _ => panic!("no mode {}", mode),
+            if S::LANES {
+                mode_dynamics_inlined(mode, b, q, qd, m_out, h_out)
+            } else {
+                mode_dynamics_called(mode, b, q, qd, m_out, h_out)
             }
         }
         fn mode_accelerations<S: Scalar>(
@@ -2544,12 +2591,9 @@ pub mod pw {
                 _ => panic!("no constraint {}", c),
             }
         }
+        #[inline(always)]
         fn guard<S: Scalar>(&self, g: usize, b: &Bound, q: &[S], qd: &[S]) -> S {
-            match g {
-                0 => guard_0(b, q, qd),
-                1 => guard_1(b, q, qd),
-                _ => panic!("no guard {}", g),
-            }
+            if S::LANES { guard_inlined(g, b, q, qd) } else { guard_called(g, b, q, qd) }
         }
         fn condition(&self, c: usize, b: &Bound, q: &[f64], qd: &[f64]) -> f64 {
             match c {

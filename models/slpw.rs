@@ -2392,6 +2392,7 @@ pub mod slpw {
         out[0] = o0;
         out[1] = o1;
     }
+    #[inline(always)]
     fn guard_0<S: Scalar>(b: &Bound, q: &[S], qd: &[S]) -> S {
         let theta1: S = q[0];
         let theta2: S = q[1];
@@ -2414,11 +2415,13 @@ pub mod slpw {
         let o0: S = y + t0 + t1 + b.R_1;
         o0
     }
+    #[inline(always)]
     fn guard_1<S: Scalar>(b: &Bound, q: &[S], qd: &[S]) -> S {
         let r1: S = q[2];
         let o0: S = r1;
         o0
     }
+    #[inline(always)]
     fn guard_2<S: Scalar>(b: &Bound, q: &[S], qd: &[S]) -> S {
         let theta1: S = q[0];
         let r1: S = q[2];
@@ -2433,16 +2436,19 @@ pub mod slpw {
         let o0: S = t1 + t0;
         o0
     }
+    #[inline(always)]
     fn guard_3<S: Scalar>(b: &Bound, q: &[S], qd: &[S]) -> S {
         let r1: S = q[2];
         let o0: S = r1;
         o0
     }
+    #[inline(always)]
     fn guard_4<S: Scalar>(b: &Bound, q: &[S], qd: &[S]) -> S {
         let r2: S = q[3];
         let o0: S = r2;
         o0
     }
+    #[inline(always)]
     fn guard_5<S: Scalar>(b: &Bound, q: &[S], qd: &[S]) -> S {
         let theta1: S = q[0];
         let r1: S = q[2];
@@ -3181,6 +3187,54 @@ pub mod slpw {
         let o0: S = theta1;
         o0
     }
+    /// Mode `mode`'s free-free block of M and free part of N q̇ + V′ (the trait's
+    /// `mode_dynamics`), inlined into its lane callers: the batch's copies of the lane
+    /// code for wider vector instructions compile it (runtime `simd`).
+    #[inline(always)]
+    fn mode_dynamics_inlined<S: Scalar>(
+        mode: usize,
+        b: &Bound,
+        q: &[S],
+        qd: &[S],
+        m_out: &mut [S],
+        h_out: &mut [S],
+    ) {
+        match mode {
+            0 => mode_single_support(b, q, qd, m_out, h_out),
+            1 => mode_double_support(b, q, qd, m_out, h_out),
+            _ => panic!("no mode {}", mode),
+        }
+    }
+    /// [`mode_dynamics_inlined`] as one function per scalar type (every scalar but
+    /// lanes calls it).
+    fn mode_dynamics_called<S: Scalar>(
+        mode: usize,
+        b: &Bound,
+        q: &[S],
+        qd: &[S],
+        m_out: &mut [S],
+        h_out: &mut [S],
+    ) {
+        mode_dynamics_inlined(mode, b, q, qd, m_out, h_out)
+    }
+    /// Guard `g` (the trait's `guard`), inlined into its lane callers as
+    /// [`mode_dynamics_inlined`].
+    #[inline(always)]
+    fn guard_inlined<S: Scalar>(g: usize, b: &Bound, q: &[S], qd: &[S]) -> S {
+        match g {
+            0 => guard_0(b, q, qd),
+            1 => guard_1(b, q, qd),
+            2 => guard_2(b, q, qd),
+            3 => guard_3(b, q, qd),
+            4 => guard_4(b, q, qd),
+            5 => guard_5(b, q, qd),
+            _ => panic!("no guard {}", g),
+        }
+    }
+    /// [`guard_inlined`] as one function per scalar type.
+    fn guard_called<S: Scalar>(g: usize, b: &Bound, q: &[S], qd: &[S]) -> S {
+        guard_inlined(g, b, q, qd)
+    }
     /// The generated model.
     #[derive(Clone, Copy, Debug, Default)]
     pub struct Slpw;
@@ -3333,6 +3387,7 @@ pub mod slpw {
         fn potential_energy<S: Scalar>(&self, b: &Bound, q: &[S]) -> S {
             potential_energy(b, q)
         }
+        #[inline(always)]
         fn mode_dynamics<S: Scalar>(
             &self,
             mode: usize,
@@ -3342,10 +3397,10 @@ pub mod slpw {
             m_out: &mut [S],
             h_out: &mut [S],
         ) {
-            match mode {
-                0 => mode_single_support(b, q, qd, m_out, h_out),
-                1 => mode_double_support(b, q, qd, m_out, h_out),
-                _ => panic!("no mode {}", mode),
+            if S::LANES {
+                mode_dynamics_inlined(mode, b, q, qd, m_out, h_out)
+            } else {
+                mode_dynamics_called(mode, b, q, qd, m_out, h_out)
             }
         }
         fn mode_accelerations<S: Scalar>(
@@ -3392,16 +3447,9 @@ pub mod slpw {
                 _ => panic!("no constraint {}", c),
             }
         }
+        #[inline(always)]
         fn guard<S: Scalar>(&self, g: usize, b: &Bound, q: &[S], qd: &[S]) -> S {
-            match g {
-                0 => guard_0(b, q, qd),
-                1 => guard_1(b, q, qd),
-                2 => guard_2(b, q, qd),
-                3 => guard_3(b, q, qd),
-                4 => guard_4(b, q, qd),
-                5 => guard_5(b, q, qd),
-                _ => panic!("no guard {}", g),
-            }
+            if S::LANES { guard_inlined(g, b, q, qd) } else { guard_called(g, b, q, qd) }
         }
         fn condition(&self, c: usize, b: &Bound, q: &[f64], qd: &[f64]) -> f64 {
             match c {

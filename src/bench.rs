@@ -10,6 +10,7 @@ use gaitlab_runtime::gait::{SectionPoint, period_map, section_state};
 use gaitlab_runtime::hybrid::{HybridState, ModeRhs, Quiet, SimOptions, Simulator};
 use gaitlab_runtime::model::Model;
 use gaitlab_runtime::ode::{Method, OdeRhs};
+use gaitlab_runtime::simd::{self, Isa};
 use gaitlab_runtime::walker::Walker;
 
 use crate::app::{self, AppError, WalkOptions};
@@ -217,10 +218,25 @@ fn batch_rows<M: Model>(
     let mut rows = vec![];
     let t4 = batch_time::<M, 4>(walker, so, &starts, blocks, reps)?;
     let t8 = batch_time::<M, 8>(walker, so, &starts, blocks, reps)?;
+    let isa = simd::current();
     for (lanes, t) in [(4, t4), (8, t8)] {
         rows.push((
             format!(
-                "batch step map, {lanes} lanes, per walker-step ({:.2} x scalar)",
+                "batch step map, {lanes} lanes, per walker-step ({:.2} x scalar, {isa:?})",
+                t.0 / scalar
+            ),
+            t,
+            None,
+        ));
+    }
+    // The narrower copies of the lane code in the same run (the same bits: runtime `simd`).
+    for narrower in Isa::available().into_iter().filter(|&i| i < isa) {
+        let t = simd::limited(narrower, || {
+            batch_time::<M, 8>(walker, so, &starts, blocks, reps)
+        })?;
+        rows.push((
+            format!(
+                "batch step map, 8 lanes, per walker-step ({:.2} x scalar, {narrower:?})",
                 t.0 / scalar
             ),
             t,

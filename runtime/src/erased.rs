@@ -149,7 +149,19 @@ macro_rules! erased_model {
                     // for the scalars of the method's groups.
                     if S::LANES {
                         if_group!(Lanes; [$($group)*];
-                            { Model::$name(self, $($pre,)* bound_of::<M>(b), $($arg),*) };
+                            {
+                                // The copy for the processor's widest vector instructions
+                                // (`crate::simd`: the same bits in each).
+                                $crate::simd_dispatch! {
+                                    #[inline]
+                                    fn wide[M: Model, S: Scalar](
+                                        m: &M, $($pre: $pty,)* b: &M::Bound, $($arg: $aty),*
+                                    ) $(-> $ret)? {
+                                        Model::$name(m, $($pre,)* b, $($arg),*)
+                                    }
+                                }
+                                wide(self, $($pre,)* bound_of::<M>(b), $($arg),*)
+                            };
                             { unsupported_method(stringify!($name), std::any::type_name::<S>()) })
                     } else if S::DUAL {
                         if DualFits::<M, S>::OK {
@@ -170,6 +182,7 @@ macro_rules! erased_model {
 
         impl Model for DynModel {
             type Bound = DynBound;
+            const WIDE_BATCH: bool = true;
 
             #[inline]
             fn info(&self) -> &'static ModelInfo {

@@ -18,6 +18,7 @@ pub mod reduced;
 pub mod scalar;
 pub mod search;
 pub mod section;
+pub mod simd;
 pub mod splitmix;
 #[cfg(test)]
 pub(crate) mod testing;

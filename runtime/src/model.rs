@@ -313,6 +313,13 @@ pub trait Model: Clone + Send + Sync + 'static {
     /// the runtime supports; generated models give their own.
     const MAX_FREE: usize = 8;
 
+    /// Whether the batch simulator's lockstep trial is compiled for wider vector instruction
+    /// sets with this model ([`crate::simd`]): `true` for [`crate::erased::DynModel`], the
+    /// model of the commands and studies, whose lane functions have their own copies. A
+    /// model's own type runs the portable copy: each copy compiles the trial again for each
+    /// model type and lane count, which the tests' many model types would pay in build time.
+    const WIDE_BATCH: bool = false;
+
     /// Bind raw parameter values (in [`ModelInfo::parameters`] order) to a leg assignment.
     fn bind(&self, params: &[f64], legs: LegAssignment) -> Self::Bound;
 

@@ -6,10 +6,12 @@
 use crate::common::walker;
 use gaitlab::models::{pw::Pw, slip::Slip};
 use gaitlab_runtime::batch::{BatchSimulator, Flow};
+use gaitlab_runtime::erased::DynModel;
 use gaitlab_runtime::error::SimError;
 use gaitlab_runtime::gait::{SectionPoint, section_state};
 use gaitlab_runtime::hybrid::{HybridState, Quiet, SimOptions, Simulator};
 use gaitlab_runtime::model::{LegAssignment, Model};
+use gaitlab_runtime::simd::{self, Isa};
 use gaitlab_runtime::walker::Walker;
 
 /// Per step the section state `(t, q, q̇)`, and the error that ended the run.
@@ -158,4 +160,50 @@ fn slip_batch_matches_scalar() {
     compare(&w, &s, &got, 4, 1e-10);
     let alone = batch::<_, 4>(&w, &s[1..=1], 4);
     assert_eq!(bits(&got[1]), bits(&alone[0]));
+}
+
+/// The lane code's copies for wider instruction sets (`gaitlab_runtime::simd`: AVX2,
+/// AVX-512) give the portable copy's bits: the commands' `DynModel` (its lockstep trial and
+/// the erased model's lane functions have the copies) for pw on 4 and 8 lanes, and slip
+/// (lanes in a constrained mode). On a processor without them only the portable copy runs, and
+/// the test says so.
+#[test]
+fn every_instruction_set_gives_the_same_bits() {
+    let isas = Isa::available();
+    eprintln!("instruction sets of this processor: {isas:?}");
+    fn under<M: Model, const L: usize>(
+        isa: Isa,
+        w: &Walker<M>,
+        s: &[HybridState],
+        n: usize,
+    ) -> Vec<Trace> {
+        simd::limited(isa, || {
+            assert_eq!(simd::current(), isa);
+            batch::<_, L>(w, s, n)
+        })
+    }
+    fn same<M: Model, const L: usize>(isas: &[Isa], w: &Walker<M>, s: &[HybridState], n: usize) {
+        let want = under::<_, L>(Isa::Portable, w, s, n);
+        assert!(
+            want.iter().any(|t| t.0.len() == n),
+            "a task completes its steps"
+        );
+        for &isa in &isas[1..] {
+            let got = under::<_, L>(isa, w, s, n);
+            for (i, (g, x)) in got.iter().zip(&want).enumerate() {
+                let name = w.info.name;
+                assert_eq!(bits(g), bits(x), "{name}, {isa:?}, {L} lanes, task {i}");
+            }
+        }
+    }
+    let pw = walker(DynModel::new(&Pw), &[]);
+    let s = starts(
+        &pw,
+        &[0.0, 0.01, -0.01, 0.4, 0.02, -0.02, 0.005, 0.015, -0.005],
+    );
+    same::<_, 4>(&isas, &pw, &s, 6);
+    same::<_, 8>(&isas, &pw, &s, 6);
+    let slip = walker(DynModel::new(&Slip), &[]);
+    let s = starts(&slip, &[0.0, 0.01, -0.01, 0.03, 0.6]);
+    same::<_, 4>(&isas, &slip, &s, 3);
 }

@@ -93,7 +93,12 @@ impl Emitter<'_> {
             let v = as_s(&outs[0]);
             let f = format_ident!("guard_{}", gi);
             self.fns.extend(
-                quote! { fn #f<S: Scalar>(b: &Bound, q: &[S], qd: &[S]) -> S { #body #v } },
+                // Inlined into its callers, so that the batch's copies for wider vector
+                // instruction sets compile it too (runtime `simd`).
+                quote! {
+                    #[inline(always)]
+                    fn #f<S: Scalar>(b: &Bound, q: &[S], qd: &[S]) -> S { #body #v }
+                },
             );
             let l = Literal::usize_unsuffixed(gi);
             g_arms.extend(quote!(#l => #f(b, q, qd),));

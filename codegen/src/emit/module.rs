@@ -94,6 +94,32 @@ pub(super) fn module(m: &Model, source_name: &str, parts: Parts) -> TokenStream 
 
             #fns
 
+            /// Mode `mode`'s free-free block of M and free part of N q̇ + V′ (the trait's
+            /// `mode_dynamics`), inlined into its lane callers: the batch's copies of the lane
+            /// code for wider vector instructions compile it (runtime `simd`).
+            #[inline(always)]
+            fn mode_dynamics_inlined<S: Scalar>(mode: usize, b: &Bound, q: &[S], qd: &[S], m_out: &mut [S], h_out: &mut [S]) {
+                match mode { #mode_arms _ => panic!("no mode {}", mode) }
+            }
+
+            /// [`mode_dynamics_inlined`] as one function per scalar type (every scalar but
+            /// lanes calls it).
+            fn mode_dynamics_called<S: Scalar>(mode: usize, b: &Bound, q: &[S], qd: &[S], m_out: &mut [S], h_out: &mut [S]) {
+                mode_dynamics_inlined(mode, b, q, qd, m_out, h_out)
+            }
+
+            /// Guard `g` (the trait's `guard`), inlined into its lane callers as
+            /// [`mode_dynamics_inlined`].
+            #[inline(always)]
+            fn guard_inlined<S: Scalar>(g: usize, b: &Bound, q: &[S], qd: &[S]) -> S {
+                match g { #g_arms _ => panic!("no guard {}", g) }
+            }
+
+            /// [`guard_inlined`] as one function per scalar type.
+            fn guard_called<S: Scalar>(g: usize, b: &Bound, q: &[S], qd: &[S]) -> S {
+                guard_inlined(g, b, q, qd)
+            }
+
             /// The generated model.
             #[derive(Clone, Copy, Debug, Default)]
             pub struct #model_ty;
@@ -120,8 +146,13 @@ pub(super) fn module(m: &Model, source_name: &str, parts: Parts) -> TokenStream 
                 fn potential_gradient<S: Scalar>(&self, b: &Bound, q: &[S], out: &mut [S]) { potential_gradient(b, q, out) }
                 fn kinetic_energy<S: Scalar>(&self, b: &Bound, q: &[S], qd: &[S]) -> S { kinetic_energy(b, q, qd) }
                 fn potential_energy<S: Scalar>(&self, b: &Bound, q: &[S]) -> S { potential_energy(b, q) }
+                #[inline(always)]
                 fn mode_dynamics<S: Scalar>(&self, mode: usize, b: &Bound, q: &[S], qd: &[S], m_out: &mut [S], h_out: &mut [S]) {
-                    match mode { #mode_arms _ => panic!("no mode {}", mode) }
+                    if S::LANES {
+                        mode_dynamics_inlined(mode, b, q, qd, m_out, h_out)
+                    } else {
+                        mode_dynamics_called(mode, b, q, qd, m_out, h_out)
+                    }
                 }
                 fn mode_accelerations<S: Scalar>(&self, mode: usize, b: &Bound, q: &[S], qd: &[S], qdd_f: &mut [S]) -> Option<Result<(), ::gaitlab_runtime::linalg::Singular>> {
                     match mode { #accel_arms _ => None }
@@ -135,8 +166,9 @@ pub(super) fn module(m: &Model, source_name: &str, parts: Parts) -> TokenStream 
                 fn constraint_bias<S: Scalar>(&self, c: usize, b: &Bound, q: &[S], qd: &[S], out: &mut [S]) {
                     match c { #c_bias _ => panic!("no constraint {}", c) }
                 }
+                #[inline(always)]
                 fn guard<S: Scalar>(&self, g: usize, b: &Bound, q: &[S], qd: &[S]) -> S {
-                    match g { #g_arms _ => panic!("no guard {}", g) }
+                    if S::LANES { guard_inlined(g, b, q, qd) } else { guard_called(g, b, q, qd) }
                 }
                 fn condition(&self, c: usize, b: &Bound, q: &[f64], qd: &[f64]) -> f64 {
                     match c { #cond_arms _ => panic!("no condition {}", c) }

@@ -50,6 +50,7 @@ use crate::ode::dop853::{A, BHH, C, ER};
 use crate::ode::{
     self, Control, Dop853, IntegrateError, Method, Scheme, Setup, Solver, Stats, dim, events,
 };
+use crate::simd;
 use crate::walker::Walker;
 
 /// What the caller wants after a completed step of a task.
@@ -332,9 +333,40 @@ impl<'w, M: Model, const L: usize> BatchSimulator<'w, M, L> {
 
     /// One trial step in every busy lane, in lockstep: the next step size (the controller's
     /// `next_trial`), stages 1..=11, the 8th-order solution, the error norm, and the FSAL stage
-    /// f(t₁, y₁) where the error test passed.
-    #[allow(clippy::needless_range_loop)] // the index is the stage, component or lane
+    /// f(t₁, y₁) where the error test passed. Compiled for the processor's widest vector
+    /// instructions ([`crate::simd`]; the same bits in each copy).
     fn trial(&mut self) {
+        if M::WIDE_BATCH {
+            match simd::current() {
+                #[cfg(target_arch = "x86_64")]
+                // SAFETY: `current` names an instruction set the processor has.
+                simd::Isa::Avx512 => unsafe { self.trial_avx512() },
+                #[cfg(target_arch = "x86_64")]
+                // SAFETY: as above.
+                simd::Isa::Avx2 => unsafe { self.trial_avx2() },
+                _ => self.trial_lanes(),
+            }
+        } else {
+            self.trial_lanes()
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f,avx512dq,avx512vl")]
+    fn trial_avx512(&mut self) {
+        self.trial_lanes()
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn trial_avx2(&mut self) {
+        self.trial_lanes()
+    }
+
+    /// [`BatchSimulator::trial`]'s body.
+    #[allow(clippy::needless_range_loop)] // the index is the stage, component or lane
+    #[inline(always)]
+    fn trial_lanes(&mut self) {
         let mut busy = [false; L];
         self.g_ready = [false; L];
         for (l, slot) in self.slots.iter_mut().enumerate() {
@@ -508,7 +540,8 @@ impl<'w, M: Model, const L: usize> BatchSimulator<'w, M, L> {
             self.qd[i] = yin[nf + j];
         }
         let b = w.bound(legs);
-        w.model.mode_dynamics(
+        lane_dynamics(
+            w,
             mode,
             b,
             &self.q,
@@ -781,6 +814,23 @@ impl<const L: usize> EndGuards<'_, L> {
             self.ready[l] |= group[l];
         }
     }
+}
+
+/// The model's reduced dynamics in lanes ([`Model::mode_dynamics`]), out of line: the
+/// trial's stages are unrolled, and a model's own type (whose lane functions are inlined into
+/// their callers, for the erased model's wide copies: [`crate::simd`]) would otherwise be
+/// compiled into each of them.
+#[inline(never)]
+fn lane_dynamics<M: Model, const L: usize>(
+    w: &Walker<M>,
+    mode: usize,
+    b: &M::Bound,
+    q: &[Lanes<L>],
+    qd: &[Lanes<L>],
+    m: &mut [Lanes<L>],
+    hf: &mut [Lanes<L>],
+) {
+    w.model.mode_dynamics(mode, b, q, qd, m, hf)
 }
 
 /// Records the failure of a lane's stage `s` (at the stage's time).
