@@ -52,6 +52,16 @@ impl ExportError {
     }
 }
 
+/// The function holding `method`'s `match` on its index: the module's `{method}_inlined`
+/// for the methods whose lane callers inline their arms (`mode_dynamics`, `guard`), else the
+/// `Model` method itself.
+fn dispatcher<'a>(fns: &'a [RustFn], method: &str) -> Option<&'a RustFn> {
+    let inlined = format!("{method}_inlined");
+    fns.iter()
+        .find(|f| !f.method && f.name == inlined)
+        .or_else(|| fns.iter().find(|f| f.method && f.name == method))
+}
+
 /// The functions every model has, translated under the same name.
 const CORE: [&str; 5] = [
     "mass_matrix",
@@ -110,9 +120,7 @@ pub fn export(info: &ModelInfo, rust: &str) -> Result<String, ExportError> {
     let mut done: Vec<String> = CORE.iter().map(|s| s.to_string()).collect();
     let mut dicts = String::new();
     for (method, table) in DISPATCH {
-        let arms = fns
-            .iter()
-            .find(|f| f.method && f.name == method)
+        let arms = dispatcher(&fns, method)
             .map(dispatch_arms)
             .unwrap_or_default();
         let entries: Vec<String> = arms.iter().map(|(i, f)| format!("{i}: {f}")).collect();

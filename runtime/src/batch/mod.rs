@@ -333,8 +333,9 @@ impl<'w, M: Model, const L: usize> BatchSimulator<'w, M, L> {
 
     /// One trial step in every busy lane, in lockstep: the next step size (the controller's
     /// `next_trial`), stages 1..=11, the 8th-order solution, the error norm, and the FSAL stage
-    /// f(t₁, y₁) where the error test passed. Compiled for the processor's widest vector
-    /// instructions ([`crate::simd`]; the same bits in each copy).
+    /// f(t₁, y₁) where the error test passed. For a [`Model::WIDE_BATCH`] model (the
+    /// commands' `DynModel`) compiled also for AVX2 and AVX-512, and the processor's widest
+    /// runs ([`crate::simd`]; the same bits in each copy).
     fn trial(&mut self) {
         if M::WIDE_BATCH {
             match simd::current() {
